@@ -1,0 +1,41 @@
+"""rths-design: actuator tracking control for real-time hybrid simulation.
+
+Implements the framework of Gao (2012), *Development of a robust framework for
+real-time hybrid simulation* (the "seed"), as a scriptable, verified toolbox.
+Units are the user's; the seed's examples use inch, pound-force, second.
+
+Files (``rths_design.io``)
+--------------------------
+load_system, read_system_file, save_system     system files (TOML, JSON, .mat)
+load_controller, read_controller, save_controller  controller files (JSON, .mat)
+parse_rational                                 expressions in s, parsed (never eval)
+
+Plants (``rths_design.plants``)
+-------------------------------
+ActuatorModel, TABLE_4_1                       servo-hydraulic actuator, eq. (4.6)
+NonlinearActuator, simulate_actuator           nonlinear model for simulation
+
+Linear facts (``rths_design.lti``)
+----------------------------------
+frequency_response, equivalent_delay, modal_summary
+
+Errors (``rths_design.exceptions``)
+-----------------------------------
+RthsDesignError, InputError, FileFormatError, ParameterError, NumericalError,
+SimulationDiverged
+"""
+
+__version__ = "0.1.0"
+
+from .exceptions import (FileFormatError, InputError, NumericalError, ParameterError,  # noqa: E402
+                         RthsDesignError, SimulationDiverged)
+from .io import (load_controller, load_system, parse_rational, read_controller,  # noqa: E402
+                 read_system_file, save_controller, save_system)
+from .lti import equivalent_delay, frequency_response, modal_summary  # noqa: E402
+from .plants import TABLE_4_1, ActuatorModel, NonlinearActuator, simulate_actuator  # noqa: E402
+
+__all__ = ["__version__", "load_system", "read_system_file", "save_system", "load_controller",
+           "read_controller", "save_controller", "parse_rational", "ActuatorModel", "TABLE_4_1",
+           "NonlinearActuator", "simulate_actuator", "frequency_response", "equivalent_delay",
+           "modal_summary", "RthsDesignError", "InputError", "FileFormatError", "ParameterError",
+           "NumericalError", "SimulationDiverged"]

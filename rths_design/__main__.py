@@ -1,0 +1,5 @@
+"""``python -m rths_design`` runs the command line."""
+
+from .cli import run
+
+run()

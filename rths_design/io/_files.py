@@ -1,0 +1,127 @@
+"""Shared low-level file handling: reading text safely, writing atomically."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+import tomllib
+from pathlib import Path
+
+from ..exceptions import FileFormatError
+
+__all__ = ["read_bytes", "read_document", "atomic_write", "json_dumps", "MAX_FILE_BYTES"]
+
+#: Largest system or controller file accepted (bytes); larger ones are not plant files.
+MAX_FILE_BYTES = 64 * 1024 * 1024
+
+
+def read_bytes(path) -> bytes:
+    """Read a whole file, turning OS errors into a :class:`FileFormatError`."""
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if p.is_dir():
+            raise FileFormatError(str(path), None, "is a directory, not a file")
+        if size > MAX_FILE_BYTES:
+            raise FileFormatError(str(path), None, f"is larger than {MAX_FILE_BYTES} bytes")
+        return p.read_bytes()
+    except FileFormatError:
+        raise
+    except OSError as exc:
+        raise FileFormatError(str(path), None, f"cannot be read: {exc.strerror or exc}") from None
+
+
+def _decode(path, data: bytes) -> str:
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileFormatError(str(path), None,
+                              f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})") from None
+    return text[1:] if text.startswith("\ufeff") else text
+
+
+def _no_duplicates(path):
+    def hook(pairs):
+        out = {}
+        for k, v in pairs:
+            if k in out:
+                raise FileFormatError(str(path), k, "is given twice")
+            out[k] = v
+        return out
+    return hook
+
+
+def _reject_constant(path):
+    def hook(name):
+        raise FileFormatError(str(path), None, f"contains the non-finite number {name}")
+    return hook
+
+
+def read_document(path, suffix: str | None = None) -> dict:
+    """Parse a TOML or JSON file into a dict (JSON: duplicates and NaN/Infinity rejected)."""
+    suffix = (suffix or Path(path).suffix).lower()
+    text = _decode(path, read_bytes(path))
+    if suffix == ".toml":
+        try:
+            doc = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise FileFormatError(str(path), None, f"is not valid TOML: {exc}") from None
+    elif suffix == ".json":
+        try:
+            doc = json.loads(text, object_pairs_hook=_no_duplicates(path),
+                             parse_constant=_reject_constant(path))
+        except json.JSONDecodeError as exc:
+            raise FileFormatError(str(path), None, f"is not valid JSON: {exc}") from None
+        except RecursionError:
+            raise FileFormatError(str(path), None, "is nested too deeply") from None
+        if not isinstance(doc, dict):
+            raise FileFormatError(str(path), None, "must hold a JSON object at the top level")
+    else:
+        raise FileFormatError(str(path), None, f"has an unsupported type {suffix or '(none)'!r}")
+    return doc
+
+
+def atomic_write(path, data: bytes | str) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename.
+
+    A reader never sees a half-written file, and an error leaves any earlier
+    file in place.
+    """
+    p = Path(path)
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    directory = p.parent if str(p.parent) else Path(".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
+    except OSError as exc:
+        raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, p)
+    except BaseException as exc:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        if isinstance(exc, OSError):
+            raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
+        raise
+
+
+def _finite_check(obj, where="value"):
+    if isinstance(obj, float) and not math.isfinite(obj):
+        raise ValueError(f"{where} is not finite")
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            _finite_check(v, k)
+    elif isinstance(obj, (list, tuple)):
+        for v in obj:
+            _finite_check(v, where)
+
+
+def json_dumps(doc: dict) -> str:
+    """JSON text with finite numbers only, two-space indented, newline-terminated."""
+    return json.dumps(doc, indent=2, allow_nan=False) + "\n"

@@ -1,0 +1,125 @@
+"""MATLAB ``.mat`` files (v4-v7; not the HDF5-based v7.3).
+
+A system is read from the variables ``num`` and ``den`` (numeric row vectors
+for SISO; cell arrays of size outputs x inputs for MIMO, as MATLAB's
+``[num, den] = tfdata(G)`` gives them) or ``A``, ``B``, ``C``, ``D``
+(``[A, B, C, D] = ssdata(G)``). Other variables in the file are ignored, so a
+saved workspace can be read, but holding both forms is an error. MATLAB
+``tf``/``ss`` objects themselves cannot be read outside MATLAB: save their
+data as above. The file is converted into the same document that a TOML file
+gives and validated by the same code, so the rules of docs/interfaces.md
+apply unchanged.
+"""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import scipy.io
+
+from ..exceptions import FileFormatError, InputError
+from ._files import atomic_write, read_bytes
+
+__all__ = ["read_mat_document", "write_mat_document", "read_mat_variables"]
+
+
+def read_mat_variables(path) -> dict:
+    """All variables of a ``.mat`` file (header entries dropped)."""
+    data = read_bytes(path)
+    if data[:128].find(b"MATLAB 7.3") >= 0 or data[:8] == b"\x89HDF\r\n\x1a\n":
+        raise FileFormatError(str(path), None,
+                              "is a MATLAB v7.3 (HDF5) file; save it with save(..., '-v7')")
+    try:
+        raw = scipy.io.loadmat(io.BytesIO(data), squeeze_me=False, struct_as_record=True,
+                               mat_dtype=False, chars_as_strings=True)
+    except NotImplementedError as exc:
+        raise FileFormatError(str(path), None, f"cannot be read: {exc}") from None
+    except Exception as exc:  # scipy raises several types (ValueError, TypeError, MatReadError...)
+        raise FileFormatError(str(path), None, f"is not a readable MATLAB file ({type(exc).__name__}: {exc})") from None
+    return {k: v for k, v in raw.items() if not k.startswith("__")}
+
+
+def _numeric(path, name, value, *, matrix=False):
+    if isinstance(value, scipy.io.matlab.MatlabOpaque) or getattr(value, "dtype", None) is None:
+        raise FileFormatError(str(path), name, "is not a numeric array (MATLAB objects cannot be read)")
+    arr = np.asarray(value)
+    if arr.dtype.kind == "c":
+        raise FileFormatError(str(path), name, "has complex values")
+    if arr.dtype.kind not in "iufb":
+        raise FileFormatError(str(path), name, f"is not numeric (MATLAB class {arr.dtype})")
+    arr = arr.astype(float)
+    if matrix:
+        if arr.ndim != 2:
+            raise FileFormatError(str(path), name, f"must be a 2-D matrix, got {arr.ndim} dimensions")
+        return [[float(v) for v in row] for row in arr] if arr.size else []
+    if arr.ndim > 2 or (arr.ndim == 2 and min(arr.shape) > 1):
+        raise FileFormatError(str(path), name, f"must be a vector, got shape {arr.shape}")
+    return [float(v) for v in arr.ravel()]
+
+
+def read_mat_document(path) -> dict:
+    """Turn the variables of a ``.mat`` file into a system document (see module doc)."""
+    v = read_mat_variables(path)
+    tf_form = "num" in v or "den" in v
+    ss_form = any(k in v for k in "ABCD")
+    if tf_form and ss_form:
+        raise FileFormatError(str(path), None, "holds both num/den and A/B/C/D; keep one")
+    if ss_form:
+        plant = {}
+        for k in "ABCD":
+            if k not in v:
+                raise FileFormatError(str(path), k, "is missing")
+            plant[k] = _numeric(path, k, v[k], matrix=True)
+        return {"plant": plant}
+    if not tf_form:
+        raise FileFormatError(str(path), None,
+                              "holds no num/den or A/B/C/D variables (in MATLAB: [num,den] = tfdata(G); "
+                              "save(file, 'num', 'den'))")
+    for k in ("num", "den"):
+        if k not in v:
+            raise FileFormatError(str(path), k, "is missing")
+    num, den = v["num"], v["den"]
+    if num.dtype == object or den.dtype == object:
+        if not (num.dtype == object and den.dtype == object) or num.shape != den.shape or num.ndim != 2:
+            raise FileFormatError(str(path), "num", "num and den must be cell arrays of the same size")
+        p, m = num.shape
+        if p == 1 and m == 1:
+            return {"plant": {"num": _numeric(path, "num{1,1}", num[0, 0]),
+                              "den": _numeric(path, "den{1,1}", den[0, 0])}}
+        plant: dict = {}
+        for r in range(p):
+            for c in range(m):
+                key = f"G{r + 1}{c + 1}" if p < 10 and m < 10 else f"G{r + 1}_{c + 1}"
+                plant[key] = {"num": _numeric(path, f"num{{{r + 1},{c + 1}}}", num[r, c]),
+                              "den": _numeric(path, f"den{{{r + 1},{c + 1}}}", den[r, c])}
+        return {"plant": plant}
+    return {"plant": {"num": _numeric(path, "num", num), "den": _numeric(path, "den", den)}}
+
+
+def write_mat_document(path, doc: dict) -> None:
+    """Write the ``[plant]`` of a system document as MATLAB variables."""
+    plant = doc.get("plant")
+    if plant is None:
+        raise InputError(f"{path}: only a [plant] can be written to a .mat file")
+    out: dict = {}
+    if "A" in plant:
+        for k in "ABCD":
+            out[k] = np.array(plant[k], dtype=float).reshape(
+                np.array(plant[k]).shape if plant[k] else (0, 0))
+    elif "num" in plant:
+        out["num"] = np.array(plant["num"], dtype=float)[None, :]
+        out["den"] = np.array(plant["den"], dtype=float)[None, :]
+    else:
+        p, m = len(plant["outputs"]), len(plant["inputs"])
+        num = np.empty((p, m), dtype=object)
+        den = np.empty((p, m), dtype=object)
+        for r in range(p):
+            for c in range(m):
+                e = plant[f"G{r + 1}{c + 1}" if p < 10 and m < 10 else f"G{r + 1}_{c + 1}"]
+                num[r, c] = np.array(e["num"], dtype=float)[None, :]
+                den[r, c] = np.array(e["den"], dtype=float)[None, :]
+        out["num"], out["den"] = num, den
+    buf = io.BytesIO()
+    scipy.io.savemat(buf, out, format="5", do_compression=False)
+    atomic_write(path, buf.getvalue())

@@ -1,0 +1,519 @@
+"""System files: transfer-function plants, physical actuator models, targets.
+
+The formats are those of ``docs/interfaces.md`` section 1 (TOML, or the same
+keys in JSON; MATLAB ``.mat`` files with ``num``/``den`` or ``A``/``B``/``C``/``D``).
+Reading is strict and validates everything once, here, where it enters:
+
+* top-level keys: ``plant`` or ``actuator`` + ``specimen`` (+ ``nonlinear``),
+  optional ``target``, optional strings ``description``, ``source``, ``units``;
+* a system table holds exactly one form: ``num`` + ``den``, ``expr``, MIMO
+  entries ``G<row><col>`` (``G<row>_<col>`` for indices above 9), or
+  ``A``, ``B``, ``C``, ``D``; optional ``inputs`` and ``outputs`` name lists;
+* numbers are finite (booleans are not numbers), ``den`` is not zero, and
+  every transfer function is proper;
+* unknown keys, missing keys and wrong nesting are errors that name the file,
+  the dotted key and the reason (:class:`~rths_design.exceptions.FileFormatError`).
+
+Loading returns python-control objects; writing and reading back gives the
+same coefficients, matrices and signal names.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import control
+import numpy as np
+
+from ..exceptions import FileFormatError, InputError, ParameterError
+from ..plants.actuator import (ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, ActuatorModel,
+                               NonlinearOptions)
+from ..polynomial import degree, is_zero, strip
+from . import _toml
+from ._files import atomic_write, json_dumps, read_document
+from .expression import ExpressionError, parse_rational
+
+__all__ = ["SystemFile", "read_system_file", "load_system", "parse_system_document",
+           "save_system", "system_document", "SYSTEM_SUFFIXES"]
+
+#: File types a system can be read from and written to.
+SYSTEM_SUFFIXES = (".toml", ".json", ".mat")
+_TOP_KEYS = {"plant", "target", "actuator", "specimen", "nonlinear", "description", "source", "units"}
+_TEXT_KEYS = ("description", "source", "units")
+_ENTRY = re.compile(r"^G(?:(\d)(\d)|(\d+)_(\d+))$")
+_NAME_OK = re.compile(r"^[^\x00-\x1f\x7f.]{1,200}$")  # python-control forbids "."
+
+
+@dataclass(frozen=True)
+class SystemFile:
+    """Everything a system file holds.
+
+    Attributes
+    ----------
+    path : str
+        Where it was read from.
+    plant : control.TransferFunction or control.StateSpace or None
+        The ``[plant]`` table.
+    target : control.TransferFunction or control.StateSpace or None
+        The ``[target]`` loop shape ``Gd``.
+    actuator : ActuatorModel or None
+        The physical model of ``[actuator]`` + ``[specimen]`` (+ ``[nonlinear]``).
+    description, source, units : str or None
+        Free text carried along.
+    """
+
+    path: str
+    plant: control.LTI | None = None
+    target: control.LTI | None = None
+    actuator: ActuatorModel | None = None
+    description: str | None = None
+    source: str | None = None
+    units: str | None = None
+
+    @property
+    def system(self) -> control.LTI:
+        """The plant: ``[plant]``, or eq. (4.6) of the physical model.
+
+        Raises
+        ------
+        FileFormatError
+            The file holds only a ``[target]``.
+        """
+        if self.plant is not None:
+            return self.plant
+        if self.actuator is not None:
+            return self.actuator.transfer_function()
+        raise FileFormatError(self.path, "plant", "is missing (the file holds only a [target])")
+
+
+# -- validation helpers ----------------------------------------------------------------
+
+class _Ctx:
+    """Carries the file name so every error names file and key."""
+
+    def __init__(self, path: str):
+        self.path = path
+
+    def fail(self, key, reason) -> FileFormatError:
+        return FileFormatError(self.path, key, reason)
+
+    def table(self, value, key) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(key, f"must be a table, not {_kind(value)}")
+        return value
+
+    def number(self, value, key) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(key, f"must be a number, not {_kind(value)}")
+        try:
+            x = float(value)
+        except OverflowError:
+            raise self.fail(key, f"number {value} is too large") from None
+        if not math.isfinite(x):
+            raise self.fail(key, f"must be a finite number, got {x}")
+        return x
+
+    def vector(self, value, key) -> np.ndarray:
+        if not isinstance(value, list):
+            raise self.fail(key, f"must be a list of numbers, not {_kind(value)}")
+        if not value:
+            raise self.fail(key, "must not be empty")
+        return np.array([self.number(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float)
+
+    def matrix(self, value, key) -> np.ndarray:
+        if not isinstance(value, list):
+            raise self.fail(key, f"must be a list of rows, not {_kind(value)}")
+        if not value:
+            return np.zeros((0, 0))
+        rows = []
+        for i, row in enumerate(value):
+            if not isinstance(row, list):
+                raise self.fail(f"{key}[{i}]", f"must be a row (list of numbers), not {_kind(row)}")
+            rows.append([self.number(v, f"{key}[{i}][{j}]") for j, v in enumerate(row)])
+        widths = {len(r) for r in rows}
+        if len(widths) != 1:
+            raise self.fail(key, f"rows have different lengths {sorted(widths)}")
+        return np.array(rows, dtype=float)
+
+    def names(self, value, key) -> list[str]:
+        if not isinstance(value, list) or not value:
+            raise self.fail(key, "must be a non-empty list of signal names")
+        out = []
+        for i, v in enumerate(value):
+            if not isinstance(v, str) or not _NAME_OK.match(v):
+                raise self.fail(f"{key}[{i}]", "must be a name of 1-200 characters without '.' or "
+                                              "control characters")
+            out.append(v)
+        if len(set(out)) != len(out):
+            raise self.fail(key, "names must be distinct")
+        return out
+
+    def text(self, value, key) -> str:
+        if not isinstance(value, str):
+            raise self.fail(key, f"must be a string, not {_kind(value)}")
+        return value
+
+
+def _kind(v) -> str:
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, dict):
+        return "a table"
+    if isinstance(v, list):
+        return "a list"
+    if isinstance(v, str):
+        return "a string"
+    if isinstance(v, (int, float)):
+        return "a number"
+    return type(v).__name__
+
+
+def _polynomials(ctx: _Ctx, table: dict, key: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(num, den)`` of one SISO entry given as ``num``/``den`` or ``expr``."""
+    has_expr = "expr" in table
+    has_coeffs = "num" in table or "den" in table
+    if has_expr and has_coeffs:
+        raise ctx.fail(key, "give either expr or num/den, not both")
+    if has_expr:
+        text = ctx.text(table["expr"], f"{key}.expr")
+        try:
+            num, den = parse_rational(text)
+        except ExpressionError as exc:
+            raise ctx.fail(f"{key}.expr", str(exc)) from None
+    else:
+        for part in ("num", "den"):
+            if part not in table:
+                raise ctx.fail(f"{key}.{part}", "is missing")
+        num = strip(ctx.vector(table["num"], f"{key}.num"))
+        den = strip(ctx.vector(table["den"], f"{key}.den"))
+        if is_zero(den):
+            raise ctx.fail(f"{key}.den", "is identically zero")
+    if not is_zero(num) and degree(num) > degree(den):
+        raise ctx.fail(key, f"is improper (numerator degree {degree(num)} > denominator degree "
+                            f"{degree(den)}); a proper transfer function is needed")
+    if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
+        raise ctx.fail(key, "coefficients are not finite")
+    return num, den
+
+
+def _lti(ctx: _Ctx, value, key: str, default_io: tuple[str, str]) -> control.LTI:
+    table = ctx.table(value, key)
+    entries = {}
+    for k in table:
+        m = _ENTRY.match(k) if isinstance(k, str) else None
+        if m:
+            r, c = (m.group(1), m.group(2)) if m.group(1) else (m.group(3), m.group(4))
+            r, c = int(r), int(c)
+            if r < 1 or c < 1:
+                raise ctx.fail(f"{key}.{k}", "row and column indices start at 1")
+            if (r, c) in entries:
+                raise ctx.fail(f"{key}.{k}", "entry given twice")
+            entries[(r, c)] = k
+    ss_keys = {"A", "B", "C", "D"} & set(table)
+    siso_keys = {"num", "den", "expr"} & set(table)
+    forms = sum(bool(x) for x in (entries, ss_keys, siso_keys))
+    if forms == 0:
+        raise ctx.fail(key, "needs num and den, expr, entries G11..., or A, B, C, D")
+    if forms > 1:
+        raise ctx.fail(key, "mixes several forms (num/den or expr, G<row><col> entries, A/B/C/D)")
+    allowed = {"inputs", "outputs"} | set(entries.values()) | ss_keys | siso_keys
+    for k in table:
+        if k not in allowed:
+            raise ctx.fail(f"{key}.{k}", "is not a known key")
+
+    if ss_keys:
+        for part in "ABCD":
+            if part not in table:
+                raise ctx.fail(f"{key}.{part}", "is missing")
+        A, B, C, D = (ctx.matrix(table[p], f"{key}.{p}") for p in "ABCD")
+        if D.size == 0:
+            raise ctx.fail(f"{key}.D", "must not be empty")
+        p, m = D.shape
+        n = A.shape[0]
+        if A.shape != (n, n):
+            raise ctx.fail(f"{key}.A", f"must be square, got {A.shape[0]}x{A.shape[1]}")
+        if n == 0:
+            if B.size or C.size:
+                raise ctx.fail(key, "A is empty, so B and C must be empty too")
+            B, C = np.zeros((0, m)), np.zeros((p, 0))
+        if B.shape != (n, m):
+            raise ctx.fail(f"{key}.B", f"must be {n}x{m} (A is {n}x{n}, D is {p}x{m}), got {B.shape[0]}x{B.shape[1]}")
+        if C.shape != (p, n):
+            raise ctx.fail(f"{key}.C", f"must be {p}x{n} (A is {n}x{n}, D is {p}x{m}), got {C.shape[0]}x{C.shape[1]}")
+        inputs, outputs = _io_names(ctx, table, key, m, p, default_io)
+        return control.ss(A, B, C, D, inputs=inputs, outputs=outputs)
+
+    if entries:
+        p = max(r for r, _ in entries)
+        m = max(c for _, c in entries)
+        nums, dens = [], []
+        for r in range(1, p + 1):
+            nrow, drow = [], []
+            for c in range(1, m + 1):
+                if (r, c) not in entries:
+                    name = f"G{r}{c}" if r < 10 and c < 10 else f"G{r}_{c}"
+                    raise ctx.fail(f"{key}.{name}", "is missing (write num = [0], den = [1] for a zero entry)")
+                ek = entries[(r, c)]
+                sub = ctx.table(table[ek], f"{key}.{ek}")
+                for k in sub:
+                    if k not in ("num", "den", "expr"):
+                        raise ctx.fail(f"{key}.{ek}.{k}", "is not a known key")
+                n_, d_ = _polynomials(ctx, sub, f"{key}.{ek}")
+                nrow.append(n_.tolist())
+                drow.append(d_.tolist())
+            nums.append(nrow)
+            dens.append(drow)
+        inputs, outputs = _io_names(ctx, table, key, m, p, default_io)
+        return control.tf(nums, dens, inputs=inputs, outputs=outputs)
+
+    num, den = _polynomials(ctx, table, key)
+    inputs, outputs = _io_names(ctx, table, key, 1, 1, default_io)
+    return control.tf(num, den, inputs=inputs, outputs=outputs)
+
+
+def _io_names(ctx, table, key, m, p, default_io):
+    names = []
+    for part, count, default in (("inputs", m, default_io[0]), ("outputs", p, default_io[1])):
+        if part in table:
+            v = ctx.names(table[part], f"{key}.{part}")
+            if len(v) != count:
+                raise ctx.fail(f"{key}.{part}", f"has {len(v)} names but the system has {count}")
+        else:
+            v = [default] if count == 1 else [f"{default}{i + 1}" for i in range(count)]
+        names.append(v)
+    return names
+
+
+def _physical(ctx: _Ctx, doc: dict) -> ActuatorModel:
+    values = {}
+    for section in ("actuator", "specimen"):
+        if section not in doc:
+            raise ctx.fail(section, "is missing (an [actuator] needs a [specimen] and vice versa)")
+    for section, keys in (("actuator", ACTUATOR_KEYS), ("specimen", SPECIMEN_KEYS)):
+        table = ctx.table(doc[section], section)
+        for k in table:
+            if k not in keys:
+                raise ctx.fail(f"{section}.{k}", f"is not a known key (expected {', '.join(keys)})")
+        for k in keys:
+            if k not in table:
+                raise ctx.fail(f"{section}.{k}", "is missing")
+            values[k] = ctx.number(table[k], f"{section}.{k}")
+    options = {}
+    if "nonlinear" in doc:
+        table = ctx.table(doc["nonlinear"], "nonlinear")
+        for k, v in table.items():
+            if k not in NONLINEAR_KEYS:
+                raise ctx.fail(f"nonlinear.{k}", f"is not a known key (expected {', '.join(NONLINEAR_KEYS)})")
+            options[k] = ctx.number(v, f"nonlinear.{k}")
+    try:
+        nonlinear = NonlinearOptions(**options)
+    except ParameterError as exc:
+        raise ctx.fail(f"nonlinear.{exc.name}", exc.reason) from None
+    try:
+        return ActuatorModel(**values, nonlinear=nonlinear)
+    except ParameterError as exc:
+        section = "specimen" if exc.name in SPECIMEN_KEYS else "actuator"
+        raise ctx.fail(f"{section}.{exc.name}", exc.reason) from None
+
+
+def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:
+    """Validate a parsed TOML/JSON document and build its systems.
+
+    Parameters
+    ----------
+    doc : dict
+        The document, as ``tomllib`` or ``json`` returns it.
+    path : str
+        Name used in error messages.
+
+    Returns
+    -------
+    SystemFile
+
+    Raises
+    ------
+    FileFormatError
+        Anything that does not follow docs/interfaces.md section 1.
+
+    Examples
+    --------
+    >>> f = parse_system_document({"plant": {"expr": "1/(s+1)"}})
+    >>> f.plant.num[0][0].tolist(), f.plant.den[0][0].tolist()
+    ([1.0], [1.0, 1.0])
+    """
+    ctx = _Ctx(str(path))
+    if not isinstance(doc, dict):
+        raise ctx.fail(None, "must hold a table at the top level")
+    for k in doc:
+        if k not in _TOP_KEYS:
+            raise ctx.fail(k, f"is not a known top-level key (expected one of {', '.join(sorted(_TOP_KEYS))})")
+    has_plant = "plant" in doc
+    has_physical = any(k in doc for k in ("actuator", "specimen", "nonlinear"))
+    if has_plant and has_physical:
+        raise ctx.fail(None, "holds both [plant] and a physical [actuator]/[specimen] model; keep one")
+    if not has_plant and not has_physical and "target" not in doc:
+        raise ctx.fail(None, "holds no [plant], [actuator] + [specimen] or [target] table")
+    if "nonlinear" in doc and "actuator" not in doc:
+        raise ctx.fail("nonlinear", "needs an [actuator] and [specimen]")
+    plant = _lti(ctx, doc["plant"], "plant", ("x_c", "x_m")) if has_plant else None
+    actuator = _physical(ctx, doc) if has_physical else None
+    target = _lti(ctx, doc["target"], "target", ("u", "y")) if "target" in doc else None
+    texts = {k: ctx.text(doc[k], k) for k in _TEXT_KEYS if k in doc}
+    return SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, **texts)
+
+
+def read_system_file(path) -> SystemFile:
+    """Read a system file (``.toml``, ``.json`` or ``.mat``).
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is not of a supported type, or does not follow
+        docs/interfaces.md section 1.
+
+    Examples
+    --------
+    >>> f = read_system_file("examples/frame_eq6_17.toml")   # doctest: +SKIP
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix == ".mat":
+        from .matlab import read_mat_document
+        doc = read_mat_document(path)
+    elif suffix in (".toml", ".json"):
+        doc = read_document(path, suffix)
+    else:
+        raise FileFormatError(str(path), None,
+                              f"has an unsupported type {suffix or '(none)'!r} (use .toml, .json or .mat)")
+    return parse_system_document(doc, str(path))
+
+
+def load_system(path, which: str = "plant") -> control.LTI:
+    """Load the plant (or the target loop shape) of a system file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml``, ``.json`` or ``.mat`` system file.
+    which : {"plant", "target"}
+        ``"plant"`` gives ``[plant]`` or, for a physical model, its eq. (4.6)
+        transfer function; ``"target"`` gives ``[target]``.
+
+    Returns
+    -------
+    control.TransferFunction or control.StateSpace
+
+    Examples
+    --------
+    >>> G = load_system("examples/frame_eq6_17.toml")   # doctest: +SKIP
+    """
+    f = read_system_file(path)
+    if which == "plant":
+        return f.system
+    if which == "target":
+        if f.target is None:
+            raise FileFormatError(str(path), "target", "is missing")
+        return f.target
+    raise InputError(f"which must be 'plant' or 'target', not {which!r}")
+
+
+# -- writing ------------------------------------------------------------------------------
+
+def _default_names(names, default) -> bool:
+    n = len(names)
+    return list(names) == ([default] if n == 1 else [f"{default}{i + 1}" for i in range(n)])
+
+
+def _lti_table(sys: control.LTI, default_io: tuple[str, str]) -> dict:
+    if not isinstance(sys, (control.TransferFunction, control.StateSpace)):
+        raise InputError(f"cannot write a {type(sys).__name__}; give a TransferFunction or StateSpace")
+    if sys.dt not in (0, None):
+        raise InputError("only continuous-time systems go in system files (controllers: save_controller)")
+    table: dict = {}
+    inputs, outputs = list(sys.input_labels), list(sys.output_labels)
+    if not _default_names(inputs, default_io[0]):
+        table["inputs"] = inputs
+    if not _default_names(outputs, default_io[1]):
+        table["outputs"] = outputs
+    if isinstance(sys, control.StateSpace):
+        for part in "ABCD":
+            M = np.asarray(getattr(sys, part), dtype=float)
+            table[part] = [[float(v) for v in row] for row in M] if M.size else []
+        return table
+    if sys.ninputs == 1 and sys.noutputs == 1:
+        table["num"] = [float(v) for v in strip(sys.num[0][0])]
+        table["den"] = [float(v) for v in strip(sys.den[0][0])]
+        return table
+    table.setdefault("inputs", inputs)
+    table.setdefault("outputs", outputs)
+    wide = sys.noutputs > 9 or sys.ninputs > 9
+    for r in range(sys.noutputs):
+        for c in range(sys.ninputs):
+            name = f"G{r + 1}_{c + 1}" if wide else f"G{r + 1}{c + 1}"
+            table[name] = {"num": [float(v) for v in strip(sys.num[r][c])],
+                           "den": [float(v) for v in strip(sys.den[r][c])]}
+    return table
+
+
+def system_document(plant=None, *, target=None, description=None, source=None, units=None) -> dict:
+    """The document (dict) that :func:`save_system` writes; see it for parameters."""
+    doc: dict = {}
+    for k, v in (("description", description), ("source", source), ("units", units)):
+        if v is not None:
+            if not isinstance(v, str):
+                raise InputError(f"{k} must be a string")
+            doc[k] = v
+    if isinstance(plant, ActuatorModel):
+        doc["actuator"] = {k: getattr(plant, k) for k in ACTUATOR_KEYS}
+        doc["specimen"] = {k: getattr(plant, k) for k in SPECIMEN_KEYS}
+        opts = plant.nonlinear
+        nl = {k: getattr(opts, k) for k in NONLINEAR_KEYS
+              if getattr(opts, k) is not None and getattr(opts, k) != getattr(NonlinearOptions(), k)}
+        if nl:
+            doc["nonlinear"] = nl
+    elif plant is not None:
+        doc["plant"] = _lti_table(plant, ("x_c", "x_m"))
+    if target is not None:
+        doc["target"] = _lti_table(target, ("u", "y"))
+    if "plant" not in doc and "actuator" not in doc and "target" not in doc:
+        raise InputError("nothing to write: give a plant, an ActuatorModel or a target")
+    return doc
+
+
+def save_system(path, plant=None, *, target=None, description=None, source=None, units=None) -> None:
+    """Write a system file; the type follows the suffix (``.toml``, ``.json``, ``.mat``).
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination; written atomically (temporary file, then rename).
+    plant : control.TransferFunction, control.StateSpace or ActuatorModel, optional
+        The plant, or a physical actuator model.
+    target : control.TransferFunction or control.StateSpace, optional
+        A target loop shape ``Gd``.
+    description, source, units : str, optional
+        Free text kept in the file (not in ``.mat`` files).
+
+    Examples
+    --------
+    >>> import control, tempfile, os
+    >>> d = tempfile.mkdtemp()
+    >>> G = control.tf([2.59e9], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9])
+    >>> save_system(os.path.join(d, "g.toml"), G)
+    >>> load_system(os.path.join(d, "g.toml")).den[0][0].tolist() == G.den[0][0].tolist()
+    True
+    """
+    suffix = Path(path).suffix.lower()
+    doc = system_document(plant, target=target, description=description, source=source, units=units)
+    if suffix == ".toml":
+        header = "\n".join(f"{k}: {doc[k]}" for k in _TEXT_KEYS if k in doc and "\n" not in doc[k]) or None
+        atomic_write(path, _toml.dumps(doc, header="written by rths-design" + ("\n" + header if header else "")))
+    elif suffix == ".json":
+        atomic_write(path, json_dumps(doc))
+    elif suffix == ".mat":
+        from .matlab import write_mat_document
+        write_mat_document(path, doc)
+    else:
+        raise InputError(f"{path}: unsupported type {suffix or '(none)'!r} (use .toml, .json or .mat)")

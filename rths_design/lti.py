@@ -1,0 +1,120 @@
+"""Small facts about linear plants that every command reports.
+
+Frequency responses are evaluated vectorized over the whole frequency grid
+(``numpy.polyval`` on the coefficient arrays), never in a Python loop over
+python-control calls.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from .exceptions import InputError
+
+__all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary"]
+
+
+def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
+    """Complex response ``G(j 2 pi f)``, shape ``(outputs, inputs, len(f))``.
+
+    Examples
+    --------
+    >>> import control
+    >>> H = frequency_response(control.tf([1], [1, 1]), [0.0])
+    >>> complex(H[0, 0, 0])
+    (1+0j)
+    """
+    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    s = 2j * np.pi * f
+    if isinstance(G, control.TransferFunction):
+        out = np.empty((G.noutputs, G.ninputs, f.size), dtype=complex)
+        for r in range(G.noutputs):
+            for c in range(G.ninputs):
+                out[r, c] = np.polyval(G.num[r][c], s) / np.polyval(G.den[r][c], s)
+        return out
+    if isinstance(G, control.StateSpace):
+        return np.asarray(G(s), dtype=complex).reshape(G.noutputs, G.ninputs, f.size)
+    raise InputError(f"expected a TransferFunction or StateSpace, not {type(G).__name__}")
+
+
+def equivalent_delay(G: control.LTI, band_hz=(1.0, 10.0), points: int = 200) -> float:
+    """Equivalent time delay (s) of a SISO plant over a frequency band.
+
+    The least-squares slope through the origin of the unwrapped phase against
+    angular frequency, ``tau = -sum(phi w) / sum(w^2)``: the pure delay whose
+    phase best matches the plant's in the band. The seed reads the delay off
+    the phase slope in the same way (Sec. 4.2, "the delay is a measure of the
+    slope of the phase response").
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])   # seed eq. 6.17
+    >>> round(equivalent_delay(G, (1, 10)) * 1e3, 1)                   # ms
+    12.5
+    """
+    lo, hi = band_hz
+    if not (0 < lo < hi and math.isfinite(hi)):
+        raise InputError(f"band must satisfy 0 < lo < hi, got {band_hz}")
+    f = np.linspace(lo, hi, points)
+    H = frequency_response(G, np.concatenate(([0.0] if lo > 0 else [], f)))
+    if H.shape[:2] != (1, 1):
+        raise InputError("equivalent_delay needs a SISO system")
+    phase = np.unwrap(np.angle(H[0, 0]))[1:]
+    w = 2 * np.pi * f
+    return float(-np.sum(phase * w) / np.sum(w * w))
+
+
+@dataclass(frozen=True)
+class ModalSummary:
+    """Poles of a plant, in the units a lab reads.
+
+    Attributes
+    ----------
+    poles : ndarray
+        Poles (rad/s) sorted by natural frequency.
+    natural_frequencies_hz : ndarray
+        ``|p| / 2 pi`` of each pole.
+    damping_ratios : ndarray
+        ``-Re(p)/|p|`` (1 for a real stable pole).
+    stable : bool
+        All poles in the open left half-plane.
+    dc_gain : ndarray
+        ``G(0)`` (outputs x inputs); ``inf`` where a pole sits at the origin.
+    order : int
+        Number of states of a minimal realization of each entry, summed.
+    """
+
+    poles: np.ndarray
+    natural_frequencies_hz: np.ndarray
+    damping_ratios: np.ndarray
+    stable: bool
+    dc_gain: np.ndarray
+    order: int
+
+
+def modal_summary(G: control.LTI) -> ModalSummary:
+    """Poles, natural frequencies, damping, stability and DC gain of a plant."""
+    if isinstance(G, control.TransferFunction):
+        poles = np.concatenate([np.roots(G.den[r][c]) for r in range(G.noutputs)
+                                for c in range(G.ninputs)] or [np.zeros(0)])
+        order = int(sum(len(np.trim_zeros(G.den[r][c], "f")) - 1 for r in range(G.noutputs)
+                        for c in range(G.ninputs)))
+    elif isinstance(G, control.StateSpace):
+        poles = np.linalg.eigvals(G.A) if G.nstates else np.zeros(0, dtype=complex)
+        order = G.nstates
+    else:
+        raise InputError(f"expected a TransferFunction or StateSpace, not {type(G).__name__}")
+    poles = poles[np.argsort(np.abs(poles), kind="stable")].astype(complex)
+    mag = np.abs(poles)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zeta = np.where(mag > 0, -poles.real / mag, -1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dc = frequency_response(G, [0.0])[:, :, 0]
+    dc = np.where(np.isfinite(dc), dc.real, np.inf)
+    return ModalSummary(poles=poles, natural_frequencies_hz=mag / (2 * np.pi), damping_ratios=zeta,
+                        stable=bool(np.all(poles.real < 0)), dc_gain=dc, order=order)
