@@ -1,0 +1,12 @@
+"""Study scripts that regenerate the seed's figures and tables into ``reports/``.
+
+Run one with ``python -m studies NAME`` or all with ``python -m studies all``;
+``--quick`` uses the reduced settings the test suite runs.
+
+Available: see :data:`STUDIES`.
+"""
+
+from . import ch4_actuator
+
+#: name -> module with ``run(out_dir, quick=False) -> dict``
+STUDIES = {"ch4_actuator": ch4_actuator}
