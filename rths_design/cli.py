@@ -9,7 +9,6 @@ failure.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import traceback

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import os
 import tempfile
 import tomllib
@@ -109,17 +108,6 @@ def atomic_write(path, data: bytes | str) -> None:
         if isinstance(exc, OSError):
             raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
         raise
-
-
-def _finite_check(obj, where="value"):
-    if isinstance(obj, float) and not math.isfinite(obj):
-        raise ValueError(f"{where} is not finite")
-    if isinstance(obj, dict):
-        for k, v in obj.items():
-            _finite_check(v, k)
-    elif isinstance(obj, (list, tuple)):
-        for v in obj:
-            _finite_check(v, where)
 
 
 def json_dumps(doc: dict) -> str:

@@ -376,7 +376,12 @@ def read_system_file(path) -> SystemFile:
 
     Examples
     --------
-    >>> f = read_system_file("examples/frame_eq6_17.toml")   # doctest: +SKIP
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "frame.toml")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write('[plant]\\nexpr = "4.52e9/(s^4 + 577 s^3 + 2.68e5 s^2 + 6.28e7 s + 4.93e9)"\\n')
+    >>> read_system_file(path).plant.den[0][0].tolist()
+    [1.0, 577.0, 268000.0, 62800000.0, 4930000000.0]
     """
     suffix = Path(path).suffix.lower()
     if suffix == ".mat":
@@ -407,7 +412,13 @@ def load_system(path, which: str = "plant") -> control.LTI:
 
     Examples
     --------
-    >>> G = load_system("examples/frame_eq6_17.toml")   # doctest: +SKIP
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "mimo.json")
+    >>> with open(path, "w") as fh:
+    ...     _ = fh.write('{"plant": {"G11": {"expr": "1/(s+1)"}, "G12": {"expr": "0"}}}')
+    >>> G = load_system(path)
+    >>> (G.noutputs, G.ninputs), list(G.input_labels)
+    ((1, 2), ['x_c1', 'x_c2'])
     """
     f = read_system_file(path)
     if which == "plant":
