@@ -237,6 +237,12 @@ def test_malformed_json(tmp_path, text, fragment):
     assert fragment in str(info.value)
 
 
+def test_deeply_nested_toml_is_refused_not_crashed(tmp_path):
+    path = write(tmp_path, "a = " + "[" * 100000 + "]" * 100000 + "\n")
+    with pytest.raises(FileFormatError, match="nested too deeply"):
+        load_system(path)
+
+
 def test_unreadable_and_unsupported_files(tmp_path):
     with pytest.raises(FileFormatError, match="cannot be read"):
         load_system(tmp_path / "missing.toml")

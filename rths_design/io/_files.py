@@ -67,6 +67,8 @@ def read_document(path, suffix: str | None = None) -> dict:
             doc = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise FileFormatError(str(path), None, f"is not valid TOML: {exc}") from None
+        except RecursionError:
+            raise FileFormatError(str(path), None, "is nested too deeply") from None
     elif suffix == ".json":
         try:
             doc = json.loads(text, object_pairs_hook=_no_duplicates(path),
