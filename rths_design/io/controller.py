@@ -19,6 +19,7 @@ import numpy as np
 
 from ..exceptions import FileFormatError, InputError
 from ._files import atomic_write, json_dumps, read_document
+from ._validate import Validator
 
 __all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller",
            "controller_signal_names", "CONTROLLER_FORMAT", "CONTROLLER_VERSION"]
@@ -69,30 +70,6 @@ class ControllerFile:
     description: str | None = None
 
 
-def _matrix(path, key, value):
-    if not isinstance(value, list):
-        raise FileFormatError(path, key, "must be a list of rows")
-    rows = []
-    for i, row in enumerate(value):
-        if not isinstance(row, list):
-            raise FileFormatError(path, f"{key}[{i}]", "must be a row (list of numbers)")
-        out = []
-        for j, v in enumerate(row):
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise FileFormatError(path, f"{key}[{i}][{j}]", "must be a number")
-            try:
-                x = float(v)
-            except OverflowError:
-                raise FileFormatError(path, f"{key}[{i}][{j}]", "is too large") from None
-            if not math.isfinite(x):
-                raise FileFormatError(path, f"{key}[{i}][{j}]", "must be finite")
-            out.append(x)
-        rows.append(out)
-    if len({len(r) for r in rows}) > 1:
-        raise FileFormatError(path, key, "rows have different lengths")
-    return np.array(rows, dtype=float) if rows else np.zeros((0, 0))
-
-
 def _check_finite_json(path, key, value, depth=0):
     if depth > 20:
         raise FileFormatError(path, key, "is nested too deeply")
@@ -119,35 +96,19 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
         raise FileFormatError(path, "version", f"version {doc['version']!r} is not supported (expected 1)")
     if not isinstance(doc["kind"], str) or not doc["kind"]:
         raise FileFormatError(path, "kind", "must be a non-empty string")
-    fs = doc["fs"]
-    if isinstance(fs, bool) or not isinstance(fs, (int, float)) or not math.isfinite(fs) or fs <= 0:
+    v = Validator(path)
+    fs = v.number(doc["fs"], "fs")
+    if fs <= 0:
         raise FileFormatError(path, "fs", f"must be a positive sample rate in Hz, got {fs!r}")
-    names = {}
-    for k in ("inputs", "outputs"):
-        v = doc[k]
-        if not isinstance(v, list) or not v or not all(isinstance(x, str) and x for x in v):
-            raise FileFormatError(path, k, "must be a non-empty list of names")
-        if len(set(v)) != len(v):
-            raise FileFormatError(path, k, "names must be distinct")
-        names[k] = v
+    names = {k: v.names(doc[k], k) for k in ("inputs", "outputs")}
     m, p = len(names["inputs"]), len(names["outputs"])
     if m != 2 * p:
         raise FileFormatError(path, "inputs", f"a controller with {p} outputs takes {2 * p} inputs "
                                               f"(x_d then x_m), got {m}")
-    A, B, C, D = (_matrix(path, k, doc[k]) for k in "ABCD")
+    A, B, C, D = (v.matrix(doc[k], k) for k in "ABCD")
     if D.shape != (p, m):
         raise FileFormatError(path, "D", f"must be {p}x{m}, got {D.shape[0]}x{D.shape[1]}")
-    n = A.shape[0]
-    if A.shape != (n, n):
-        raise FileFormatError(path, "A", "must be square")
-    if n == 0:
-        if B.size or C.size:
-            raise FileFormatError(path, "B", "A is empty, so B and C must be empty")
-        B, C = np.zeros((0, m)), np.zeros((p, 0))
-    if B.shape != (n, m):
-        raise FileFormatError(path, "B", f"must be {n}x{m}, got {B.shape[0]}x{B.shape[1]}")
-    if C.shape != (p, n):
-        raise FileFormatError(path, "C", f"must be {p}x{n}, got {C.shape[0]}x{C.shape[1]}")
+    A, B, C, D = v.state_space(A, B, C, D)
     design = doc.get("design", {})
     if not isinstance(design, dict):
         raise FileFormatError(path, "design", "must be a table/object")

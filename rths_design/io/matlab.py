@@ -20,6 +20,7 @@ import scipy.io
 
 from ..exceptions import FileFormatError, InputError
 from ._files import atomic_write, read_bytes
+from ._validate import entry_key
 
 __all__ = ["read_mat_document", "write_mat_document", "read_mat_variables"]
 
@@ -90,8 +91,7 @@ def read_mat_document(path) -> dict:
         plant: dict = {}
         for r in range(p):
             for c in range(m):
-                key = f"G{r + 1}{c + 1}" if p < 10 and m < 10 else f"G{r + 1}_{c + 1}"
-                plant[key] = {"num": _numeric(path, f"num{{{r + 1},{c + 1}}}", num[r, c]),
+                plant[entry_key(r, c, p, m)] = {"num": _numeric(path, f"num{{{r + 1},{c + 1}}}", num[r, c]),
                               "den": _numeric(path, f"den{{{r + 1},{c + 1}}}", den[r, c])}
         return {"plant": plant}
     return {"plant": {"num": _numeric(path, "num", num), "den": _numeric(path, "den", den)}}
@@ -116,7 +116,7 @@ def write_mat_document(path, doc: dict) -> None:
         den = np.empty((p, m), dtype=object)
         for r in range(p):
             for c in range(m):
-                e = plant[f"G{r + 1}{c + 1}" if p < 10 and m < 10 else f"G{r + 1}_{c + 1}"]
+                e = plant[entry_key(r, c, p, m)]
                 num[r, c] = np.array(e["num"], dtype=float)[None, :]
                 den[r, c] = np.array(e["den"], dtype=float)[None, :]
         out["num"], out["den"] = num, den

@@ -20,7 +20,6 @@ same coefficients, matrices and signal names.
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +33,7 @@ from ..plants.actuator import (ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, Act
 from ..polynomial import degree, is_zero, strip
 from . import _toml
 from ._files import atomic_write, json_dumps, read_document
+from ._validate import Validator, entry_key
 from .expression import ExpressionError, parse_rational
 
 __all__ = ["SystemFile", "read_system_file", "load_system", "parse_system_document",
@@ -44,7 +44,6 @@ SYSTEM_SUFFIXES = (".toml", ".json", ".mat")
 _TOP_KEYS = {"plant", "target", "actuator", "specimen", "nonlinear", "description", "source", "units"}
 _TEXT_KEYS = ("description", "source", "units")
 _ENTRY = re.compile(r"^G(?:(\d)(\d)|(\d+)_(\d+))$")
-_NAME_OK = re.compile(r"^[^\x00-\x1f\x7f.]{1,200}$")  # python-control forbids "."
 
 
 @dataclass(frozen=True)
@@ -89,89 +88,7 @@ class SystemFile:
         raise FileFormatError(self.path, "plant", "is missing (the file holds only a [target])")
 
 
-# -- validation helpers ----------------------------------------------------------------
-
-class _Ctx:
-    """Carries the file name so every error names file and key."""
-
-    def __init__(self, path: str):
-        self.path = path
-
-    def fail(self, key, reason) -> FileFormatError:
-        return FileFormatError(self.path, key, reason)
-
-    def table(self, value, key) -> dict:
-        if not isinstance(value, dict):
-            raise self.fail(key, f"must be a table, not {_kind(value)}")
-        return value
-
-    def number(self, value, key) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(key, f"must be a number, not {_kind(value)}")
-        try:
-            x = float(value)
-        except OverflowError:
-            raise self.fail(key, f"number {value} is too large") from None
-        if not math.isfinite(x):
-            raise self.fail(key, f"must be a finite number, got {x}")
-        return x
-
-    def vector(self, value, key) -> np.ndarray:
-        if not isinstance(value, list):
-            raise self.fail(key, f"must be a list of numbers, not {_kind(value)}")
-        if not value:
-            raise self.fail(key, "must not be empty")
-        return np.array([self.number(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float)
-
-    def matrix(self, value, key) -> np.ndarray:
-        if not isinstance(value, list):
-            raise self.fail(key, f"must be a list of rows, not {_kind(value)}")
-        if not value:
-            return np.zeros((0, 0))
-        rows = []
-        for i, row in enumerate(value):
-            if not isinstance(row, list):
-                raise self.fail(f"{key}[{i}]", f"must be a row (list of numbers), not {_kind(row)}")
-            rows.append([self.number(v, f"{key}[{i}][{j}]") for j, v in enumerate(row)])
-        widths = {len(r) for r in rows}
-        if len(widths) != 1:
-            raise self.fail(key, f"rows have different lengths {sorted(widths)}")
-        return np.array(rows, dtype=float)
-
-    def names(self, value, key) -> list[str]:
-        if not isinstance(value, list) or not value:
-            raise self.fail(key, "must be a non-empty list of signal names")
-        out = []
-        for i, v in enumerate(value):
-            if not isinstance(v, str) or not _NAME_OK.match(v):
-                raise self.fail(f"{key}[{i}]", "must be a name of 1-200 characters without '.' or "
-                                              "control characters")
-            out.append(v)
-        if len(set(out)) != len(out):
-            raise self.fail(key, "names must be distinct")
-        return out
-
-    def text(self, value, key) -> str:
-        if not isinstance(value, str):
-            raise self.fail(key, f"must be a string, not {_kind(value)}")
-        return value
-
-
-def _kind(v) -> str:
-    if isinstance(v, bool):
-        return "a boolean"
-    if isinstance(v, dict):
-        return "a table"
-    if isinstance(v, list):
-        return "a list"
-    if isinstance(v, str):
-        return "a string"
-    if isinstance(v, (int, float)):
-        return "a number"
-    return type(v).__name__
-
-
-def _polynomials(ctx: _Ctx, table: dict, key: str) -> tuple[np.ndarray, np.ndarray]:
+def _polynomials(ctx: Validator, table: dict, key: str) -> tuple[np.ndarray, np.ndarray]:
     """``(num, den)`` of one SISO entry given as ``num``/``den`` or ``expr``."""
     has_expr = "expr" in table
     has_coeffs = "num" in table or "den" in table
@@ -199,7 +116,7 @@ def _polynomials(ctx: _Ctx, table: dict, key: str) -> tuple[np.ndarray, np.ndarr
     return num, den
 
 
-def _lti(ctx: _Ctx, value, key: str, default_io: tuple[str, str]) -> control.LTI:
+def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]) -> control.LTI:
     table = ctx.table(value, key)
     entries = {}
     for k in table:
@@ -228,21 +145,8 @@ def _lti(ctx: _Ctx, value, key: str, default_io: tuple[str, str]) -> control.LTI
         for part in "ABCD":
             if part not in table:
                 raise ctx.fail(f"{key}.{part}", "is missing")
-        A, B, C, D = (ctx.matrix(table[p], f"{key}.{p}") for p in "ABCD")
-        if D.size == 0:
-            raise ctx.fail(f"{key}.D", "must not be empty")
+        A, B, C, D = ctx.state_space(*(ctx.matrix(table[p], f"{key}.{p}") for p in "ABCD"), prefix=f"{key}.")
         p, m = D.shape
-        n = A.shape[0]
-        if A.shape != (n, n):
-            raise ctx.fail(f"{key}.A", f"must be square, got {A.shape[0]}x{A.shape[1]}")
-        if n == 0:
-            if B.size or C.size:
-                raise ctx.fail(key, "A is empty, so B and C must be empty too")
-            B, C = np.zeros((0, m)), np.zeros((p, 0))
-        if B.shape != (n, m):
-            raise ctx.fail(f"{key}.B", f"must be {n}x{m} (A is {n}x{n}, D is {p}x{m}), got {B.shape[0]}x{B.shape[1]}")
-        if C.shape != (p, n):
-            raise ctx.fail(f"{key}.C", f"must be {p}x{n} (A is {n}x{n}, D is {p}x{m}), got {C.shape[0]}x{C.shape[1]}")
         inputs, outputs = _io_names(ctx, table, key, m, p, default_io)
         return control.ss(A, B, C, D, inputs=inputs, outputs=outputs)
 
@@ -254,8 +158,7 @@ def _lti(ctx: _Ctx, value, key: str, default_io: tuple[str, str]) -> control.LTI
             nrow, drow = [], []
             for c in range(1, m + 1):
                 if (r, c) not in entries:
-                    name = f"G{r}{c}" if r < 10 and c < 10 else f"G{r}_{c}"
-                    raise ctx.fail(f"{key}.{name}", "is missing (write num = [0], den = [1] for a zero entry)")
+                    raise ctx.fail(f"{key}.{entry_key(r - 1, c - 1, p, m)}", "is missing (write num = [0], den = [1] for a zero entry)")
                 ek = entries[(r, c)]
                 sub = ctx.table(table[ek], f"{key}.{ek}")
                 for k in sub:
@@ -287,7 +190,7 @@ def _io_names(ctx, table, key, m, p, default_io):
     return names
 
 
-def _physical(ctx: _Ctx, doc: dict) -> ActuatorModel:
+def _physical(ctx: Validator, doc: dict) -> ActuatorModel:
     values = {}
     for section in ("actuator", "specimen"):
         if section not in doc:
@@ -344,7 +247,7 @@ def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:
     >>> f.plant.num[0][0].tolist(), f.plant.den[0][0].tolist()
     ([1.0], [1.0, 1.0])
     """
-    ctx = _Ctx(str(path))
+    ctx = Validator(str(path))
     if not isinstance(doc, dict):
         raise ctx.fail(None, "must hold a table at the top level")
     for k in doc:
@@ -459,11 +362,9 @@ def _lti_table(sys: control.LTI, default_io: tuple[str, str]) -> dict:
         return table
     table.setdefault("inputs", inputs)
     table.setdefault("outputs", outputs)
-    wide = sys.noutputs > 9 or sys.ninputs > 9
     for r in range(sys.noutputs):
         for c in range(sys.ninputs):
-            name = f"G{r + 1}_{c + 1}" if wide else f"G{r + 1}{c + 1}"
-            table[name] = {"num": [float(v) for v in strip(sys.num[r][c])],
+            table[entry_key(r, c, sys.noutputs, sys.ninputs)] = {"num": [float(v) for v in strip(sys.num[r][c])],
                            "den": [float(v) for v in strip(sys.den[r][c])]}
     return table
 
