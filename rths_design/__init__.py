@@ -17,7 +17,17 @@ NonlinearActuator, simulate_actuator           nonlinear model for simulation
 
 Linear facts (``rths_design.lti``)
 ----------------------------------
-frequency_response, equivalent_delay, modal_summary
+frequency_response, equivalent_delay, modal_summary, tracking_loop
+
+Synthesis (``rths_design.synthesis``)
+-------------------------------------
+ncfsyn, NcfResult                              McFarlane-Glover NCF controller, eqs. (6.3)-(6.11)
+loopshape, LoopShapingDesign                   verified Sec. 6.2 tracking design, exported at fs
+
+RTHS prediction (``rths_design.rths``)
+--------------------------------------
+SdofPartition                                  numerical + experimental parts (Table 7.1)
+sampled_stability                              sampled-data RTHS loop stability sweep
 
 Errors (``rths_design.exceptions``)
 -----------------------------------
@@ -31,11 +41,14 @@ from .exceptions import (FileFormatError, InputError, NumericalError, ParameterE
                          RthsDesignError, SimulationDiverged)
 from .io import (load_controller, load_system, parse_rational, read_controller,  # noqa: E402
                  read_system_file, save_controller, save_system)
-from .lti import equivalent_delay, frequency_response, modal_summary  # noqa: E402
+from .lti import equivalent_delay, frequency_response, modal_summary, tracking_loop  # noqa: E402
 from .plants import TABLE_4_1, ActuatorModel, NonlinearActuator, simulate_actuator  # noqa: E402
+from .rths import SdofPartition, sampled_stability  # noqa: E402
+from .synthesis import LoopShapingDesign, NcfResult, loopshape, ncfsyn  # noqa: E402
 
 __all__ = ["__version__", "load_system", "read_system_file", "save_system", "load_controller",
            "read_controller", "save_controller", "parse_rational", "ActuatorModel", "TABLE_4_1",
            "NonlinearActuator", "simulate_actuator", "frequency_response", "equivalent_delay",
-           "modal_summary", "RthsDesignError", "InputError", "FileFormatError", "ParameterError",
+           "modal_summary", "tracking_loop", "ncfsyn", "NcfResult", "loopshape", "LoopShapingDesign",
+           "SdofPartition", "sampled_stability", "RthsDesignError", "InputError", "FileFormatError", "ParameterError",
            "NumericalError", "SimulationDiverged"]

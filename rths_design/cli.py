@@ -16,13 +16,12 @@ import traceback
 import numpy as np
 
 from . import __version__
-from .exceptions import InputError, NotYetAvailable, RthsDesignError
+from .exceptions import InputError, NotYetAvailable, NumericalError, RthsDesignError
 
 __all__ = ["main", "run"]
 
 #: Subcommands of interfaces.md section 4 whose issues have not landed yet.
 _PLANNED = {
-    "design": "H-infinity loop-shaping synthesis",
     "identify": "identification from measured records",
     "pdc": "uncertainty sets and performance degradation curves",
     "analyze": "RTHS stability and error prediction",
@@ -57,17 +56,31 @@ def _build_parser() -> argparse.ArgumentParser:
     conv.add_argument("source", metavar="IN")
     conv.add_argument("dest", metavar="OUT")
 
-    d = sub.add_parser("design", help="design an outer-loop controller for PLANT (not yet available)")
-    d.add_argument("plant", metavar="PLANT")
+    d = sub.add_parser("design", help="design, verify and export an outer-loop tracking controller "
+                                      "for PLANT (H-infinity loop shaping, seed Ch. 6 and 8)")
+    d.add_argument("plant", metavar="PLANT", help="plant file (.toml, .json, .mat); a [target] "
+                                                  "table in it is used as the target loop")
     d.add_argument("--method", choices=["hinf", "inverse", "model-based", "none"], default="hinf")
-    d.add_argument("--fs", type=float, default=1024.0, metavar="HZ")
+    d.add_argument("--fs", type=float, default=1024.0, metavar="HZ", help="loop rate (default 1024)")
     g = d.add_mutually_exclusive_group()
-    g.add_argument("--target", metavar="FILE")
-    g.add_argument("--bandwidth", type=float, metavar="HZ")
-    d.add_argument("--filter-cutoff", type=float, metavar="HZ")
-    d.add_argument("--out", metavar="CTRL.json")
-    d.add_argument("--plot", metavar="FIG.png")
-    d.add_argument("--json", metavar="SUMMARY.json")
+    g.add_argument("--target", metavar="FILE", help="file whose [target] table is the target loop Gd")
+    g.add_argument("--bandwidth", type=float, metavar="HZ",
+                   help="bandwidth f_b of the seed's eq. 6.16 target (default: eq. 6.16, 60.5 Hz)")
+    d.add_argument("--filter-cutoff", type=_cutoff, default=50.0, metavar="HZ",
+                   help="Butterworth feedback filter cutoff, or 'none' (default 50)")
+    d.add_argument("--filter-order", type=int, default=2, metavar="N", help="filter order (default 2)")
+    d.add_argument("--rolloff", type=float, metavar="HZ",
+                   help="pre-compensator roll-off (default min(400, 0.4 fs))")
+    gg = d.add_mutually_exclusive_group()
+    gg.add_argument("--gamma", type=float, metavar="G", help="H-infinity tolerance (> gamma_min)")
+    gg.add_argument("--gamma-factor", type=float, default=1.1, metavar="F",
+                    help="gamma = F gamma_min (default 1.1)")
+    d.add_argument("--order", type=int, metavar="N", help="reduce H to N states (balanced truncation)")
+    d.add_argument("--prewarp", type=float, metavar="HZ", help="Tustin prewarp frequency")
+    d.add_argument("--out", metavar="CTRL.json", help="controller file, .json or .mat "
+                                                       "(default PLANT-stem_controller.json here)")
+    d.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 6.9/6.10 (8.4 for MIMO)")
+    d.add_argument("--json", metavar="SUMMARY.json", help="write the design summary as JSON")
 
     i = sub.add_parser("identify", help="fit a plant to measured records (not yet available)")
     i.add_argument("data", nargs="+", metavar="DATA.csv")
@@ -111,6 +124,102 @@ def _band(text: str) -> tuple[float, float]:
 
 def _fmt(x: float) -> str:
     return f"{x:.6g}"
+
+
+def _cutoff(text: str):
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a frequency in Hz or 'none', got {text!r}") from None
+
+
+#: Frequencies (Hz) at which the design command reports the closed loop.
+_REPORT_HZ = (1.0, 5.0, 10.0, 20.0, 25.0)
+
+
+def _design(args) -> int:
+    from pathlib import Path
+
+    from .io import read_system_file, save_controller
+    from .io._files import atomic_write, json_dumps
+    from .io.systems import load_system
+    from .synthesis import loopshape
+
+    if args.method != "hinf":
+        raise NotYetAvailable(f"--method {args.method} is not available in rths-design "
+                              f"{__version__} yet (the compensators are still to be built); "
+                              "use --method hinf")
+    f = read_system_file(args.plant)
+    if f.plant is None and f.actuator is None:
+        raise InputError(f"{args.plant}: holds no [plant] or [actuator] to design for")
+    G = f.system
+    if args.target:
+        target, target_name = load_system(args.target, "target"), f"[target] of {args.target}"
+    elif args.bandwidth is not None:
+        target, target_name = None, f"seed eq. 6.16 family at f_b = {args.bandwidth:g} Hz"
+    elif f.target is not None:
+        target, target_name = f.target, f"[target] of {args.plant}"
+    else:
+        target, target_name = None, "seed eq. 6.16" if G.ninputs == 1 else "seed eq. 8.5 (diagonal)"
+    for name in ("fs", "rolloff", "bandwidth", "prewarp", "gamma", "gamma_factor"):
+        v = getattr(args, name)
+        if v is not None and not np.isfinite(v):
+            raise InputError(f"--{name.replace('_', '-')} must be a finite number, got {v}")
+    d = loopshape(G, target, bandwidth_hz=args.bandwidth, rolloff_hz=args.rolloff,
+                  filter_cutoff_hz=args.filter_cutoff, filter_order=args.filter_order,
+                  gamma=args.gamma, gamma_factor=args.gamma_factor, fs=args.fs,
+                  prewarp_hz=args.prewarp, order=args.order)
+    out = Path(args.out) if args.out else Path(f"{Path(args.plant).stem}_controller.json")
+    summary = d.summary()
+    summary["target"] = target_name
+    m = G.ninputs
+    T = d.closed_loop(list(_REPORT_HZ))
+    table = [{"f_hz": fz, "magnitude": [[float(abs(T[i, j, k])) for j in range(m)] for i in range(m)],
+              "phase_deg": [[float(np.degrees(np.angle(T[i, j, k]))) for j in range(m)]
+                            for i in range(m)]} for k, fz in enumerate(_REPORT_HZ)]
+    figure = None
+    if args.plot:   # drawn before anything is written, so a failure leaves no partial set
+        from .plotting import design_figure, figure_format
+        figure_format(args.plot)
+        figure = design_figure(d, title=f"{Path(args.plant).name}: ")
+    save_controller(out, d.discrete, kind="hinf-loopshaping", fs=d.fs, design=summary,
+                    description=f"H-infinity loop shaping for {args.plant}")
+    units = f" ({f.units})" if f.units else ""
+    lines = [f"{args.plant}: {m} actuator(s){units}; plant order {d.plant.nstates}",
+             f"  target loop: {target_name}; pre-compensator roll-off "
+             f"{summary['rolloff_hz']:g} Hz (order {summary['rolloff_order']})",
+             f"  gamma_min {d.gamma_min:.4f} (epsilon_max {d.epsilon_max:.4f}), gamma {d.gamma:.4f}, "
+             f"achieved NCF margin {d.margin:.4f} of the shaped loop",
+             "  feedback filter: " + (f"Butterworth order {args.filter_order} at "
+                                       f"{args.filter_cutoff:g} Hz" if args.filter_cutoff else "none")
+             + f"; NCF margin of the final loop b(G, H Fs) {d.plant_margin:.4f}",
+             f"  Riccati residuals {summary['riccati_residual_X']:.1e} (X), "
+             f"{summary['riccati_residual_Z']:.1e} (Z); G W = Gd R to {d.shaping_error:.1e}",
+             f"  controller: {d.order} states, Tustin at {d.fs:g} Hz; sampled loop spectral radius "
+             f"{d.discrete_spectral_radius:.5f} (stable)",
+             "  sampled closed loop x_m/x_d:   f (Hz)   magnitude   phase (deg)"]
+    for row in table:
+        for i in range(m):
+            lab = f"T{i + 1}{i + 1} " if m > 1 else ""
+            lines.append(f"  {lab:>30}{row['f_hz']:8g}   {row['magnitude'][i][i]:9.4f}   "
+                         f"{row['phase_deg'][i][i]:9.2f}")
+    if m > 1:
+        worst = max(row["magnitude"][i][j] for row in table for i in range(m) for j in range(m) if i != j)
+        lines.append(f"  largest coupling |T_ij| (i != j) at those frequencies: {worst:.2e}")
+    lines.append(f"  wrote {out}")
+    if figure is not None:
+        from .plotting import save_figure
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
+                  **summary, "closed_loop": table}
+        atomic_write(args.json, json_dumps(record))
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0
 
 
 def _info(args) -> int:
@@ -182,11 +291,17 @@ def main(argv: list[str] | None = None) -> int:
             return _info(args)
         if args.command == "convert":
             return _convert(args)
+        if args.command == "design":
+            return _design(args)
         raise NotYetAvailable(f"'{args.command}' is not available in rths-design {__version__} yet "
                               f"({_PLANNED[args.command]} is still to be built)")
     except InputError as exc:
         print(f"rths-design {args.command}: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
+    except NumericalError as exc:
+        print(f"rths-design {args.command}: numerical failure: {' '.join(str(exc).split())}",
+              file=sys.stderr)
+        return 1
     except (RthsDesignError, Exception) as exc:  # noqa: BLE001 - the last line of defence
         if os.environ.get("RTHS_DESIGN_DEBUG"):
             traceback.print_exc()

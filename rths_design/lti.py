@@ -15,11 +15,14 @@ import numpy as np
 
 from .exceptions import InputError
 
-__all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary"]
+__all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary",
+           "tracking_loop", "balance"]
 
 
 def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
     """Complex response ``G(j 2 pi f)``, shape ``(outputs, inputs, len(f))``.
+
+    A discrete-time system (``dt > 0``) is evaluated at ``z = exp(j 2 pi f dt)``.
 
     Examples
     --------
@@ -30,6 +33,8 @@ def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
     """
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     s = 2j * np.pi * f
+    if G.dt not in (0, None) and G.dt is not True:
+        s = np.exp(s * G.dt)
     if isinstance(G, control.TransferFunction):
         out = np.empty((G.noutputs, G.ninputs, f.size), dtype=complex)
         for r in range(G.noutputs):
@@ -118,3 +123,74 @@ def modal_summary(G: control.LTI) -> ModalSummary:
     dc = np.where(np.isfinite(dc), dc.real, np.inf)
     return ModalSummary(poles=poles, natural_frequencies_hz=mag / (2 * np.pi), damping_ratios=zeta,
                         stable=bool(np.all(poles.real < 0)), dc_gain=dc, order=order)
+
+
+def tracking_loop(G: control.LTI, K: control.LTI) -> control.StateSpace:
+    """Closed loop ``x_d -> x_m`` of a plant with a two-input tracking controller.
+
+    ``K`` maps ``[x_d; x_m]`` to ``x_c`` (the controller-file convention of
+    interfaces.md section 2, feedback sign inside ``K``); ``x_m = G x_c``. Both
+    must share the time base (continuous, or the same ``dt``). The result's
+    poles are the loop's poles: it is realized without cancellation.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([1], [1, 1])
+    >>> K = control.ss([], [], [], [[10.0, -10.0]])      # x_c = 10 (x_d - x_m)
+    >>> T = tracking_loop(G, K)
+    >>> round(float(T.dcgain()), 4), T.poles().round(4).tolist()
+    (0.9091, [(-11+0j)])
+    """
+    P, C = control.ss(G), control.ss(K)
+    m, p = P.ninputs, P.noutputs
+    if (C.ninputs, C.noutputs) != (2 * p, m):
+        raise InputError(f"the controller must map {2 * p} inputs [x_d; x_m] to {m} outputs x_c, "
+                         f"got {C.ninputs} -> {C.noutputs}")
+    if (P.dt or 0) != (C.dt or 0):
+        raise InputError(f"plant (dt = {P.dt}) and controller (dt = {C.dt}) differ in time base")
+    Bd, Bm = C.B[:, :p], C.B[:, p:]
+    Dd, Dm = C.D[:, :p], C.D[:, p:]
+    try:
+        E = np.linalg.inv(np.eye(p) - P.D @ Dm)
+    except np.linalg.LinAlgError:
+        raise InputError("the loop is ill-posed (I - D_G D_m is singular)") from None
+    n, nk = P.nstates, C.nstates
+    # x_m = E (C x + D Ck xk + D Dd x_d); x_c = Ck xk + Dd x_d + Dm x_m
+    Cm = E @ np.hstack([P.C, P.D @ C.C])
+    Dmd = E @ P.D @ Dd
+    Cc = np.hstack([np.zeros((m, n)), C.C]) + Dm @ Cm
+    Dc = Dd + Dm @ Dmd
+    A = np.block([[P.A, np.zeros((n, nk))], [np.zeros((nk, n)), C.A]]) + np.vstack([P.B @ Cc, Bm @ Cm])
+    B = np.vstack([P.B @ Dc, Bd + Bm @ Dmd])
+    return control.ss(A, B, Cm, Dmd, P.dt if P.dt else 0)
+
+
+def balance(sys: control.StateSpace) -> control.StateSpace:
+    """The same system after a diagonal state scaling that balances ``[A B; C 0]`` (SLICOT tb01id).
+
+    Realizations built from polynomials (companion forms, products of
+    several 4th-order plants) can have ``cond(A)`` near 1e14; discretizing or
+    evaluating them then loses digits. A diagonal similarity (MATLAB: ssbal)
+    changes no transfer function; every synthesized controller is balanced
+    before it is discretized. ``B`` and ``C`` take part in the balancing so
+    that no input or output direction is scaled away.
+
+    Examples
+    --------
+    >>> import control
+    >>> S = control.ss([[-1.0, 1e6], [0.0, -2.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])
+    >>> B = balance(S)
+    >>> float(abs(B.A).max()) < 1e4, round(float(B.dcgain()), 6) == round(float(S.dcgain()), 6)
+    (True, True)
+    """
+    import slycot
+
+    S = control.ss(sys)
+    n, m, p = S.nstates, S.ninputs, S.noutputs
+    if n == 0:
+        return S
+    # Fortran-ordered copies: the SLICOT routine works in place
+    A, B, C = (np.array(M, dtype=float, order="F", copy=True) for M in (S.A, S.B, S.C))
+    _, A, B, C, _ = slycot.tb01id(n, m, p, 0.0, A, B, C, job="A")
+    return control.ss(A, B, C, S.D, S.dt, inputs=S.input_labels, outputs=S.output_labels)

@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 from rths_design.io._files import atomic_write
+from rths_design.plotting import save_figure as _save_figure
 
 
 def save_figure(fig, path: Path) -> str:
     """Save a matplotlib figure as PNG through a temporary file; returns the file name."""
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    atomic_write(path, buf.getvalue())
+    _save_figure(fig, path)
     return path.name
 
 
@@ -20,7 +18,8 @@ def write_page(path: Path, title: str, command: str, rows, figures, notes=()) ->
     """A report page: the command that made it, a 'quantity | seed | ours | note' table, figures."""
     lines = [f"# {title}", "", f"Regenerate: `{command}`", "",
              "| quantity | seed | ours | note |", "|---|---|---|---|"]
-    lines += [f"| {q} | {s} | {o} | {n} |" for q, s, o, n in rows]
+    cell = lambda x: str(x).replace("|", "\\|")  # noqa: E731 - a '|' in a cell would split it
+    lines += [f"| {cell(q)} | {cell(s)} | {cell(o)} | {cell(n)} |" for q, s, o, n in rows]
     lines.append("")
     lines += [f"- {n}" for n in notes]
     if notes:

@@ -4,12 +4,15 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from rths_design import __version__
 from rths_design.cli import main
+from rths_design.io import load_controller, load_system
+from rths_design.synthesis import loopshape
 
 
 def test_help_and_version(capsys):
@@ -47,7 +50,7 @@ def test_convert_round_trip(examples, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv", [
-    ["design", "examples/frame_eq6_17.toml"],
+    ["design", "examples/frame_eq6_17.toml", "--method", "inverse"],
     ["identify", "data.csv", "--poles", "4"],
     ["pdc", "examples/actuator_table4_1.toml", "--param", "Kp"],
     ["analyze", "x"], ["simulate", "x"],
@@ -89,3 +92,65 @@ def test_console_script_runs_as_a_process(examples):
     bad = subprocess.run([sys.executable, "-m", "rths_design", "info", "does-not-exist.toml"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "does-not-exist.toml" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_design_writes_a_verified_controller_that_loads_back(examples, tmp_path, capsys):
+    out, summ, fig = tmp_path / "k.json", tmp_path / "s.json", tmp_path / "f.png"
+    argv = ["design", str(examples / "frame_eq6_17.toml"), "--out", str(out), "--json", str(summ),
+            "--plot", str(fig)]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert "gamma_min" in text and "10 states" in text and "x_c, x_m in inches" in text
+    doc = json.loads(out.read_text())
+    assert doc["kind"] == "hinf-loopshaping" and doc["fs"] == 1024.0
+    assert doc["inputs"] == ["x_d", "x_m"] and doc["outputs"] == ["x_c"]
+    assert doc["design"]["gamma"] > doc["design"]["gamma_min"]
+    rec = json.loads(summ.read_text())
+    assert [row["f_hz"] for row in rec["closed_loop"]] == [1.0, 5.0, 10.0, 20.0, 25.0]
+    assert fig.stat().st_size > 10000
+    K = load_controller(out)
+    d = loopshape(load_system(examples / "frame_eq6_17.toml"))
+    assert np.array_equal(K.A, d.discrete.A) and np.array_equal(K.D, d.discrete.D)
+
+
+def test_design_mimo_and_physical_plants(examples, tmp_path, capsys):
+    out = tmp_path / "k2.mat"
+    assert main(["design", str(examples / "two_floor_eq8_4.toml"), "--target",
+                 str(examples / "target_eq8_5.toml"), "--out", str(out)]) == 0
+    assert "largest coupling" in capsys.readouterr().out
+    K = load_controller(out)
+    assert K.ninputs == 4 and K.noutputs == 2
+    assert main(["design", str(examples / "actuator_table4_1.toml"), "--out",
+                 str(tmp_path / "a.json"), "--filter-cutoff", "none"]) == 0
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--fs", "-5"], "fs"),
+    (["--rolloff", "900"], "Nyquist"),
+    (["--gamma", "1.0"], "gamma"),
+    (["--filter-cutoff", "fast"], "filter-cutoff"),
+    (["--target", "examples/frame_eq6_17.toml"], "target"),
+    (["--bandwidth", "nan"], "bandwidth"),
+])
+def test_design_bad_arguments_exit_2(extra, needle, examples, tmp_path, capsys):
+    extra = [str(examples.parent / x) if x.startswith("examples/") else x for x in extra]
+    assert main(["design", str(examples / "frame_eq6_17.toml"), "--out", str(tmp_path / "k.json"),
+                 *extra]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err and err.count("\n") == 1
+    assert not (tmp_path / "k.json").exists()
+
+
+def test_design_failed_verification_exits_1_with_the_reason(examples, tmp_path, capsys):
+    assert main(["design", str(examples / "frame_eq6_17.toml"), "--order", "2",
+                 "--out", str(tmp_path / "k.json")]) == 1
+    err = capsys.readouterr().err
+    assert "numerical failure" in err and "after reduction to 2 states" in err
+    assert not (tmp_path / "k.json").exists()
+
+
+def test_design_refuses_an_unknown_figure_type_before_writing(examples, tmp_path, capsys):
+    out = tmp_path / "k.json"
+    assert main(["design", str(examples / "frame_eq6_17.toml"), "--out", str(out),
+                 "--plot", str(tmp_path / "f.gif")]) == 2
+    assert "unsupported figure type '.gif'" in capsys.readouterr().err and not out.exists()

@@ -23,3 +23,13 @@ def test_ch4_numbers_are_the_seeds(tmp_path):
     assert 12 <= r["delay_eq6_17_ms"] <= 13
     assert r["peak_by_kp"][4.5] > r["peak_by_kp"][3.0] > r["peak_by_kp"][1.5]
     assert r["friction_gap_pct"][0.01] > r["friction_gap_pct"][0.1]
+
+
+def test_ch6_numbers(tmp_path):
+    """The loop-shaping study reports the figures the tests check (reduced sweep)."""
+    r = STUDIES["ch6_hinf"].run(tmp_path, quick=True)
+    assert abs(r["sp93_gamma_min"] - 2.34) < 0.01 and abs(r["eq616_gamma_min"] - 1.657) < 0.005
+    assert r["band_lag_deg"] < 3 and r["mimo_coupling"] < 0.1 and r["g_on_rho"] < 1
+    limits = r["rths_limit_hz"]
+    assert limits["no outer loop"] is None
+    assert limits["retuned (Fs 90 Hz, f_b = 100 Hz)"] >= 25

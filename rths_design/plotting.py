@@ -1,0 +1,136 @@
+"""Matplotlib figures used by the command line and the studies.
+
+Every figure has labelled axes with units, a legend, log-frequency axes in Hz
+and the seed's figure number in its title. Figures are written atomically
+(:func:`save_figure`). The non-interactive Agg backend is used, so no display
+is needed.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .exceptions import InputError  # noqa: E402
+from .io._files import atomic_write  # noqa: E402
+from .lti import frequency_response  # noqa: E402
+
+__all__ = ["save_figure", "figure_format", "design_figure"]
+
+
+#: Figure file types, by suffix.
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+def figure_format(path) -> str:
+    """The figure format named by ``path``'s suffix, or an :class:`InputError`."""
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in FIGURE_FORMATS:
+        raise InputError(f"{path}: unsupported figure type {('.' + fmt) if fmt else '(none)'!r} "
+                         f"(use {', '.join('.' + f for f in FIGURE_FORMATS)})")
+    return fmt
+
+
+def save_figure(fig, path) -> None:
+    """Write ``fig`` (PNG, PDF or SVG by suffix) through a temporary file (never half-written)."""
+    fmt = figure_format(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    atomic_write(path, buf.getvalue())
+
+
+def _db(x):
+    return 20 * np.log10(np.maximum(np.abs(x), 1e-300))
+
+
+def design_figure(design, f_hz=None, title: str = ""):
+    """Seed Figs. 6.9/6.10 (SISO) or Fig. 8.4-style singular values (MIMO) of a loop-shaping design.
+
+    Parameters
+    ----------
+    design : rths_design.synthesis.LoopShapingDesign
+    f_hz : array_like, optional
+        Frequency grid (default 0.1 Hz to the Nyquist frequency).
+    title : str
+        Prefix of the figure title (e.g. the plant file).
+    """
+    fs = design.fs
+    f = np.logspace(-1, np.log10(0.999 * fs / 2), 500) if f_hz is None else np.asarray(f_hz, float)
+    G = frequency_response(design.plant, f)
+    Gd = frequency_response(design.target, f)
+    L = design.loop(f)
+    m = G.shape[0]
+    I = np.eye(m)[:, :, None]
+    Lt = L.transpose(2, 0, 1)
+    S = np.linalg.inv(np.eye(m) + Lt).transpose(1, 2, 0)
+    T = I - S
+    Y = design.closed_loop(f, discrete=False)
+    Y0 = design.closed_loop(f, discrete=False, feedback_filter=False)
+    Yz = design.closed_loop(f)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
+    (a1, a2), (a3, a4) = axes
+    if m == 1:
+        a1.semilogx(f, _db(G[0, 0]), label="plant G")
+        a1.semilogx(f, _db(Gd[0, 0]), "--", label="target loop Gd")
+        a1.semilogx(f, _db(L[0, 0]), label="loop G H")
+        a1.semilogx(f, _db(T[0, 0]), label="T_s")
+        a1.semilogx(f, _db(S[0, 0]), label="S_s")
+        a1.set_title(f"{title}loop shape (seed Fig. 6.9)")
+        for ax, data, lab in ((a2, G, "plant G"), (a2, Y0, "closed loop without Fs"),
+                              (a2, Y, "closed loop with Fs"), (a2, Yz, f"sampled at {fs:g} Hz")):
+            ax.semilogx(f, np.abs(data[0, 0]), label=lab)
+        a2.set_title("closed-loop magnitude x_m/x_d (seed Fig. 6.10)")
+        a2.set_ylabel("magnitude (in/in)")
+        for data, lab in ((G, "plant G"), (Y0, "closed loop without Fs"), (Y, "closed loop with Fs"),
+                          (Yz, f"sampled at {fs:g} Hz")):
+            a3.semilogx(f, np.degrees(np.unwrap(np.angle(data[0, 0]))), label=lab)
+        a3.set_title("closed-loop phase (seed Fig. 6.10)")
+        a3.set_ylabel("phase (deg)")
+        a3.set_ylim(-360, 90)
+        err = np.abs(Yz[0, 0] - 1)
+        a4.loglog(f, np.maximum(err, 1e-6), label="|1 - x_m/x_d| (sampled)")
+        a4.loglog(f, np.maximum(np.abs(G[0, 0] - 1), 1e-6), "--", label="|1 - G| (plant alone)")
+        a4.set_title("tracking error magnitude")
+        a4.set_ylabel("|error| (in/in)")
+    else:
+        sv = lambda M: np.linalg.svd(M.transpose(2, 0, 1), compute_uv=False)  # noqa: E731
+        for data, lab, ls in ((G, "plant G", "-"), (Gd, "target Gd", "--"), (L, "loop G H", "-"),
+                              (T, "T_s", "-"), (S, "S_s", "-")):
+            s = sv(data)
+            line, = a1.semilogx(f, _db(s[:, 0]), ls, label=f"{lab} (max, min)")
+            a1.semilogx(f, _db(s[:, -1]), ls, color=line.get_color(), alpha=0.5)
+        a1.set_title(f"{title}singular values (seed Fig. 8.4)")
+        for i in range(m):
+            for j in range(m):
+                a2.semilogx(f, np.abs(Yz[i, j]), "-" if i == j else ":", label=f"|T{i + 1}{j + 1}|")
+        a2.set_title(f"closed-loop x_m/x_d, sampled at {fs:g} Hz")
+        a2.set_ylabel("magnitude (in/in)")
+        for i in range(m):
+            a3.semilogx(f, np.degrees(np.unwrap(np.angle(Yz[i, i]))), label=f"T{i + 1}{i + 1}")
+            a3.semilogx(f, np.degrees(np.unwrap(np.angle(G[i, i]))), "--", label=f"G{i + 1}{i + 1}")
+        a3.set_title("diagonal phase")
+        a3.set_ylabel("phase (deg)")
+        a3.set_ylim(-360, 90)
+        for i in range(m):
+            for j in range(m):
+                if i != j:
+                    a4.loglog(f, np.maximum(np.abs(Yz[i, j]), 1e-8), label=f"|T{i + 1}{j + 1}| (sampled)")
+                    a4.loglog(f, np.maximum(np.abs(G[i, j]), 1e-8), "--", label=f"|G{i + 1}{j + 1}| (plant)")
+        a4.set_title("coupling")
+        a4.set_ylabel("magnitude (in/in)")
+    a1.set_ylabel("magnitude (dB)")
+    for ax in axes.ravel():
+        ax.set_xlabel("frequency (Hz)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"H-infinity loop shaping: gamma {design.gamma:.3f} (gamma_min {design.gamma_min:.3f}), "
+                 f"controller {design.order} states at {fs:g} Hz")
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,398 @@
+"""H-infinity loop shaping for actuator tracking (seed Sec. 6.2, Fig. 6.2; Ch. 8 for MIMO).
+
+The four design steps of Sec. 6.2:
+
+1. a target loop ``Gd`` (eq. 6.16 by default) and a pre-compensator ``W``
+   with ``G W = Gd R`` (:func:`~rths_design.synthesis.precompensator.inverse_precompensator`:
+   exact inverse with a roll-off ``R`` far above the tracking band);
+2. the McFarlane-Glover controller ``K_inf`` of the shaped plant for
+   ``gamma = 1.1 gamma_min`` (:func:`~rths_design.synthesis.ncf.ncfsyn`);
+3. ``H = W K_inf``;
+4. a unity-gain Butterworth low-pass ``Fs`` in the feedback path:
+   ``x_c = H (x_d - Fs x_m)``, closed loop ``x_m / x_d = (I + G H Fs)^-1 G H``
+   (eq. 6.13).
+
+The result is verified before it is returned (internal stability of the
+continuous loop, achieved margins, Riccati residuals, the accuracy of
+``G W = Gd R``, and the discrete loop at ``fs`` with the plant behind a
+zero-order hold) and exported as the two-input discrete controller of
+interfaces.md section 2 (Tustin at ``fs``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import scipy.signal
+
+from ..exceptions import NumericalError, ParameterError
+from ..io.controller import controller_signal_names
+from ..lti import balance, frequency_response, tracking_loop
+from ._checks import as_statespace
+from .discretize import check_rate, tustin, zoh
+from .ncf import DEFAULT_GAMMA_FACTOR, NcfResult, four_block, ncf_margin, ncfsyn
+from .precompensator import Precompensator, inverse_precompensator
+
+__all__ = ["LoopShapingDesign", "loopshape", "seed_target", "butterworth",
+           "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ"]
+
+#: Seed eq. (6.16): ``Gd = 2.39e5 / (s^2 + 628.32 s + 3.95e3)``.
+SEED_TARGET = (2.39e5, (1.0, 628.32, 3.95e3))
+#: Roll-off of the pre-compensator (Hz) at 1024 Hz; see :func:`loopshape` for the choice.
+DEFAULT_ROLLOFF_HZ = 400.0
+#: At other loop rates the default roll-off is this fraction of ``fs`` when lower.
+ROLLOFF_FRACTION_OF_FS = 0.4
+#: Seed Sec. 6.3: 2nd-order Butterworth at 50 Hz.
+DEFAULT_FILTER_CUTOFF_HZ = 50.0
+
+
+def seed_target(bandwidth_hz: float | None = None, channels: int = 1) -> control.TransferFunction:
+    """Target loop of seed eq. (6.16), optionally moved to another bandwidth.
+
+    Eq. (6.16) is ``2.39e5 / (s^2 + 628.32 s + 3.95e3)``: a leaky integrator
+    ``2 pi f_b / (s + 2 pi f_l)`` with ``f_l = 1.0 Hz`` times a pole at
+    ``f_r = 100 Hz`` (``628.32 = 2 pi 100``), where ``f_b = 2.39e5 / (628.32 * 2 pi)
+    = 60.5 Hz`` is the frequency at which the integrator alone has unit gain.
+    **Decision**: ``bandwidth_hz`` sets ``f_b`` (the numerator) and keeps the
+    two poles, so the shape (slopes, phase at crossover) is the seed's and only
+    the loop gain moves. ``channels > 1`` gives the diagonal target of eq. (8.5).
+
+    Examples
+    --------
+    >>> Gd = seed_target()
+    >>> round(float(Gd.dcgain()), 2)
+    60.51
+    >>> round(float(seed_target(30.0).dcgain()), 2)       # f_b / f_l with f_l = 1.0005 Hz
+    29.98
+    """
+    num, den = SEED_TARGET
+    if bandwidth_hz is not None:
+        f_b = check_rate(bandwidth_hz, "bandwidth_hz")
+        num = 2 * math.pi * f_b * den[1]
+    if not (isinstance(channels, int) and channels >= 1):
+        raise ParameterError("channels", f"must be a positive integer, got {channels!r}")
+    if channels == 1:
+        return control.tf([num], list(den))
+    nums = [[[num] if i == j else [0.0] for j in range(channels)] for i in range(channels)]
+    dens = [[list(den) if i == j else [1.0] for j in range(channels)] for i in range(channels)]
+    return control.tf(nums, dens)
+
+
+def butterworth(cutoff_hz: float, order: int = 2, channels: int = 1) -> control.StateSpace:
+    """Unity-gain analog Butterworth low-pass ``Fs`` (``channels`` copies on the diagonal).
+
+    Examples
+    --------
+    >>> Fs = butterworth(50.0)
+    >>> round(float(Fs.dcgain()), 12), round(abs(complex(Fs(2j * math.pi * 50.0))), 6)
+    (1.0, 0.707107)
+    """
+    wc = 2 * math.pi * check_rate(cutoff_hz, "filter_cutoff_hz")
+    if not (isinstance(order, int) and 1 <= order <= 8):
+        raise ParameterError("filter_order", f"must be an integer 1-8, got {order!r}")
+    b, a = scipy.signal.butter(order, wc, analog=True)
+    one = control.ss(control.tf(b, a))
+    return control.append(*([one] * channels)) if channels > 1 else one
+
+
+@dataclass(frozen=True)
+class LoopShapingDesign:
+    """A verified loop-shaping tracking controller (result of :func:`loopshape`).
+
+    Attributes
+    ----------
+    plant, target : control.StateSpace
+        ``G`` and ``Gd``.
+    precompensator : Precompensator
+        ``W`` and the exactly shaped plant ``Gd R``.
+    ncf : NcfResult
+        The NCF synthesis on ``G W`` (``gamma``, ``gamma_min``, ``margin``, ...).
+    H : control.StateSpace
+        ``W K_inf`` (reduced if ``order`` was given), continuous.
+    Fs : control.StateSpace or None
+        Feedback filter, continuous (None when no filter).
+    controller : control.StateSpace
+        Continuous two-input controller ``[x_d; x_m] -> x_c``, ``H [I, -Fs]``.
+    discrete : control.StateSpace
+        ``controller`` by Tustin at ``fs`` (what is exported).
+    fs : float
+        Loop rate (Hz).
+    plant_margin : float
+        NCF margin ``b(G, H Fs)`` of the actual feedback loop.
+    discrete_spectral_radius : float
+        Largest closed-loop pole magnitude of the sampled loop (plant by ZOH).
+    shaping_error : float
+        ``max |G W - Gd R| / max |Gd R|`` on the check grid.
+    tustin_error : float
+        ``max |Kz(z) - K(s(z))| / max |K|`` over 0.1 Hz to 0.45 fs: how exactly the
+        exported controller is the bilinear map of the continuous one.
+    settings : dict
+        The options used (for the controller file's ``design`` record).
+    """
+
+    plant: control.StateSpace
+    target: control.StateSpace
+    precompensator: Precompensator
+    ncf: NcfResult
+    H: control.StateSpace
+    Fs: control.StateSpace | None
+    controller: control.StateSpace
+    discrete: control.StateSpace
+    fs: float
+    plant_margin: float
+    discrete_spectral_radius: float
+    shaping_error: float
+    tustin_error: float
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def order(self) -> int:
+        """States of the exported controller."""
+        return self.discrete.nstates
+
+    @property
+    def gamma(self) -> float:
+        return self.ncf.gamma
+
+    @property
+    def gamma_min(self) -> float:
+        return self.ncf.gamma_min
+
+    @property
+    def epsilon_max(self) -> float:
+        return self.ncf.epsilon_max
+
+    @property
+    def margin(self) -> float:
+        """Achieved NCF margin ``b(G W, K_inf)`` of the shaped loop."""
+        return self.ncf.margin
+
+    def closed_loop(self, f_hz, *, discrete: bool = True, feedback_filter: bool = True) -> np.ndarray:
+        """Tracking response ``x_m / x_d`` at ``f_hz``, shape ``(m, m, len(f))``.
+
+        ``discrete=True`` evaluates the sampled loop (ZOH plant, exported
+        controller); ``feedback_filter=False`` drops ``Fs`` (seed Fig. 6.10's
+        "without Fs" curve, continuous only).
+        """
+        if discrete:
+            if not feedback_filter:
+                raise ParameterError("feedback_filter", "the exported controller always has Fs")
+            # (I - Gz Km)^-1 Gz Kd frequency by frequency: better conditioned than
+            # evaluating the assembled closed loop's realization
+            Gz = frequency_response(zoh(self.plant, self.fs), f_hz).transpose(2, 0, 1)
+            K = frequency_response(self.discrete, f_hz).transpose(2, 0, 1)
+            m = Gz.shape[1]
+            Kd, Km = K[:, :, :m], K[:, :, m:]
+            return np.linalg.solve(np.eye(m) - Gz @ Km, Gz @ Kd).transpose(1, 2, 0)
+        G = frequency_response(self.plant, f_hz).transpose(2, 0, 1)
+        H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
+        m = G.shape[1]
+        if feedback_filter and self.Fs is not None:
+            F = frequency_response(self.Fs, f_hz).transpose(2, 0, 1)
+        else:
+            F = np.broadcast_to(np.eye(m), G.shape)
+        GH = G @ H
+        return np.linalg.solve(np.eye(m) + GH @ F, GH).transpose(1, 2, 0)
+
+    def loop(self, f_hz) -> np.ndarray:
+        """Loop gain ``G H`` (seed Fig. 6.9), shape ``(m, m, len(f))``."""
+        G = frequency_response(self.plant, f_hz).transpose(2, 0, 1)
+        H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
+        return (G @ H).transpose(1, 2, 0)
+
+    def summary(self) -> dict:
+        """Design figures as plain numbers (the controller file's ``design`` record)."""
+        return {
+            "gamma": self.gamma, "gamma_min": self.gamma_min, "epsilon_max": self.epsilon_max,
+            "margin": self.margin, "plant_margin": self.plant_margin, "order": self.order,
+            "order_H": self.H.nstates, "fs": self.fs,
+            "riccati_residual_X": self.ncf.factors.residual_X,
+            "riccati_residual_Z": self.ncf.factors.residual_Z,
+            "shaping_error": self.shaping_error, "tustin_error": self.tustin_error,
+            "discrete_spectral_radius": self.discrete_spectral_radius,
+            **self.settings,
+        }
+
+
+def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
+              rolloff_hz: float | None = None,
+              filter_cutoff_hz: float | None = DEFAULT_FILTER_CUTOFF_HZ, filter_order: int = 2,
+              gamma: float | None = None, gamma_factor: float = DEFAULT_GAMMA_FACTOR,
+              fs: float = 1024.0, prewarp_hz: float | None = None,
+              order: int | None = None) -> LoopShapingDesign:
+    """Design, verify and discretize the loop-shaping tracking controller of seed Sec. 6.2.
+
+    Parameters
+    ----------
+    G : control.TransferFunction or control.StateSpace
+        Stable, square plant ``x_c -> x_m`` (SISO, or MIMO up to 3 actuators).
+    target : LTI or None
+        Target loop ``Gd``; default :func:`seed_target` (eq. 6.16, or eq. 8.5's
+        diagonal form for several actuators) at ``bandwidth_hz``.
+    bandwidth_hz : float or None
+        Bandwidth of the default target (see :func:`seed_target`); not with ``target``.
+    rolloff_hz : float or None
+        Roll-off of the pre-compensator; default ``min(400 Hz, 0.4 fs)``.
+        **Decision**: the seed's controller (MATLAB loopsyn) behaves as an
+        almost exact inverse: with the roll-off far away, our loop reproduces
+        Fig. 6.10 (closed-loop magnitude 1.67 and phase +2.7 degrees at 25 Hz
+        with ``Fs``; -35.5 degrees without). The roll-off's lag in the band
+        is ``2 atan(f / f_r)`` (7 degrees at 25 Hz for 400 Hz), so it should
+        be as high as the loop rate allows; but a roll-off at or above the
+        Nyquist frequency is folded by Tustin into controller poles near
+        ``z = -1`` (a gain peak at ``fs/2`` that amplifies sensor noise), so
+        it is refused. The controller's high-frequency gain grows as
+        ``rolloff_hz^2`` (125 at 500 Hz for eq. 6.17 with 400 Hz).
+    filter_cutoff_hz : float or None
+        Cutoff of the Butterworth feedback filter ``Fs`` (default 50 Hz, seed
+        Sec. 6.3); None for no filter (``x_c = H (x_d - x_m)``).
+    filter_order : int
+        Order of ``Fs`` (default 2).
+    gamma, gamma_factor : float
+        H-inf tolerance; default ``1.1 gamma_min`` (MATLAB ncfsyn's default).
+    fs : float
+        Loop rate (Hz) for the Tustin discretization and the sampled-loop check.
+    prewarp_hz : float or None
+        Tustin prewarp frequency (Hz); None for plain bilinear (as the seed).
+    order : int or None
+        Reduce ``H`` to this many states by balanced truncation (then every
+        check is repeated on the reduced controller).
+
+    Returns
+    -------
+    LoopShapingDesign
+
+    Raises
+    ------
+    InputError
+        Bad arguments, an unstable plant, plant zeros on the imaginary axis.
+    NumericalError
+        A verification fails: the message names which.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> d = loopshape(G)
+    >>> round(d.gamma_min, 2), d.order, d.discrete_spectral_radius < 1
+    (1.82, 10, True)
+    >>> T = d.closed_loop([10.0])[0, 0, 0]        # sampled loop at 10 Hz
+    >>> round(float(abs(T)), 3), round(float(np.degrees(np.angle(T))), 2)
+    (1.056, -0.55)
+    """
+    P = as_statespace(G, "G", square=True)
+    m = P.ninputs
+    fs = check_rate(fs)
+    if target is not None and bandwidth_hz is not None:
+        raise ParameterError("bandwidth_hz", "give either a target loop or a bandwidth, not both")
+    Gd = seed_target(bandwidth_hz, m) if target is None else target
+    T = as_statespace(Gd, "target", square=True)
+    if T.ninputs != m:
+        raise ParameterError("target", f"must be {m}x{m} like the plant, got {T.noutputs}x{T.ninputs}")
+    if rolloff_hz is None:
+        rolloff_hz = min(DEFAULT_ROLLOFF_HZ, ROLLOFF_FRACTION_OF_FS * fs)
+    rolloff_hz = check_rate(rolloff_hz, "rolloff_hz")
+    if rolloff_hz >= fs / 2:
+        raise ParameterError("rolloff_hz", f"must be below the Nyquist frequency {fs / 2} Hz, "
+                                           f"got {rolloff_hz}")
+    if filter_cutoff_hz is not None and check_rate(filter_cutoff_hz, "filter_cutoff_hz") >= fs / 2:
+        raise ParameterError("filter_cutoff_hz", f"must be below the Nyquist frequency {fs / 2} Hz, "
+                                                 f"got {filter_cutoff_hz}")
+    Fs = None if filter_cutoff_hz is None else butterworth(filter_cutoff_hz, filter_order, m)
+    if order is not None and not (isinstance(order, int) and order >= 1):
+        raise ParameterError("order", f"must be a positive integer, got {order!r}")
+    pre = inverse_precompensator(G, Gd, rolloff_hz)
+    res = ncfsyn(G, W1=pre.W, gamma=gamma, gamma_factor=gamma_factor)
+    H = res.K
+    reduced_from = None
+    if order is not None:
+        if not (isinstance(order, int) and 1 <= order < H.nstates):
+            raise ParameterError("order", f"must be an integer 1-{H.nstates - 1} (H has "
+                                          f"{H.nstates} states), got {order!r}")
+        reduced_from = H.nstates
+        H = control.ss(control.balred(H, order, method="truncate"))
+    feedback = H if Fs is None else control.ss(control.series(Fs, H))
+    # x_c = H x_d - H Fs x_m: one realization, H's states shared by both inputs
+    if Fs is None:
+        Kc = control.ss(H.A, np.hstack([H.B, -H.B]), H.C, np.hstack([H.D, -H.D]))
+    else:
+        Kc = _h_times_reference_minus_filter(H, Fs)
+    names = controller_signal_names(m)
+    Kc = balance(control.ss(Kc.A, Kc.B, Kc.C, Kc.D, inputs=names[0], outputs=names[1]))
+    shaping_error = _shaping_error(P, pre)
+    if shaping_error > 1e-6:
+        raise NumericalError(f"G W differs from Gd R by {shaping_error:.2e} (relative): the "
+                             "pre-compensator is inaccurate")
+    loop = four_block(P, feedback)
+    cl_poles = np.linalg.eigvals(loop.A)
+    if np.max(cl_poles.real) >= 0:
+        worst = cl_poles[np.argmax(cl_poles.real)]
+        raise NumericalError(f"the final loop (G with H Fs) is unstable: pole at {worst:.4g} "
+                             f"({abs(worst) / (2 * np.pi):.3g} Hz)"
+                             + (f" after reduction to {order} states" if order else ""))
+    plant_margin = ncf_margin(P, feedback)
+    Kz = tustin(Kc, fs, prewarp_hz)
+    Kz = control.ss(Kz, inputs=Kc.input_labels, outputs=Kc.output_labels)
+    tustin_error = _tustin_error(Kc, Kz, fs, prewarp_hz)
+    if tustin_error > 1e-8:
+        raise NumericalError(f"the discrete controller departs from the bilinear map of the "
+                             f"continuous one by {tustin_error:.1e} (relative): ill-conditioned "
+                             "realization")
+    loop_z = tracking_loop(zoh(P, fs), Kz)
+    rho = float(np.max(np.abs(loop_z.poles()))) if loop_z.nstates else 0.0
+    if rho >= 1.0:
+        raise NumericalError(f"the sampled loop at fs = {fs:g} Hz is unstable (spectral radius "
+                             f"{rho:.6f}): raise fs or lower rolloff_hz / filter_cutoff_hz")
+    settings = {"rolloff_hz": rolloff_hz, "rolloff_order": pre.rolloff_order,
+                "filter_cutoff_hz": filter_cutoff_hz, "filter_order": filter_order if Fs else None,
+                "bandwidth_hz": bandwidth_hz, "prewarp_hz": prewarp_hz,
+                "gamma_factor": res.gamma / res.gamma_min, "reduced_from": reduced_from,
+                "discretization": "tustin"}
+    settings = {k: v for k, v in settings.items() if v is not None}
+    return LoopShapingDesign(plant=P, target=T, precompensator=pre, ncf=res, H=H, Fs=Fs,
+                             controller=Kc, discrete=Kz, fs=fs, plant_margin=plant_margin,
+                             discrete_spectral_radius=rho, shaping_error=shaping_error,
+                             tustin_error=tustin_error, settings=settings)
+
+
+def _h_times_reference_minus_filter(H: control.StateSpace, Fs: control.StateSpace):
+    """Realize ``[x_d; x_m] -> H (x_d - Fs x_m)`` with ``nH + nF`` states."""
+    m = H.ninputs
+    nf, nh = Fs.nstates, H.nstates
+    # filter state xf: xf' = Af xf + Bf x_m, y_f = Cf xf + Df x_m; e = x_d - y_f
+    A = np.block([[Fs.A, np.zeros((nf, nh))], [-H.B @ Fs.C, H.A]])
+    B = np.block([[np.zeros((nf, m)), Fs.B], [H.B, -H.B @ Fs.D]])
+    C = np.hstack([-H.D @ Fs.C, H.C])
+    D = np.hstack([H.D, -H.D @ Fs.D])
+    return control.ss(A, B, C, D)
+
+
+def _tustin_error(Kc: control.StateSpace, Kz: control.StateSpace, fs: float, prewarp_hz) -> float:
+    """``max |Kz(z) - Kc(s(z))| / max |Kc|`` with ``s(z)`` the (prewarped) bilinear map."""
+    f = np.logspace(-1, math.log10(0.45 * fs), 40)
+    z = np.exp(2j * np.pi * f / fs)
+    c = 2.0 * fs if prewarp_hz is None else 2 * math.pi * prewarp_hz / math.tan(math.pi * prewarp_hz / fs)
+    s = c * (z - 1) / (z + 1)
+    Hc = _evaluate(Kc, s)
+    Hz = _evaluate(Kz, z)
+    return float(np.max(np.abs(Hz - Hc)) / max(np.max(np.abs(Hc)), 1e-300))
+
+
+def _evaluate(S: control.StateSpace, x) -> np.ndarray:
+    """``C (x I - A)^-1 B + D`` by a linear solve at each point (no inverse formed)."""
+    n = S.nstates
+    out = np.empty((len(x), S.noutputs, S.ninputs), dtype=complex)
+    for k, xk in enumerate(x):
+        out[k] = S.D if n == 0 else S.C @ np.linalg.solve(xk * np.eye(n) - S.A, S.B) + S.D
+    return out
+
+
+def _shaping_error(P: control.StateSpace, pre: Precompensator) -> float:
+    f = np.logspace(-2, math.log10(pre.rolloff_hz * 10), 200)
+    G = frequency_response(P, f).transpose(2, 0, 1)
+    W = frequency_response(pre.W, f).transpose(2, 0, 1)
+    S = frequency_response(pre.shaped, f).transpose(2, 0, 1)
+    return float(np.max(np.abs(G @ W - S)) / np.max(np.abs(S)))
