@@ -346,7 +346,9 @@ def central_controller(Gs: control.StateSpace, f: NormalizedCoprimeFactors,
     Sm = np.eye(m) + D.T @ D
     F = -np.linalg.solve(Sm, D.T @ C + B.T @ X)
     L = (1.0 - gamma ** 2) * np.eye(A.shape[0]) + X @ Z
-    if np.linalg.cond(L) > 1e12:
+    # L's eigenvalues are eig(X Z) - (gamma^2 - 1) <= gamma_min^2 - gamma^2 < 0 in exact
+    # arithmetic; a value near zero means gamma is numerically at gamma_min
+    if np.min(np.abs(np.linalg.eigvals(L))) < 1e-9 * gamma ** 2:
         raise NumericalError(f"gamma = {gamma:.6g} is too close to gamma_min = {f.gamma_min:.6g}: "
                              "the controller formula is singular")
     LtZC = np.linalg.solve(L.T, Z @ C.T)
