@@ -26,8 +26,8 @@ loopshape, LoopShapingDesign                   verified Sec. 6.2 tracking design
 
 RTHS prediction (``rths_design.rths``)
 --------------------------------------
-SdofPartition                                  numerical + experimental parts (Table 7.1)
-sampled_stability                              sampled-data RTHS loop stability sweep
+Partition                                      numerical + experimental parts (Tables 7.1, 8.3)
+stability_sweep, sampled_stability             RTHS stability limits (continuous or sampled)
 
 Errors (``rths_design.exceptions``)
 -----------------------------------
@@ -43,12 +43,12 @@ from .io import (load_controller, load_system, parse_rational, read_controller, 
                  read_system_file, save_controller, save_system)
 from .lti import equivalent_delay, frequency_response, modal_summary, tracking_loop  # noqa: E402
 from .plants import TABLE_4_1, ActuatorModel, NonlinearActuator, simulate_actuator  # noqa: E402
-from .rths import SdofPartition, sampled_stability  # noqa: E402
+from .rths import Partition, sampled_stability, stability_sweep  # noqa: E402
 from .synthesis import LoopShapingDesign, NcfResult, loopshape, ncfsyn  # noqa: E402
 
 __all__ = ["__version__", "load_system", "read_system_file", "save_system", "load_controller",
            "read_controller", "save_controller", "parse_rational", "ActuatorModel", "TABLE_4_1",
            "NonlinearActuator", "simulate_actuator", "frequency_response", "equivalent_delay",
            "modal_summary", "tracking_loop", "ncfsyn", "NcfResult", "loopshape", "LoopShapingDesign",
-           "SdofPartition", "sampled_stability", "RthsDesignError", "InputError", "FileFormatError", "ParameterError",
+           "Partition", "sampled_stability", "stability_sweep", "RthsDesignError", "InputError", "FileFormatError", "ParameterError",
            "NumericalError", "SimulationDiverged"]

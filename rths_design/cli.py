@@ -24,7 +24,6 @@ __all__ = ["main", "run"]
 _PLANNED = {
     "identify": "identification from measured records",
     "pdc": "uncertainty sets and performance degradation curves",
-    "analyze": "RTHS stability and error prediction",
     "simulate": "the time-domain RTHS simulator",
     "diagnose": "the model-discrepancy diagnosis workflow",
 }
@@ -100,9 +99,22 @@ def _build_parser() -> argparse.ArgumentParser:
     q.add_argument("--json", metavar="OUT.json")
     q.add_argument("--plot", metavar="FIG.png")
 
-    for name in ("analyze", "simulate"):
-        a = sub.add_parser(name, help=f"{_PLANNED[name]} (not yet available)")
-        a.add_argument("args", nargs=argparse.REMAINDER)
+    an = sub.add_parser("analyze", help="predict RTHS stability limits and errors of a partition "
+                                        "before the test (seed Ch. 3, 7, 8)")
+    an.add_argument("plant", metavar="PLANT", help="plant file")
+    an.add_argument("--controller", required=True, metavar="CTRL.json",
+                    help="controller file (interfaces.md section 2)")
+    an.add_argument("--partition", required=True, metavar="FILE", help="partition file (.toml, .json)")
+    an.add_argument("--method", choices=["both", "sampled", "continuous"], default="both")
+    an.add_argument("--integrator", choices=["cr", "newmark"], default="cr",
+                    help="numerical integrator of the sampled loop (default cr)")
+    an.add_argument("--delay", type=int, default=0, metavar="N",
+                    help="extra loop delay in samples (sampled analysis)")
+    an.add_argument("--json", metavar="OUT.json")
+    an.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 7.3-7.5 (8.10-8.11 for two floors)")
+
+    a = sub.add_parser("simulate", help=f"{_PLANNED['simulate']} (not yet available)")
+    a.add_argument("args", nargs=argparse.REMAINDER)
 
     dg = sub.add_parser("diagnose", help="find and name a model-measurement gap (not yet available)")
     dg.add_argument("--model", required=True, metavar="MODEL")
@@ -222,6 +234,88 @@ def _design(args) -> int:
     return 0
 
 
+def _analyze(args) -> int:
+    from pathlib import Path
+
+    from .io import read_controller, read_system_file
+    from .io._files import atomic_write, json_dumps
+    from .rths import analyze, read_partition
+
+    f = read_system_file(args.plant)
+    if f.plant is None and f.actuator is None:
+        raise InputError(f"{args.plant}: holds no [plant] or [actuator] to analyze")
+    G = f.system
+    ctrl = read_controller(args.controller)
+    K = ctrl.system
+    if K.ninputs != 2 * G.ninputs:
+        raise InputError(f"{args.controller}: has {K.ninputs // 2} actuator(s), the plant "
+                         f"{args.plant} has {G.ninputs}")
+    spec = read_partition(args.partition)
+    dofs = spec.shown[0][1].dofs if spec.shown else spec.member(float(spec.sweep[0])).dofs
+    if dofs != G.ninputs:
+        raise InputError(f"{args.partition}: has {dofs} degree(s) of freedom, the plant "
+                         f"{args.plant} drives {G.ninputs}")
+    if args.delay < 0:
+        raise InputError(f"--delay must be >= 0 samples, got {args.delay}")
+    methods = ("sampled", "continuous") if args.method == "both" else (args.method,)
+    res = analyze(G, K, spec, methods=methods, integrator=args.integrator, delay_samples=args.delay)
+    figure = None
+    if args.plot:
+        from .plotting import analysis_figure, figure_format
+        figure_format(args.plot)
+        figure = analysis_figure(res, G, K, spec, integrator=args.integrator,
+                                 delay_samples=args.delay, title=f"{Path(args.plant).name}: ")
+    lines = [f"{args.plant} with {args.controller} ({ctrl.kind}, {K.nstates} states at {ctrl.fs:g} Hz); "
+             f"partition {args.partition} ({spec.family})"]
+    for m, text in res.timing.items():
+        lines.append(f"  timing: {text}")
+    for rec in res.shown:
+        if "frequencies_hz" not in rec:
+            lines.append(f"  {rec['label']}: {rec['note']}")
+            continue
+        modes = ", ".join(f"{x:.3g}" for x in rec["frequencies_hz"])
+        parts = [f"  {rec['label']}: reference modes {modes} Hz"]
+        for m in methods:
+            v = rec.get(m)
+            if v is None:
+                continue
+            if v["stable"] is None:
+                parts.append(f"{m}: n/a ({v['note']})")
+            elif m == "sampled":
+                parts.append(f"sampled {'stable' if v['stable'] else 'UNSTABLE'} "
+                             f"(spectral radius {v['spectral_radius']:.6f})")
+            else:
+                parts.append(f"continuous {'stable' if v['stable'] else 'UNSTABLE'}"
+                             + ("" if v["stable"] else f" ({v['unstable_poles']} RHP poles)"))
+        if "max_allowable_delay_s" in rec:
+            parts.append(f"delta_t_max {rec['max_allowable_delay_s'] * 1e3:.3g} ms")
+        for key, lab in (("e_ss", "E_SS"), ("e_ss_sampled", "E_SS sampled")):
+            if key in rec:
+                parts.append(f"{lab} {rec[key]:.3g}")
+        lines.append("; ".join(parts))
+    for m, s in res.sweeps.items():
+        if s.limit is None:
+            lines.append(f"  {m} limit over {s.parameter}: unstable already at {s.values[0]:g}")
+        elif s.first_unstable is None:
+            lines.append(f"  {m} limit over {s.parameter}: stable over the whole sweep "
+                         f"({s.values[0]:g} to {s.values[-1]:g})")
+        else:
+            lines.append(f"  {m} limit over {s.parameter}: stable to {s.limit:.4g}, unstable from "
+                         f"{s.first_unstable:.4g}")
+    if figure is not None:
+        from .plotting import save_figure
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        atomic_write(args.json, json_dumps({"plant": str(args.plant), "controller": str(args.controller),
+                                            "partition": str(args.partition), "family": spec.family,
+                                            "integrator": args.integrator, "delay_samples": args.delay,
+                                            **res.as_dict()}))
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0
+
+
 def _info(args) -> int:
     from .io import read_system_file
     from .io._files import atomic_write, json_dumps
@@ -293,6 +387,8 @@ def main(argv: list[str] | None = None) -> int:
             return _convert(args)
         if args.command == "design":
             return _design(args)
+        if args.command == "analyze":
+            return _analyze(args)
         raise NotYetAvailable(f"'{args.command}' is not available in rths-design {__version__} yet "
                               f"({_PLANNED[args.command]} is still to be built)")
     except InputError as exc:

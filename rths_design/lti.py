@@ -16,7 +16,7 @@ import numpy as np
 from .exceptions import InputError
 
 __all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary",
-           "tracking_loop", "balance"]
+           "tracking_loop", "tracking_response", "balance"]
 
 
 def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
@@ -194,3 +194,38 @@ def balance(sys: control.StateSpace) -> control.StateSpace:
     A, B, C = (np.array(M, dtype=float, order="F", copy=True) for M in (S.A, S.B, S.C))
     _, A, B, C, _ = slycot.tb01id(n, m, p, 0.0, A, B, C, job="A")
     return control.ss(A, B, C, S.D, S.dt, inputs=S.input_labels, outputs=S.output_labels)
+
+
+def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True) -> np.ndarray:
+    """Tracking response ``x_m / x_d`` of a plant under a two-input controller, ``(m, m, N)``.
+
+    ``T = (I - G K_m)^-1 G K_d`` frequency by frequency (better conditioned than
+    evaluating an assembled closed-loop realization). ``G`` is continuous. A
+    continuous ``K`` is evaluated at ``s = j 2 pi f``. A discrete ``K`` (time
+    step ``T_s``) is evaluated at ``z = exp(j 2 pi f T_s)`` and the plant either
+    behind a zero-order hold at that rate (``hold=True``: the sampled loop) or
+    as it is (``hold=False``: the seed's continuous-time analysis, Sec. 7.2).
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([1], [1, 1])
+    >>> K = control.ss([], [], [], [[10.0, -10.0]])
+    >>> round(float(abs(tracking_response(G, K, [0.0])[0, 0, 0])), 4)
+    0.9091
+    """
+    P, C = control.ss(G), control.ss(K)
+    m = P.ninputs
+    if P.dt not in (0, None):
+        raise InputError("the plant must be continuous-time")
+    if (C.ninputs, C.noutputs) != (2 * P.noutputs, m):
+        raise InputError(f"the controller must map {2 * P.noutputs} inputs [x_d; x_m] to {m} outputs "
+                         f"x_c, got {C.ninputs} -> {C.noutputs}")
+    discrete = C.dt not in (0, None)
+    if discrete and hold:
+        P = control.sample_system(P, C.dt, method="zoh")
+    Gf = frequency_response(P, f_hz).transpose(2, 0, 1)
+    Kf = frequency_response(C, f_hz).transpose(2, 0, 1)
+    p = Gf.shape[1]
+    Kd, Km = Kf[:, :, :p], Kf[:, :, p:]
+    return np.linalg.solve(np.eye(p) - Gf @ Km, Gf @ Kd).transpose(1, 2, 0)

@@ -134,3 +134,80 @@ def design_figure(design, f_hz=None, title: str = ""):
                  f"controller {design.order} states at {fs:g} Hz")
     fig.tight_layout()
     return fig
+
+
+def analysis_figure(result, plant, controller, spec, *, integrator: str = "cr",
+                    delay_samples: int = 0, title: str = ""):
+    """Seed Figs. 7.3-7.5 (SDOF) or 8.10-8.11 (two floors) for an :func:`rths.analyze` result."""
+    from .rths.analysis import sampled_response
+    from .rths.continuous import reference_response, rths_response
+    from .rths.sensitivity import max_allowable_delay
+
+    shown = [(lab, p) for lab, p in spec.shown][:3]
+    n = shown[0][1].dofs if shown else 1
+    fmax = 0.45 / controller.dt if controller.dt else 100.0
+    f = np.geomspace(0.1, fmax, 1500)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
+    (a1, a2), (a3, a4) = axes
+    mag_axes = [a1, a2] if n == 2 else [a1]
+    for k, (lab, p) in enumerate(shown):
+        color = f"C{k}"
+        ref = reference_response(p, f)
+        cont = rths_response(p, plant, controller, f) if "continuous" in result.timing else None
+        samp = sampled_response(p, plant, controller, f, integrator=integrator,
+                                delay_samples=delay_samples) if "sampled" in result.timing else None
+        for j, ax in enumerate(mag_axes):
+            ax.loglog(f, np.abs(ref[j]), ":", color=color, label=f"{lab}: reference")
+            if cont is not None:
+                ax.loglog(f, np.abs(cont[j]), "-", color=color, label=f"{lab}: RTHS, continuous")
+            if samp is not None:
+                ax.loglog(f, np.abs(samp[j]), "--", color=color, alpha=0.7, label=f"{lab}: RTHS, sampled")
+    fig_no = "8.10/8.11" if n == 2 else "7.4"
+    for j, ax in enumerate(mag_axes):
+        ax.set_title(f"{title}x_d / a_g{' floor ' + str(j + 1) if n == 2 else ''} (seed Fig. {fig_no})")
+        ax.set_ylabel("|x_d / a_g| (s^2)")
+    s = result.sweeps.get("sampled")
+    if n == 1:
+        if result.e_ss_sweep:
+            vals = np.array(result.e_ss_sweep["values"])
+            es = np.array([np.nan if e is None else e for e in result.e_ss_sweep["e_ss"]])
+            a2.semilogy(vals, es, "o-", ms=3, label="E_SS, continuous analysis")
+            a2.set_title("normalized system error E_SS, eq. (7.1) (seed Fig. 7.5)")
+            a2.set_xlabel(spec.parameter)
+            a2.set_ylabel("E_SS")
+        else:
+            a2.set_title("E_SS sweep: needs a family sweep and the continuous analysis")
+    if s is not None:
+        a3.plot(s.values, s.measure, "o-", ms=3, label=f"sampled ({s.timing})")
+        a3.axhline(1.0, color="k", lw=0.8)
+        if s.limit is not None:
+            a3.axvline(s.limit, color="C3", ls=":", label=f"limit {s.limit:.4g}")
+        a3.set_title("sampled-data loop: spectral radius (> 1 unstable)")
+        a3.set_xlabel(spec.parameter)
+        a3.set_ylabel("spectral radius")
+    c = result.sweeps.get("continuous")
+    if n == 1 and spec.sweep.size:
+        vals = spec.sweep
+        dtm = [max_allowable_delay(spec.member(float(x))) * 1e3 for x in vals]
+        a4.semilogy(vals, dtm, label="delta_t_max = C_t / (K_e - M_e w^2)")
+        a4.set_title("maximum allowable delay (seed Fig. 7.3)")
+        a4.set_xlabel(spec.parameter)
+        a4.set_ylabel("delay (ms)")
+    elif spec.sweep.size:
+        modes = np.array([spec.member(float(x)).frequencies_hz for x in spec.sweep])
+        for j in range(modes.shape[1]):
+            a4.plot(spec.sweep, modes[:, j], label=f"reference mode {j + 1}")
+        for sw, style in ((s, ":"), (c, "--")):
+            if sw is not None and sw.limit is not None:
+                a4.axvline(sw.limit, color="C3", ls=style, label=f"{sw.method} limit {sw.limit:.4g}")
+        a4.set_title("reference modes over the sweep")
+        a4.set_xlabel(spec.parameter)
+        a4.set_ylabel("frequency (Hz)")
+    for ax in axes.ravel():
+        if ax.lines:
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
+        if ax in mag_axes:
+            ax.set_xlabel("frequency (Hz)")
+    fig.tight_layout()
+    return fig

@@ -61,7 +61,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
             "no outer loop": sampled_stability(G, no_loop, sweep)}
     fig, ax = plt.subplots(figsize=(8, 4))
     for label, r in stab.items():
-        ax.plot(r.frequencies_hz, r.spectral_radius, label=label)
+        ax.plot(r.values, r.measure, label=label)
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axvline(25.0, color="grey", ls=":", label="seed lab limit, 25 Hz")
     ax.set_xlabel("reference frequency (Hz), Table 7.1 partition")
@@ -84,7 +84,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     on = load_system(EXAMPLES / "mr_damper_on_eq9_5.toml")
     rho_on = float(np.max(np.abs(tracking_loop(zoh(on, off.fs), off.discrete).poles())))
 
-    lim = {k: v.limit_hz for k, v in stab.items()}
+    lim = {k: v.limit for k, v in stab.items()}
     numbers = {
         "sp93_gamma_min": sp.gamma_min, "eq616_gamma_min": g616.gamma_min,
         "gamma_min": seed.gamma_min, "gamma": seed.gamma, "margin": seed.margin, "order": seed.order,
@@ -114,7 +114,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         ("phase at 25 Hz without Fs", "about 30 times the error with Fs",
          f"{np.degrees(np.angle(T0_25)):+.1f} deg", "continuous"),
         ("sampled RTHS limit, Table 7.1, seed settings (Hz)", "lab: stable to 25",
-         f"{lim['seed settings (Fs 50 Hz, eq. 6.16)']}", "the 35 Hz artificial mode raises |x_m/x_d|"),
+         f"{lim['seed settings (Fs 50 Hz, eq. 6.16)']:.2f}", "the 35 Hz artificial mode raises |x_m/x_d|"),
         ("sampled RTHS limit, retuned (Hz)", "-", f"{lim['retuned (Fs 90 Hz, f_b = 100 Hz)']}",
          "sweep ends at 44.x Hz (M_t > M_e below 50.7 Hz)"),
         ("retuned: x_m/x_d magnitude and lag 0-10 Hz", "-",

@@ -53,7 +53,7 @@ def test_convert_round_trip(examples, tmp_path, capsys):
     ["design", "examples/frame_eq6_17.toml", "--method", "inverse"],
     ["identify", "data.csv", "--poles", "4"],
     ["pdc", "examples/actuator_table4_1.toml", "--param", "Kp"],
-    ["analyze", "x"], ["simulate", "x"],
+    ["simulate", "x"],
     ["diagnose", "--model", "m.toml", "--data", "d.csv"],
 ])
 def test_planned_commands_exit_2_with_a_message(argv, capsys):

@@ -11,7 +11,7 @@ import pytest
 
 from rths_design.exceptions import ParameterError
 from rths_design.io import load_system
-from rths_design.rths import SdofPartition, cr_parameters, sampled_rths_loop, sampled_stability
+from rths_design.rths import Partition, cr_parameters, sampled_rths_loop, sampled_stability
 from rths_design.synthesis import loopshape, zoh
 
 SWEEP = np.arange(1.0, 45.0, 0.5)
@@ -23,26 +23,31 @@ def frame(examples):
 
 
 def test_table_7_1_partition():
-    p = SdofPartition.table_7_1(25.0)
-    assert p.Kn == pytest.approx(86.0) and p.Kt == pytest.approx(8686.0)
-    assert p.Mt == pytest.approx(8686.0 / (2 * np.pi * 25) ** 2)
-    assert p.Mn == pytest.approx(p.Mt - 8.55e-2) and p.Cn == pytest.approx(p.Ct - 5.42)
-    assert p.damping_ratio == pytest.approx(0.02) and p.frequency_hz == pytest.approx(25.0)
+    p = Partition.table_7_1(25.0)
+    v = {k: float(getattr(p, k)[0, 0]) for k in ("Mn", "Cn", "Kn", "Mt", "Ct", "Kt")}
+    assert v["Kn"] == pytest.approx(86.0) and v["Kt"] == pytest.approx(8686.0)
+    assert v["Mt"] == pytest.approx(8686.0 / (2 * np.pi * 25) ** 2)
+    assert v["Mn"] == pytest.approx(v["Mt"] - 8.55e-2) and v["Cn"] == pytest.approx(v["Ct"] - 5.42)
+    assert p.damping_ratios[0] == pytest.approx(0.02) and p.frequencies_hz[0] == pytest.approx(25.0)
     with pytest.raises(ParameterError, match="below the specimen mass"):
-        SdofPartition.table_7_1(60.0)
+        Partition.table_7_1(60.0)
 
 
 def test_cr_constant_eq_2_7():
-    assert cr_parameters(1.0, 0.0, 0.0, 0.01) == 1.0
-    assert cr_parameters(2.0, 3.0, 400.0, 0.01) == pytest.approx(8.0 / (8.0 + 0.06 + 0.04))
+    assert cr_parameters(1.0, 0.0, 0.0, 0.01)[0, 0] == 1.0
+    assert cr_parameters(2.0, 3.0, 400.0, 0.01)[0, 0] == pytest.approx(8.0 / (8.0 + 0.06 + 0.04))
+    M, C, K = np.diag([1.0, 2.0]), np.eye(2), np.array([[300.0, -100.0], [-100.0, 200.0]])
+    a = cr_parameters(M, C, K, 0.01)
+    assert np.allclose((4 * M + 0.02 * C + 1e-4 * K) @ a, 4 * M)
 
 
 def _step_by_step(p, G, K, ag, fs):
-    """An independent, literal implementation of the module docstring's five steps."""
+    """An independent, literal implementation of the module docstring's steps (SDOF, CR)."""
     T = 1 / fs
     P = control.ss(G)
     Pz = zoh(G, fs)
-    alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T)
+    p = type("P", (), {k: float(getattr(p, k)[0, 0]) for k in ("Mn", "Cn", "Kn", "Me", "Ce", "Ke", "Mt")})
+    alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T)[0, 0]
     xp = np.zeros(P.nstates)
     xk = np.zeros(K.nstates)
     u_prev = x = v = 0.0
@@ -64,7 +69,7 @@ def _step_by_step(p, G, K, ag, fs):
 
 def test_loop_matrix_matches_a_literal_time_stepping(frame):
     d = loopshape(frame, filter_cutoff_hz=90.0, bandwidth_hz=100.0)
-    p = SdofPartition.table_7_1(5.0)
+    p = Partition.table_7_1(5.0)
     rng = np.random.default_rng(3)
     ag = rng.standard_normal(400) * 10.0
     loop = sampled_rths_loop(p, frame, d.discrete, 1024.0)
@@ -89,7 +94,7 @@ def test_rths_stability_25_hz_with_the_retuned_loop_shape(frame):
     """
     d = loopshape(frame, filter_cutoff_hz=90.0, bandwidth_hz=100.0)
     res = sampled_stability(frame, d.discrete, SWEEP)
-    assert res.stable.all() and res.limit_hz == SWEEP[-1]
+    assert res.stable.all() and res.limit == SWEEP[-1]
     T = d.closed_loop(np.linspace(0.01, 10, 200))[0, 0]
     assert 0.95 <= np.abs(T).min() and np.abs(T).max() <= 1.05
     assert -np.degrees(np.angle(T)).min() < 3.0
@@ -106,12 +111,12 @@ def test_rths_stability_limit_of_the_seed_configuration(frame):
     bound on that finding (the sweep step is 0.5 Hz).
     """
     res = sampled_stability(frame, loopshape(frame).discrete, SWEEP)
-    assert 15.0 <= res.limit_hz <= 17.0
+    assert 15.0 <= res.limit <= 17.0 and res.first_unstable - res.limit < 0.01
     assert not res.stable[SWEEP >= 18.0].any()
 
 
 def test_bad_arguments(frame):
-    p = SdofPartition.table_7_1(5.0)
+    p = Partition.table_7_1(5.0)
     Kc = control.ss([], [], [], [[1.0, 0.0]])
     with pytest.raises(ParameterError, match="discrete"):
         sampled_rths_loop(p, frame, Kc)

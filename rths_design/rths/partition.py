@@ -1,110 +1,204 @@
-"""Substructure partitions of a reference structure (seed Ch. 3, Table 7.1).
+"""Substructure partitions of a reference structure (seed Ch. 3, Tables 7.1 and 8.3).
 
-A single-degree-of-freedom reference structure ``M_t x'' + C_t x' + K_t x =
--M_t a_g`` is split into a numerical part (``M_n, C_n, K_n``, integrated by the
-computer) and an experimental part (``M_e, C_e, K_e``, the specimen behind the
-actuator), with ``M_t = M_n + M_e`` and so on (seed eq. 3.1). Units are the
-user's; the seed's are lb-s^2/in, lb-s/in, lb/in.
+A reference structure ``M_t x'' + C_t x' + K_t x = -M_t i a_g`` is split into a
+numerical part (``M_n, C_n, K_n``, integrated by the computer) and an
+experimental part (``M_e, C_e, K_e``, the specimen behind the actuators), with
+``M_t = M_n + M_e`` and so on (seed eq. 3.1); ``i`` is the influence vector of
+the ground motion (ones). One actuator drives each degree of freedom. Units
+are the user's; the seed's are lb-s^2/in, lb-s/in, lb/in (masses given in kg
+by Table 8.3 are converted with 1 lb-s^2/in = 175.127 kg).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
 
 from ..exceptions import ParameterError
 
-__all__ = ["SdofPartition", "TABLE_7_1"]
+__all__ = ["Partition", "TABLE_7_1", "EQ_8_9_LB_PER_IN", "KG_PER_LB_S2_PER_IN", "rayleigh"]
+
+#: 1 lb-s^2/in in kg (4.448222 N / 0.0254 m per s^2).
+KG_PER_LB_S2_PER_IN = 4.4482216152605 / 0.0254
+#: Table 7.1's experimental properties (lb-s^2/in, lb-s/in, lb/in).
+TABLE_7_1 = {"Me": 8.55e-2, "Ce": 5.42, "Ke": 8.6e3}
+#: Seed eq. (8.9): condensed static stiffness of the two-floor frame, lb/in.
+EQ_8_9_LB_PER_IN = ((79.9e3, -49.7e3), (-49.7e3, 35.7e3))
+#: Table 8.3 floor masses (kg), configurations 1-4.
+TABLE_8_3_KG = {1: (8000.0, 8000.0), 2: (4000.0, 4000.0), 3: (4000.0, 2000.0), 4: (2000.0, 2000.0)}
 
 
-def _positive(name, value, *, zero_ok=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ParameterError(name, f"must be a finite number, got {value!r}")
-    if value < 0 or (value == 0 and not zero_ok):
-        raise ParameterError(name, f"must be {'>= 0' if zero_ok else '> 0'}, got {value}")
-    return float(value)
+def _matrix(name, value, n=None) -> np.ndarray:
+    try:
+        a = np.atleast_2d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(name, f"must be a number or a square matrix, got {value!r}") from None
+    if a.ndim != 2 or a.shape[0] != a.shape[1] or (n is not None and a.shape[0] != n):
+        raise ParameterError(name, f"must be {n or 'a square'} x {n or ''} matrix, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(name, "holds non-finite numbers")
+    if not np.allclose(a, a.T, rtol=1e-12, atol=0):
+        raise ParameterError(name, "must be symmetric")
+    a = 0.5 * (a + a.T)
+    a.setflags(write=False)
+    return a
+
+
+def rayleigh(M, K, ratios, modes=(0, 1)):
+    """Rayleigh damping ``a0 M + a1 K`` with the given ratios in two modes (0-based).
+
+    For one degree of freedom, stiffness-and-mass proportional damping is not
+    unique: ``C = 2 zeta sqrt(K M)`` is returned.
+    """
+    M, K = np.atleast_2d(M), np.atleast_2d(K)
+    w = np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True))
+    if M.shape[0] == 1:
+        return 2 * ratios[0] * np.sqrt(K * M)
+    i, j = modes
+    A = 0.5 * np.array([[1 / w[i], w[i]], [1 / w[j], w[j]]])
+    a0, a1 = np.linalg.solve(A, np.asarray(ratios, dtype=float))
+    return a0 * M + a1 * K
 
 
 @dataclass(frozen=True)
-class SdofPartition:
-    """Numerical and experimental parts of an SDOF reference structure.
+class Partition:
+    """Numerical and experimental parts of a reference structure (``n`` degrees of freedom).
 
     Attributes
     ----------
-    Mn, Cn, Kn : float
-        Numerical mass, damping, stiffness.
-    Me, Ce, Ke : float
-        Experimental (specimen) mass, damping, stiffness.
+    Mn, Cn, Kn, Me, Ce, Ke : ndarray
+        ``n x n`` symmetric matrices (scalars are accepted for one DOF).
+    label : str
+        A name for reports (e.g. "Table 7.1 at 25 Hz").
 
     Examples
     --------
-    >>> p = SdofPartition.table_7_1(25.0)
-    >>> round(p.Mt, 4), round(p.frequency_hz, 6), round(p.damping_ratio, 6)
+    >>> p = Partition.table_7_1(25.0)
+    >>> round(float(p.Mt[0, 0]), 4), round(p.frequencies_hz[0], 6), round(p.damping_ratios[0], 6)
     (0.352, 25.0, 0.02)
+    >>> [round(f, 2) for f in Partition.table_8_3(1).frequencies_hz]    # seed Table 8.4
+    [1.38, 7.93]
     """
 
-    Mn: float
-    Cn: float
-    Kn: float
-    Me: float
-    Ce: float
-    Ke: float
+    Mn: np.ndarray
+    Cn: np.ndarray
+    Kn: np.ndarray
+    Me: np.ndarray
+    Ce: np.ndarray
+    Ke: np.ndarray
+    label: str = ""
+    _n: int = field(default=0, repr=False, compare=False)
 
     def __post_init__(self):
-        for name in ("Mn", "Kn", "Me", "Ke"):
-            _positive(name, getattr(self, name), zero_ok=name in ("Me", "Ke"))
-        for name in ("Cn", "Ce"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ParameterError(name, f"must be a finite number, got {v!r}")
+        n = _matrix("Mn", self.Mn).shape[0]
+        for name in ("Mn", "Cn", "Kn", "Me", "Ce", "Ke"):
+            object.__setattr__(self, name, _matrix(name, getattr(self, name), n))
+        object.__setattr__(self, "_n", n)
+        if np.min(np.linalg.eigvalsh(self.Mn)) <= 0:
+            raise ParameterError("Mn", "the numerical mass must be positive definite")
+        for name in ("Me", "Kn", "Ke"):
+            if np.min(np.linalg.eigvalsh(getattr(self, name))) < -1e-12 * max(1.0, np.abs(getattr(self, name)).max()):
+                raise ParameterError(name, "must be positive semi-definite")
+        if np.min(np.linalg.eigvalsh(self.Kt)) <= 0:
+            raise ParameterError("Kn", "the reference stiffness Kn + Ke must be positive definite")
 
     @property
-    def Mt(self) -> float:
+    def dofs(self) -> int:
+        return self._n
+
+    @property
+    def Mt(self) -> np.ndarray:
         return self.Mn + self.Me
 
     @property
-    def Ct(self) -> float:
+    def Ct(self) -> np.ndarray:
         return self.Cn + self.Ce
 
     @property
-    def Kt(self) -> float:
+    def Kt(self) -> np.ndarray:
         return self.Kn + self.Ke
 
     @property
-    def frequency_hz(self) -> float:
-        """Natural frequency of the reference structure."""
-        return math.sqrt(self.Kt / self.Mt) / (2 * math.pi)
+    def frequencies_hz(self) -> list[float]:
+        """Undamped natural frequencies of the reference structure."""
+        w2 = scipy.linalg.eigh(self.Kt, self.Mt, eigvals_only=True)
+        return [float(math.sqrt(x) / (2 * math.pi)) for x in w2]
 
     @property
-    def damping_ratio(self) -> float:
-        """Damping ratio of the reference structure."""
-        return self.Ct / (2 * math.sqrt(self.Kt * self.Mt))
+    def damping_ratios(self) -> list[float]:
+        """Modal damping ratios of the reference structure (classical damping assumed)."""
+        w2, V = scipy.linalg.eigh(self.Kt, self.Mt)
+        c = np.diag(V.T @ self.Ct @ V)
+        return [float(ci / (2 * math.sqrt(wi))) for ci, wi in zip(c, w2)]
+
+    @classmethod
+    def sdof(cls, Mn, Cn, Kn, Me, Ce, Ke, label: str = "") -> "Partition":
+        """A single-degree-of-freedom partition from six numbers."""
+        return cls(Mn, Cn, Kn, Me, Ce, Ke, label=label)
 
     @classmethod
     def table_7_1(cls, frequency_hz: float, *, Me: float = 8.55e-2, Ke: float = 8.6e3,
                   Ce: float = 5.42, stiffness_ratio: float = 0.01, damping_ratio: float = 0.02,
-                  subtract_experimental: bool = True) -> "SdofPartition":
+                  subtract_experimental: bool = True) -> "Partition":
         """The seed's worst-case test matrix (Table 7.1) at a reference frequency.
 
         ``K_n = 0.01 K_e``, ``K_t = K_e + K_n``, ``M_t = K_t / w^2``,
         ``C_t = 2 (0.02) sqrt(M_t K_t)``; ``M_n = M_t - M_e`` and
         ``C_n = C_t - C_e`` (``subtract_experimental=False`` gives the seed's
         "light dashed" variant of Fig. 7.11 with ``M_n = M_t``, ``C_n = C_t``).
+        Above 10.2 Hz ``C_n < 0``: the numerical part alone is then unstable,
+        which the analyses handle.
         """
         f = _positive("frequency_hz", frequency_hz)
         Kn = stiffness_ratio * Ke
         Kt = Ke + Kn
         Mt = Kt / (2 * math.pi * f) ** 2
         Ct = 2 * damping_ratio * math.sqrt(Mt * Kt)
-        if subtract_experimental:
-            Mn, Cn = Mt - Me, Ct - Ce
-        else:
-            Mn, Cn = Mt, Ct
+        Mn, Cn = (Mt - Me, Ct - Ce) if subtract_experimental else (Mt, Ct)
         if Mn <= 0:
             raise ParameterError("frequency_hz", f"at {f:g} Hz the reference mass M_t = {Mt:.4g} "
                                                  f"is below the specimen mass M_e = {Me:.4g}")
-        return cls(Mn=Mn, Cn=Cn, Kn=Kn, Me=Me, Ce=Ce, Ke=Ke)
+        return cls(Mn, Cn, Kn, Me, Ce, Ke, label=f"Table 7.1 at {f:g} Hz")
+
+    @classmethod
+    def two_floor(cls, m1_kg: float, m2_kg: float, *, Ks=EQ_8_9_LB_PER_IN,
+                  frame_mass=(0.18, 0.16), frame_damping=(0.075, 0.01),
+                  damping_ratio: float = 0.02, stiffness_ratio: float = 0.01) -> "Partition":
+        """Seed Sec. 8.3: the two-floor frame partition for floor masses in kg (Table 8.3).
+
+        Reference: masses ``m1, m2`` (kg, converted), stiffness ``(1 + 0.01) K_s``
+        with ``K_s`` of eq. (8.9), Rayleigh damping 2% in both modes. The frame
+        (experimental): ``K_s``, masses 0.18 / 0.16 lb-s^2/in and Rayleigh
+        damping 7.5% / 1% in its own modes; its mass and damping are subtracted
+        from the numerical part; the numerical stiffness is ``0.01 K_s``. With
+        this reading Table 8.4's modes are reproduced to 0.5%.
+        """
+        m = np.array([_positive("m1_kg", m1_kg), _positive("m2_kg", m2_kg)]) / KG_PER_LB_S2_PER_IN
+        Ke = np.asarray(Ks, dtype=float)
+        Kn = stiffness_ratio * Ke
+        Mt = np.diag(m)
+        Kt = Ke + Kn
+        Ct = rayleigh(Mt, Kt, (damping_ratio, damping_ratio))
+        Me = np.diag(np.asarray(frame_mass, dtype=float))
+        Ce = rayleigh(Me, Ke, frame_damping)
+        return cls(Mt - Me, Ct - Ce, Kn, Me, Ce, Ke,
+                   label=f"two-floor frame, {m1_kg:g} / {m2_kg:g} kg")
+
+    @classmethod
+    def table_8_3(cls, config: int) -> "Partition":
+        """Configurations 1-4 of seed Table 8.3."""
+        if config not in TABLE_8_3_KG:
+            raise ParameterError("config", f"must be 1, 2, 3 or 4 (Table 8.3), got {config!r}")
+        p = cls.two_floor(*TABLE_8_3_KG[config])
+        object.__setattr__(p, "label", f"Table 8.3 configuration {config}")
+        return p
 
 
-#: Table 7.1's experimental properties (lb-s^2/in, lb-s/in, lb/in).
-TABLE_7_1 = {"Me": 8.55e-2, "Ce": 5.42, "Ke": 8.6e3}
+def _positive(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or value <= 0:
+        raise ParameterError(name, f"must be a positive number, got {value!r}")
+    return float(value)

@@ -30,7 +30,7 @@ import scipy.signal
 
 from ..exceptions import NumericalError, ParameterError
 from ..io.controller import controller_signal_names
-from ..lti import balance, frequency_response, tracking_loop
+from ..lti import balance, frequency_response, tracking_loop, tracking_response
 from ._checks import as_statespace
 from .discretize import check_rate, tustin, zoh
 from .ncf import DEFAULT_GAMMA_FACTOR, NcfResult, four_block, ncf_margin, ncfsyn
@@ -180,13 +180,7 @@ class LoopShapingDesign:
         if discrete:
             if not feedback_filter:
                 raise ParameterError("feedback_filter", "the exported controller always has Fs")
-            # (I - Gz Km)^-1 Gz Kd frequency by frequency: better conditioned than
-            # evaluating the assembled closed loop's realization
-            Gz = frequency_response(zoh(self.plant, self.fs), f_hz).transpose(2, 0, 1)
-            K = frequency_response(self.discrete, f_hz).transpose(2, 0, 1)
-            m = Gz.shape[1]
-            Kd, Km = K[:, :, :m], K[:, :, m:]
-            return np.linalg.solve(np.eye(m) - Gz @ Km, Gz @ Kd).transpose(1, 2, 0)
+            return tracking_response(self.plant, self.discrete, f_hz)
         G = frequency_response(self.plant, f_hz).transpose(2, 0, 1)
         H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
         m = G.shape[1]

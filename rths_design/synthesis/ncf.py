@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+import scipy.linalg
 
 from ..exceptions import NumericalError, ParameterError
 from ..lti import balance
@@ -166,9 +167,22 @@ def _hankel_singular_values(sys: control.StateSpace) -> np.ndarray:
     """Hankel singular values of a stable system, largest first (SLICOT ab13ad).
 
     (The eigenvalues of the product of the two Gramians lose digits when a
-    mode is nearly uncontrollable; SLICOT's square-root method does not.)
+    mode is nearly uncontrollable; SLICOT's square-root method does not. If
+    SLICOT returns non-finite values, a square-root method on symmetric
+    eigen-factors of the Gramians is used.)
     """
-    return np.sort(np.real(np.asarray(control.hsvd(sys))))[::-1]
+    hsv = np.real(np.asarray(control.hsvd(sys)))
+    if not np.all(np.isfinite(hsv)):      # SLICOT can fail on nearly uncontrollable modes
+        A, B, C = sys.A, sys.B, sys.C
+        factors = []
+        for a, q in ((A, B @ B.T), (A.T, C.T @ C)):
+            W = scipy.linalg.solve_continuous_lyapunov(a, -q)
+            w, V = np.linalg.eigh(0.5 * (W + W.T))
+            factors.append(V * np.sqrt(np.clip(w, 0.0, None)))
+        hsv = np.linalg.svd(factors[1].T @ factors[0], compute_uv=False)
+    if not np.all(np.isfinite(hsv)):
+        raise NumericalError("Hankel singular values of the coprime factors are not finite")
+    return np.sort(hsv)[::-1]
 
 
 def four_block(G, K) -> control.StateSpace:

@@ -1,0 +1,128 @@
+"""One call that predicts an RTHS test before it runs: what ``rths-design analyze`` prints.
+
+For a plant, a controller (continuous, discrete, or loaded from a controller
+file) and a :class:`~rths_design.rths.partition_file.PartitionSpec`:
+
+- each shown partition: reference modes and damping, stability by the sampled
+  and the continuous analyses, E_SS of eq. (7.1) and ``delta_t_max`` (SDOF);
+- the stability-limit search over the family's sweep, by each method;
+- E_SS along the sweep (SDOF, continuous analysis; seed Fig. 7.5).
+
+Each answer carries its timing convention.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from ..exceptions import InputError, NumericalError, ParameterError
+from ..lti import frequency_response
+from .continuous import TIMING as CONTINUOUS_TIMING
+from .continuous import system_error
+from .partition import Partition
+from .partition_file import PartitionSpec
+from .sampled import TIMING as SAMPLED_TIMING
+from .sampled import sampled_rths_loop
+from .sensitivity import max_allowable_delay
+from .sweep import StabilitySweep, is_stable, stability_sweep
+
+__all__ = ["Analysis", "analyze", "sampled_response"]
+
+METHODS = ("sampled", "continuous")
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Result of :func:`analyze` (see :meth:`as_dict` for the JSON layout).
+
+    Attributes
+    ----------
+    shown : list of dict
+        One record per shown partition.
+    sweeps : dict
+        ``method -> StabilitySweep``.
+    e_ss_sweep : dict
+        ``{"values": [...], "e_ss": [... or None]}`` (SDOF families, continuous).
+    timing : dict
+        ``method -> timing convention``.
+    """
+
+    shown: list
+    sweeps: dict
+    e_ss_sweep: dict = field(default_factory=dict)
+    timing: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {"shown": self.shown, "sweeps": {k: v.as_dict() for k, v in self.sweeps.items()},
+                "e_ss_sweep": self.e_ss_sweep, "timing": self.timing}
+
+
+def sampled_response(partition: Partition, plant, controller, f_hz, *, integrator="cr",
+                     delay_samples=0) -> np.ndarray:
+    """``x_d / a_g`` of the sampled loop, shape ``(n, len(f))``."""
+    K = control.ss(controller)
+    loop = sampled_rths_loop(partition, plant, K, 1.0 / K.dt, integrator=integrator,
+                             delay_samples=delay_samples)
+    return frequency_response(loop, f_hz)[:partition.dofs, 0, :]
+
+
+def _verdict(method, partition, plant, controller, integrator, delay):
+    try:
+        ok, measure = is_stable(partition, plant, controller, method=method, integrator=integrator,
+                                delay_samples=delay)
+    except (InputError, NumericalError) as exc:
+        return {"stable": None, "note": " ".join(str(exc).split())}
+    key = "spectral_radius" if method == "sampled" else "unstable_poles"
+    return {"stable": bool(ok), key: measure if method == "sampled" else int(measure)}
+
+
+def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrator: str = "cr",
+            delay_samples: int = 0) -> Analysis:
+    """Predict stability and accuracy of every partition the spec names (module docstring)."""
+    for m in methods:
+        if m not in METHODS:
+            raise ParameterError("methods", f"each must be 'sampled' or 'continuous', got {m!r}")
+    K = control.ss(controller)
+    discrete = K.dt not in (0, None)
+    if "sampled" in methods and not discrete:
+        raise ParameterError("controller", "the sampled analysis needs a discrete controller "
+                                           "(a controller file, or tustin())")
+    if delay_samples and "continuous" in methods:
+        methods = tuple(m for m in methods if m != "continuous")   # no sample delay there
+    shown = []
+    for label, p in spec.shown:
+        rec = {"label": label, "frequencies_hz": p.frequencies_hz, "damping_ratios": p.damping_ratios}
+        for m in methods:
+            rec[m] = _verdict(m, p, plant, K, integrator, delay_samples)
+        if p.dofs == 1:
+            rec["max_allowable_delay_s"] = max_allowable_delay(p)
+            if rec.get("continuous", {}).get("stable"):
+                rec["e_ss"] = system_error(p, plant, K).e_ss
+            if rec.get("sampled", {}).get("stable"):
+                fun = lambda f, p=p: sampled_response(p, plant, K, f, integrator=integrator,  # noqa: E731
+                                                      delay_samples=delay_samples)[0]
+                rec["e_ss_sampled"] = system_error(p, plant, K, response=fun).e_ss
+        shown.append(rec)
+    sweeps: dict[str, StabilitySweep] = {}
+    e_ss_sweep = {}
+    if spec.sweep.size:
+        for m in methods:
+            try:
+                sweeps[m] = stability_sweep(plant, K, spec.sweep, spec.member, method=m,
+                                            parameter=spec.parameter, integrator=integrator,
+                                            delay_samples=delay_samples)
+            except (InputError, NumericalError) as exc:
+                if m == "sampled":
+                    raise
+                shown.append({"label": "continuous sweep skipped", "note": " ".join(str(exc).split())})
+        if spec.member(float(spec.sweep[0])).dofs == 1 and "continuous" in sweeps:
+            vals, es = [], []
+            for x, ok in zip(spec.sweep, sweeps["continuous"].stable):
+                vals.append(float(x))
+                es.append(system_error(spec.member(float(x)), plant, K).e_ss if ok else None)
+            e_ss_sweep = {"values": vals, "e_ss": es}
+    timing = {m: (SAMPLED_TIMING[integrator] if m == "sampled" else CONTINUOUS_TIMING) for m in methods}
+    return Analysis(shown=shown, sweeps=sweeps, e_ss_sweep=e_ss_sweep, timing=timing)

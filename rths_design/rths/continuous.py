@@ -1,0 +1,199 @@
+"""The seed's continuous-time RTHS analysis (Sec. 7.2, 8.3): transfer functions, E_SS, stability.
+
+The hybrid loop in the Laplace domain: the numerical substructure
+``N(s) x_d + E(s) x_m = -M_t i a_g`` with ``N = M_n s^2 + C_n s + K_n`` and
+``E = M_e s^2 + C_e s + K_e``; the plant ``x_m = G(s) x_c``; the controller
+``x_c = K_d x_d + K_m x_m``. A discrete controller is evaluated at
+``z = exp(s T)`` and the plant is taken without a hold (the seed: "the transfer
+function calculations are performed in the continuous-time domain"); the
+numerical integrator is not modelled. This is the timing convention
+"continuous: plant without hold, controller at z = e^(sT), exact numerical
+substructure".
+
+Stability is decided by the argument principle on the determinant of the
+loop's system matrix (plant states, command and numerical displacement),
+which is analytic in the right half-plane when the plant and the controller
+are stable: its winding number along the imaginary axis counts the
+closed-loop poles in the right half-plane (the numerical part may itself be
+unstable, as Table 7.1's ``C_n < 0`` above 10.2 Hz; that needs no special
+case). The frequency grid is refined until no step turns the phase by more
+than 0.3 rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..exceptions import InputError, NumericalError, ParameterError
+from ..lti import frequency_response, tracking_response
+from .partition import Partition
+
+__all__ = ["TIMING", "rths_response", "reference_response", "system_error", "SystemErrorIndex",
+           "continuous_unstable_poles"]
+
+TIMING = "continuous: plant without hold, controller at z = e^(sT), exact numerical substructure"
+
+
+def _check(partition, plant, controller):
+    if not isinstance(partition, Partition):
+        raise ParameterError("partition", f"expected a Partition, not {type(partition).__name__}")
+    P = control.ss(plant)
+    C = control.ss(controller)
+    n = partition.dofs
+    if P.dt not in (0, None) or (P.ninputs, P.noutputs) != (n, n):
+        raise ParameterError("plant", f"must be a continuous {n} x {n} plant x_c -> x_m")
+    if (C.ninputs, C.noutputs) != (2 * n, n):
+        raise ParameterError("controller", f"must map [x_d; x_m] ({2 * n} inputs) to x_c ({n})")
+    return P, C
+
+
+def rths_response(partition: Partition, plant, controller, f_hz) -> np.ndarray:
+    """``x_d / a_g`` of the hybrid loop (seed Figs. 7.4, 8.10), shape ``(n, len(f))``."""
+    P, C = _check(partition, plant, controller)
+    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    s = 2j * np.pi * f
+    T = tracking_response(P, C, f, hold=False).transpose(2, 0, 1)
+    p = partition
+    Nm = p.Mn[None] * (s ** 2)[:, None, None] + p.Cn[None] * s[:, None, None] + p.Kn[None]
+    Em = p.Me[None] * (s ** 2)[:, None, None] + p.Ce[None] * s[:, None, None] + p.Ke[None]
+    rhs = -(p.Mt @ np.ones(p.dofs))
+    return np.linalg.solve(Nm + Em @ T, np.broadcast_to(rhs[:, None], (f.size, p.dofs, 1)))[..., 0].T
+
+
+def reference_response(partition: Partition, f_hz) -> np.ndarray:
+    """``x / a_g`` of the reference structure, shape ``(n, len(f))``."""
+    f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+    s = 2j * np.pi * f
+    p = partition
+    Z = p.Mt[None] * (s ** 2)[:, None, None] + p.Ct[None] * s[:, None, None] + p.Kt[None]
+    rhs = -(p.Mt @ np.ones(p.dofs))
+    return np.linalg.solve(Z, np.broadcast_to(rhs[:, None], (f.size, p.dofs, 1)))[..., 0].T
+
+
+@dataclass(frozen=True)
+class SystemErrorIndex:
+    """Normalized maximum system gain error of seed eq. (7.1).
+
+    Attributes
+    ----------
+    e_ss : float
+        ``sqrt((M_RTHS / M_REF - 1)^2 + (w_RTHS / w - 1)^2)``.
+    peak_rths, peak_ref : float
+        Peak magnitudes of ``x_d/a_g`` and ``x/a_g`` (s^2).
+    f_rths_hz, f_ref_hz : float
+        Frequencies of the peaks.
+    """
+
+    e_ss: float
+    peak_rths: float
+    peak_ref: float
+    f_rths_hz: float
+    f_ref_hz: float
+
+
+def _peak(fun, f0: float, span: float = 4.0, points: int = 4000) -> tuple[float, float]:
+    f = np.geomspace(f0 / span, f0 * span, points)
+    mag = np.abs(fun(f))
+    i = int(np.argmax(mag))
+    lo, hi = f[max(i - 1, 0)], f[min(i + 1, f.size - 1)]
+    g = np.linspace(lo, hi, 401)          # local refinement of the peak
+    mg = np.abs(fun(g))
+    j = int(np.argmax(mg))
+    return float(mg[j]), float(g[j])
+
+
+def system_error(partition: Partition, plant, controller, *, response=None) -> SystemErrorIndex:
+    """Seed eq. (7.1) for an SDOF partition (continuous analysis unless ``response`` is given).
+
+    ``response`` may be a callable ``f_hz -> x_d/a_g`` (e.g. of the sampled loop).
+    """
+    if partition.dofs != 1:
+        raise ParameterError("partition", "E_SS (eq. 7.1) is defined for one degree of freedom")
+    f0 = partition.frequencies_hz[0]
+    fun = response or (lambda f: rths_response(partition, plant, controller, f)[0])
+    m_r, f_r = _peak(fun, f0)
+    m_0, f_00 = _peak(lambda f: reference_response(partition, f)[0], f0)
+    e = math.sqrt((m_r / m_0 - 1) ** 2 + (f_r / f0 - 1) ** 2)
+    return SystemErrorIndex(e_ss=e, peak_rths=m_r, peak_ref=m_0, f_rths_hz=f_r, f_ref_hz=f_00)
+
+
+def _system_matrix_logdet(partition, P, C, w):
+    """Phase of ``det M(jw) / (det(M_n) (jw + a)^order)`` (unwrapping left to the caller)."""
+    p = partition
+    n, nx = p.dofs, P.nstates
+    s = 1j * w
+    Kf = frequency_response(C, w / (2 * np.pi)).transpose(2, 0, 1)   # z = e^(jwT) if discrete
+    Kd, Km = Kf[:, :, :n], Kf[:, :, n:]
+    size = n + nx + n
+    M = np.zeros((w.size, size, size), dtype=complex)
+    s3 = s[:, None, None]
+    M[:, :n, :n] = p.Mn * s3 ** 2 + p.Cn * s3 + p.Kn
+    M[:, :n, n:n + nx] = (p.Me * s3 ** 2 + p.Ce * s3 + p.Ke) @ P.C
+    M[:, n:n + nx, n:n + nx] = s3 * np.eye(nx) - P.A
+    M[:, n:n + nx, n + nx:] = -P.B
+    M[:, n + nx:, :n] = -Kd
+    M[:, n + nx:, n:n + nx] = -Km @ P.C
+    M[:, n + nx:, n + nx:] = np.eye(n)
+    sign, _ = np.linalg.slogdet(M)
+    return np.angle(sign)
+
+
+def continuous_unstable_poles(partition: Partition, plant, controller, *,
+                              max_refinements: int = 12) -> int:
+    """Number of closed-loop poles of the continuous hybrid loop in the right half-plane.
+
+    Raises
+    ------
+    InputError
+        If the plant or the controller is unstable (the argument principle then
+        needs their own right half-plane poles; use the sampled analysis).
+    NumericalError
+        If the winding number does not settle on an integer.
+    """
+    P, C = _check(partition, plant, controller)
+    if P.nstates and np.max(np.linalg.eigvals(P.A).real) >= 0:
+        raise InputError("the continuous analysis needs a stable plant")
+    if C.nstates:
+        ev = np.linalg.eigvals(C.A)
+        if (C.dt not in (0, None) and np.max(np.abs(ev)) >= 1) or \
+                (C.dt in (0, None) and np.max(ev.real) >= 0):
+            raise InputError("the continuous analysis needs a stable controller (its poles would "
+                             "be closed-loop poles of every loop); use the sampled analysis")
+    n, nx = partition.dofs, P.nstates
+    order = 2 * n + nx
+    scale = max(partition.frequencies_hz) * 2 * np.pi
+    a = scale
+    poles = np.abs(np.linalg.eigvals(P.A)) if nx else np.array([scale])
+    w_hi = 200.0 * max(scale, float(np.max(poles)))
+    if C.dt not in (0, None):
+        w_hi = max(w_hi, 40.0 * np.pi / C.dt)
+    w = np.concatenate(([0.0], np.geomspace(1e-3 * scale, w_hi, 6000)))
+
+    def phase(wv):
+        return _system_matrix_logdet(partition, P, C, wv) - order * np.angle(1j * wv + a)
+
+    ph = phase(w)
+    for _ in range(max_refinements):
+        jump = np.abs(np.angle(np.exp(1j * np.diff(ph))))
+        bad = np.flatnonzero(jump > 0.3)
+        if bad.size == 0:
+            break
+        mid = 0.5 * (w[bad] + w[bad + 1])
+        w = np.concatenate((w, mid))
+        ph = np.concatenate((ph, phase(mid)))
+        idx = np.argsort(w)
+        w, ph = w[idx], ph[idx]
+    else:
+        raise NumericalError("the phase of the characteristic determinant could not be resolved "
+                             "(a closed-loop pole sits on the imaginary axis)")
+    total = np.sum(np.angle(np.exp(1j * np.diff(ph))))
+    # the tail: the normalized determinant tends to a constant beyond w_hi
+    z = -total / np.pi
+    k = int(round(z))
+    if abs(z - k) > 0.1 or k < 0:
+        raise NumericalError(f"winding number {z:.3f} is not a non-negative integer")
+    return k

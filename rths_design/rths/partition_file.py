@@ -1,0 +1,202 @@
+"""Partition files (``*.toml`` or ``*.json``): the substructuring of an RTHS test.
+
+See docs/interfaces.md section 6a. (The reader lives with the partitions it
+builds, downstream of ``rths_design.io``.) A ``[partition]`` table names a family and
+what to evaluate:
+
+- ``family = "table_7_1"``: the seed's SDOF worst case over the reference
+  frequency (Hz); optional ``Me, Ce, Ke, stiffness_ratio, damping_ratio,
+  subtract_experimental``.
+- ``family = "two_floor"``: the seed's two-floor frame (Sec. 8.3) over floor
+  masses in kg; optional ``Ks`` (lb/in), ``frame_mass`` (lb-s^2/in),
+  ``frame_damping``, ``damping_ratio``, ``stiffness_ratio``, and
+  ``configurations_kg`` (pairs of floor masses, Table 8.3 by default).
+- ``family = "explicit"``: ``[partition.numerical]`` and
+  ``[partition.experimental]`` with ``M``, ``C``, ``K`` (numbers or square
+  matrices).
+
+``sweep = {start, stop, step}`` or ``sweep = [values]`` is the stability-limit
+search (reference frequency for table_7_1, equal mass per floor for
+two_floor); ``show = [values]`` lists family members to report in detail and
+plot (default 1, 5, 8 Hz for table_7_1, the Table 8.3 configurations for
+two_floor).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..exceptions import InputError
+from ..io._files import read_document
+from ..io._validate import Validator
+from .partition import TABLE_8_3_KG, Partition
+
+__all__ = ["PartitionSpec", "read_partition", "MAX_SWEEP_POINTS"]
+
+#: Longest sweep a file may ask for.
+MAX_SWEEP_POINTS = 2000
+
+_COMMON = {"family", "sweep", "show", "description"}
+_KEYS = {
+    "table_7_1": _COMMON | {"Me", "Ce", "Ke", "stiffness_ratio", "damping_ratio",
+                            "subtract_experimental"},
+    "two_floor": _COMMON | {"Ks", "frame_mass", "frame_damping", "damping_ratio", "stiffness_ratio",
+                            "configurations_kg"},
+    "explicit": {"family", "numerical", "experimental", "description"},
+}
+
+
+@dataclass(frozen=True)
+class PartitionSpec:
+    """What a partition file asks for.
+
+    Attributes
+    ----------
+    path : str
+    family : str
+    parameter : str
+        The swept quantity with its unit ("reference frequency (Hz)", "mass per floor (kg)").
+    member : callable or None
+        ``value -> Partition`` for the family (None for an explicit partition).
+    sweep : ndarray
+        Values of the stability-limit search (may be empty).
+    shown : tuple of (str, Partition)
+        Partitions to report in detail.
+    """
+
+    path: str
+    family: str
+    parameter: str
+    member: Callable[[float], Partition] | None
+    sweep: np.ndarray
+    shown: tuple
+
+
+def _values(v: Validator, value, key) -> np.ndarray:
+    if isinstance(value, dict):
+        extra = set(value) - {"start", "stop", "step"}
+        if extra or len(value) != 3:
+            raise v.fail(key, "must be {start, stop, step} or a list of values")
+        a, b, s = (v.number(value[k], f"{key}.{k}") for k in ("start", "stop", "step"))
+        if s == 0 or (b - a) / s < 0:
+            raise v.fail(f"{key}.step", f"must move from start {a:g} toward stop {b:g}, got {s:g}")
+        count = int(np.floor((b - a) / s + 1e-9)) + 1
+        if count > MAX_SWEEP_POINTS:
+            raise v.fail(key, f"asks for {count} points (at most {MAX_SWEEP_POINTS})")
+        return a + s * np.arange(count)
+    x = v.vector(value, key)
+    if x.size > MAX_SWEEP_POINTS:
+        raise v.fail(key, f"has {x.size} values (at most {MAX_SWEEP_POINTS})")
+    return x
+
+
+def _family_kwargs(v: Validator, t: dict, family: str) -> dict:
+    kw = {}
+    for k in ("Me", "Ce", "Ke", "stiffness_ratio", "damping_ratio"):
+        if k in t:
+            kw[k] = v.number(t[k], f"partition.{k}")
+    if "subtract_experimental" in t:
+        if not isinstance(t["subtract_experimental"], bool):
+            raise v.fail("partition.subtract_experimental", "must be true or false")
+        kw["subtract_experimental"] = t["subtract_experimental"]
+    if family == "two_floor":
+        if "Ks" in t:
+            Ks = v.matrix(t["Ks"], "partition.Ks")
+            if Ks.shape != (2, 2):
+                raise v.fail("partition.Ks", f"must be 2x2, got {Ks.shape[0]}x{Ks.shape[1]}")
+            kw["Ks"] = Ks
+        for k in ("frame_mass", "frame_damping"):
+            if k in t:
+                x = v.vector(t[k], f"partition.{k}")
+                if x.size != 2:
+                    raise v.fail(f"partition.{k}", "must hold two numbers (floor 1, floor 2)")
+                kw[k] = tuple(x)
+    return kw
+
+
+def _build(v: Validator, key: str, fn):
+    try:
+        return fn()
+    except InputError as exc:
+        raise v.fail(key, str(exc)) from None
+
+
+def read_partition(path) -> PartitionSpec:
+    """Read and validate a partition file (errors name the file and the key).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t71.toml"
+    >>> _ = p.write_text('[partition]\\nfamily = "table_7_1"\\nsweep = {start = 1, stop = 3, step = 1}\\n')
+    >>> spec = read_partition(p)
+    >>> spec.sweep.tolist(), [label for label, _ in spec.shown]
+    ([1.0, 2.0, 3.0], ['Table 7.1 at 1 Hz', 'Table 7.1 at 5 Hz', 'Table 7.1 at 8 Hz'])
+    """
+    path = str(path)
+    doc = read_document(path)
+    v = Validator(path)
+    extra = set(doc) - {"partition", "description", "source"}
+    if extra:
+        raise v.fail(sorted(extra)[0], "unknown key (expected [partition], description, source)")
+    if "partition" not in doc:
+        raise v.fail("partition", "missing: a partition file holds a [partition] table")
+    t = v.table(doc["partition"], "partition")
+    family = v.text(t.get("family", ""), "partition.family")
+    if family not in _KEYS:
+        raise v.fail("partition.family", f"must be one of {sorted(_KEYS)}, got {family!r}")
+    unknown = set(t) - _KEYS[family]
+    if unknown:
+        raise v.fail(f"partition.{sorted(unknown)[0]}", f"unknown key for family {family!r}")
+    if family == "explicit":
+        parts = {}
+        for side in ("numerical", "experimental"):
+            s = v.table(t.get(side), f"partition.{side}") if side in t else None
+            if s is None:
+                raise v.fail(f"partition.{side}", "missing (needs M, C, K)")
+            for k in s:
+                if k not in ("M", "C", "K"):
+                    raise v.fail(f"partition.{side}.{k}", "unknown key (expected M, C, K)")
+            for k in ("M", "C", "K"):
+                if k not in s:
+                    raise v.fail(f"partition.{side}.{k}", "missing")
+                val = s[k]
+                parts[side[0] + k] = v.matrix(val, f"partition.{side}.{k}") if isinstance(val, list) \
+                    else v.number(val, f"partition.{side}.{k}")
+        p = _build(v, "partition", lambda: Partition(parts["nM"], parts["nC"], parts["nK"], parts["eM"],
+                                                     parts["eC"], parts["eK"], label="explicit"))
+        return PartitionSpec(path=path, family=family, parameter="", member=None,
+                             sweep=np.zeros(0), shown=(("explicit", p),))
+    kw = _family_kwargs(v, t, family)
+    sweep = _values(v, t["sweep"], "partition.sweep") if "sweep" in t else np.zeros(0)
+    if family == "table_7_1":
+        member = lambda f: Partition.table_7_1(f, **kw)  # noqa: E731
+        parameter = "reference frequency (Hz)"
+        shown_values = _values(v, t["show"], "partition.show") if "show" in t else np.array([1.0, 5.0, 8.0])
+        shown = tuple((f"Table 7.1 at {f:g} Hz", _build(v, "partition.show", lambda f=f: member(f)))
+                      for f in shown_values)
+    else:
+        member = lambda m: Partition.two_floor(m, m, **kw)  # noqa: E731
+        parameter = "mass per floor (kg)"
+        if "configurations_kg" in t:
+            configs = v.matrix(t["configurations_kg"], "partition.configurations_kg")
+            if configs.shape[1:] != (2,):
+                raise v.fail("partition.configurations_kg", "must be a list of [m1, m2] pairs (kg)")
+            labels = [f"{a:g} / {b:g} kg" for a, b in configs]
+        else:
+            configs = np.array([TABLE_8_3_KG[c] for c in (1, 2, 3, 4)])
+            labels = [f"Table 8.3 configuration {c}" for c in (1, 2, 3, 4)]
+        if "show" in t:
+            sv = _values(v, t["show"], "partition.show")
+            configs = np.vstack([configs, np.column_stack([sv, sv])])
+            labels += [f"{m:g} kg per floor" for m in sv]
+        shown = tuple((lab, _build(v, "partition.configurations_kg",
+                                   lambda a=a, b=b: Partition.two_floor(a, b, **kw)))
+                      for lab, (a, b) in zip(labels, configs))
+    for x in sweep:     # every member of the sweep must be a valid partition
+        _build(v, "partition.sweep", lambda x=x: member(float(x)))
+    return PartitionSpec(path=path, family=family, parameter=parameter, member=member, sweep=sweep,
+                         shown=shown)
