@@ -24,6 +24,11 @@ Synthesis (``rths_design.synthesis``)
 ncfsyn, NcfResult                              McFarlane-Glover NCF controller, eqs. (6.3)-(6.11)
 loopshape, LoopShapingDesign                   verified Sec. 6.2 tracking design, exported at fs
 
+Uncertainty (``rths_design.uncertainty``)
+-----------------------------------------
+performance_degradation_curve, realize         Monte Carlo over Table 4.1 parameters (Fig. 4.7)
+makeweight, cover                              multiplicative weights (eq. 4.7), covering weights
+
 RTHS prediction (``rths_design.rths``)
 --------------------------------------
 Partition                                      numerical + experimental parts (Tables 7.1, 8.3)
@@ -45,10 +50,12 @@ from .lti import equivalent_delay, frequency_response, modal_summary, tracking_l
 from .plants import TABLE_4_1, ActuatorModel, NonlinearActuator, simulate_actuator  # noqa: E402
 from .rths import Partition, sampled_stability, stability_sweep  # noqa: E402
 from .synthesis import LoopShapingDesign, NcfResult, loopshape, ncfsyn  # noqa: E402
+from .uncertainty import cover, makeweight, performance_degradation_curve, realize  # noqa: E402
 
 __all__ = ["__version__", "load_system", "read_system_file", "save_system", "load_controller",
            "read_controller", "save_controller", "parse_rational", "ActuatorModel", "TABLE_4_1",
            "NonlinearActuator", "simulate_actuator", "frequency_response", "equivalent_delay",
            "modal_summary", "tracking_loop", "ncfsyn", "NcfResult", "loopshape", "LoopShapingDesign",
-           "Partition", "sampled_stability", "stability_sweep", "RthsDesignError", "InputError", "FileFormatError", "ParameterError",
-           "NumericalError", "SimulationDiverged"]
+           "Partition", "sampled_stability", "stability_sweep", "performance_degradation_curve",
+           "realize", "makeweight", "cover", "RthsDesignError", "InputError", "FileFormatError",
+           "ParameterError", "NumericalError", "SimulationDiverged"]

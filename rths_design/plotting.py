@@ -21,7 +21,7 @@ from .exceptions import InputError  # noqa: E402
 from .io._files import atomic_write  # noqa: E402
 from .lti import frequency_response  # noqa: E402
 
-__all__ = ["save_figure", "figure_format", "design_figure"]
+__all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure"]
 
 
 #: Figure file types, by suffix.
@@ -209,5 +209,37 @@ def analysis_figure(result, plant, controller, spec, *, integrator: str = "cr",
             ax.legend(fontsize=7)
         if ax in mag_axes:
             ax.set_xlabel("frequency (Hz)")
+    fig.tight_layout()
+    return fig
+
+
+def pdc_figure(result, model, f_hz=None):
+    """Seed Fig. 4.7 (the PDC) beside the worst realizations' magnitudes (Figs. 4.4-4.6 style)."""
+    from .uncertainty.parametric import realize
+
+    f = np.geomspace(1.0, 200.0, 600) if f_hz is None else np.asarray(f_hz, float)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    finite = np.isfinite(result.msg)
+    a1.plot(result.bounds[finite], result.msg[finite], "o-", ms=3, label=", ".join(result.names))
+    if result.unstable_from is not None:
+        a1.axvline(result.unstable_from, color="C3", ls=":", label=f"unstable from b = {result.unstable_from:g}")
+    a1.axhline(result.nominal_peak, color="k", lw=0.8, label=f"nominal peak {result.nominal_peak:.3g}")
+    a1.set_yscale("log")
+    a1.set_xlabel("normalized uncertainty bound b")
+    a1.set_ylabel("maximum system gain (in/in)")
+    a1.set_title("Seed Fig. 4.7: performance degradation curve")
+    nominal = realize(model, result.names, np.ones((1, len(result.names))))
+    a2.loglog(f, np.abs(nominal.frequency_response(f)[0]), "k", lw=2, label="nominal")
+    idx = np.flatnonzero(finite)
+    for k in idx[:: max(1, idx.size // 5)]:
+        w = realize(model, result.names, result.worst_factors[k:k + 1])
+        a2.loglog(f, np.abs(w.frequency_response(f)[0]), "-.", lw=1,
+                  label=f"worst case, b = {result.bounds[k]:g}")
+    a2.set_xlabel("frequency (Hz)")
+    a2.set_ylabel("|x_m / x_c| (in/in)")
+    a2.set_title("worst-case realizations (seed Figs. 4.4-4.6)")
+    for ax in (a1, a2):
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
     fig.tight_layout()
     return fig

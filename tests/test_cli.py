@@ -52,7 +52,6 @@ def test_convert_round_trip(examples, tmp_path, capsys):
 @pytest.mark.parametrize("argv", [
     ["design", "examples/frame_eq6_17.toml", "--method", "inverse"],
     ["identify", "data.csv", "--poles", "4"],
-    ["pdc", "examples/actuator_table4_1.toml", "--param", "Kp"],
     ["simulate", "x"],
     ["diagnose", "--model", "m.toml", "--data", "d.csv"],
 ])

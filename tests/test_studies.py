@@ -56,3 +56,10 @@ def test_ch7_numbers(quick):
     assert 8.0 <= r["limits"]["inverse, alpha 15"][0] < 9.0
     assert 8.0 <= r["limits"]["model-based, alpha 17"][0] < 9.0
     assert 1500 < r["mass_limit_kg"][0] < 2000
+
+
+def test_ch4_uncertainty_numbers(quick):
+    r, _ = quick("ch4_uncertainty")
+    assert 1.0 < r["pdc"]["Kp"]["unstable_from"] <= 1.5
+    assert r["pdc"]["k"]["unstable_from"] is None
+    assert r["cover_excess_db"] < 3.0

@@ -34,7 +34,7 @@ import numpy as np
 from ..exceptions import ParameterError
 
 __all__ = ["ActuatorModel", "NonlinearOptions", "ACTUATOR_KEYS", "SPECIMEN_KEYS", "NONLINEAR_KEYS",
-           "TABLE_4_1"]
+           "eq_4_6_coefficients", "TABLE_4_1"]
 
 #: Keys of the ``[actuator]`` table (interfaces.md section 1, seed Table 4.1).
 ACTUATOR_KEYS = ("Kp", "tau_v", "Kq", "Kc", "A", "Cl", "Vt", "beta_e")
@@ -111,6 +111,38 @@ class NonlinearOptions:
         """True when at least one nonlinear effect or the delay is switched on."""
         return (self.supply_pressure is not None or self.spool_limit is not None
                 or self.coulomb_force > 0 or self.input_delay > 0)
+
+
+def eq_4_6_coefficients(p: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (4.6) coefficients for parameters that may be arrays (one plant per element).
+
+    ``p`` maps the Table 4.1 names (:data:`ACTUATOR_KEYS` + :data:`SPECIMEN_KEYS`)
+    to numbers or equally shaped arrays. Eliminating ``x_v`` and ``p_L`` from
+    eqs. (4.1)-(4.5), with ``K = Kc + Cl`` and ``V = Vt / (4 beta_e)``:
+
+    ``G(s) = Kp Kq A / ((tau_v s + 1) [A^2 s + (K + V s)(m s^2 + c s + k)] + Kp Kq A)``,
+
+    which is eq. (4.6) multiplied through by ``K``. Returns ``num`` with shape
+    ``(..., 1)`` and ``den`` with shape ``(..., 5)`` (descending powers of s),
+    divided by the leading denominator coefficient (monic), so that many
+    realizations are evaluated with one vectorized polynomial evaluation.
+
+    Examples
+    --------
+    >>> num, den = eq_4_6_coefficients(TABLE_4_1.parameters())
+    >>> den.shape, bool(abs(num[0] / den[-1] - 1) < 1e-5)
+    ((5,), True)
+    """
+    a = {k: np.asarray(p[k], dtype=float) for k in ACTUATOR_KEYS + SPECIMEN_KEYS}
+    tau, m, c, k, A = a["tau_v"], a["m"], a["c"], a["k"], a["A"]
+    K = a["Kc"] + a["Cl"]                       # total flow-pressure coefficient
+    V = a["Vt"] / (4.0 * a["beta_e"])           # eqs. 4.2-4.3: compressibility
+    gain = a["Kp"] * a["Kq"] * A                # eq. 4.4 closes the loop
+    # inner = A^2 s + (V s + K)(m s^2 + c s + k), then times the valve (tau s + 1), eq. 4.1
+    i3, i2, i1, i0 = V * m, V * c + K * m, V * k + K * c + A * A, K * k
+    den = np.stack([tau * i3, tau * i2 + i3, tau * i1 + i2, tau * i0 + i1, i0 + gain], axis=-1)
+    lead = den[..., :1]
+    return (gain[..., None] if gain.ndim else gain[None]) / lead, den / lead
 
 
 @dataclass(frozen=True)
@@ -225,15 +257,8 @@ class ActuatorModel:
         computed by polynomial products here, not typed in; they are returned
         divided by the leading denominator coefficient (monic denominator).
         """
-        valve = np.array([self.tau_v, 1.0])                       # eq. 4.1
-        flow_pressure = np.array([self.compliance, self.Kc_total])  # eqs. 4.2-4.3
-        structure = np.array([self.m, self.c, self.k])             # eq. 4.5
-        piston_flow = np.array([self.A ** 2, 0.0])                 # A * (A s X) / ...
-        loop_gain = self.Kp * self.Kq * self.A                     # eq. 4.4 closes the loop
-        open_den = np.polymul(valve, np.polyadd(piston_flow, np.polymul(flow_pressure, structure)))
-        den = np.polyadd(open_den, [loop_gain])
-        num = np.array([loop_gain])
-        return num / den[0], den / den[0]
+        num, den = eq_4_6_coefficients(self.parameters())
+        return num, den
 
     def transfer_function(self) -> control.TransferFunction:
         """Linear plant ``x_m / x_c`` of eq. (4.6) as a python-control system."""

@@ -1,0 +1,149 @@
+"""How a controller holds up over a set of plants (stability, tracking, RTHS limit).
+
+For stacked realizations of eq. (4.6) (:class:`~.parametric.Realizations`) and
+one discrete two-input controller (interfaces.md section 2), all evaluated
+together: every plant is discretized exactly (ZOH, one batched matrix
+exponential), the sampled tracking loop's poles come from one batched
+eigenvalue call, and the tracking response ``x_m/x_d`` in the band from
+batched linear solves. The worst-case RTHS stability limit over the set (the
+prediction issue's sampled analysis) is a sweep per realization and takes an
+optional executor.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import Executor
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.linalg
+
+from ..exceptions import ParameterError
+from ..rths.partition import Partition
+from ..rths.sweep import stability_sweep
+from .parametric import Realizations
+
+__all__ = ["SetRobustness", "controller_over_set", "rths_limits_over_set"]
+
+
+@dataclass(frozen=True)
+class SetRobustness:
+    """Result of :func:`controller_over_set`.
+
+    Attributes
+    ----------
+    stable : ndarray of bool
+        Sampled tracking loop stable, per realization.
+    fraction_stable : float
+    spectral_radius : ndarray
+    band_hz : ndarray
+        Frequencies of the tracking check.
+    worst_gain_db : float
+        Largest ``|20 log10 |x_m/x_d||`` over the band and the stable realizations.
+    worst_lag_deg : float
+        Largest phase lag over the band and the stable realizations.
+    worst_index : int
+        Realization with the largest magnitude error.
+    """
+
+    stable: np.ndarray
+    fraction_stable: float
+    spectral_radius: np.ndarray
+    band_hz: np.ndarray
+    worst_gain_db: float
+    worst_lag_deg: float
+    worst_index: int
+
+
+def _zoh_batch(r: Realizations, T: float):
+    d = r.den / r.den[:, :1]
+    n = d.shape[1] - 1
+    N = len(r)
+    M = np.zeros((N, n + 1, n + 1))
+    M[:, 0, :n] = -d[:, 1:]
+    M[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+    M[:, 0, n] = 1.0
+    E = scipy.linalg.expm(M * T)
+    C = np.zeros((N, n))
+    C[:, n - 1] = r.num[:, 0]
+    return E[:, :n, :n], E[:, :n, n], C
+
+
+def controller_over_set(r: Realizations, controller, band_hz=(0.1, 10.0), points: int = 100) -> SetRobustness:
+    """Stability fraction and worst tracking gain/phase of one controller over a set.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.plants import TABLE_4_1
+    >>> from rths_design.uncertainty import realize
+    >>> from rths_design.synthesis import loopshape
+    >>> K = loopshape(TABLE_4_1.transfer_function()).discrete
+    >>> r = realize(TABLE_4_1, "Kp", np.array([[0.9], [1.0], [1.1]]))   # inner-loop gain -/+10%
+    >>> s = controller_over_set(r, K)
+    >>> s.stable.tolist(), np.round(s.spectral_radius, 4).tolist()
+    ([True, True, False], [0.9796, 0.9886, 1.0009])
+    """
+    K = control.ss(controller)
+    if K.dt in (0, None) or (K.ninputs, K.noutputs) != (2, 1):
+        raise ParameterError("controller", "must be a discrete SISO controller [x_d, x_m] -> x_c")
+    lo, hi = band_hz
+    if not 0 < lo < hi < 0.5 / K.dt:
+        raise ParameterError("band_hz", f"must satisfy 0 < lo < hi < Nyquist, got {band_hz}")
+    T = K.dt
+    Ad, Bd, C = _zoh_batch(r, T)
+    N, n = C.shape
+    nk = K.nstates
+    Bmk = K.B[:, 1]
+    Dm = K.D[0, 1]
+    # closed loop: x+ = Ad x + Bd (Ck xk + Dd x_d + Dm C x); xk+ = Ak xk + Bd_k x_d + Bm_k C x
+    L = np.zeros((N, n + nk, n + nk))
+    L[:, :n, :n] = Ad + Dm * Bd[:, :, None] * C[:, None, :]
+    L[:, :n, n:] = Bd[:, :, None] * K.C[None, :, :]
+    L[:, n:, :n] = Bmk[None, :, None] * C[:, None, :]
+    L[:, n:, n:] = K.A
+    rho = np.max(np.abs(np.linalg.eigvals(L)), axis=1)
+    stable = rho < 1.0
+    f = np.geomspace(lo, hi, points)
+    z = np.exp(2j * np.pi * f * T)
+    eye = np.eye(n)
+    # G_i(z) = C (z I - Ad)^-1 Bd, batched over realizations and frequencies
+    Msys = z[None, :, None, None] * eye[None, None] - Ad[:, None, :, :]
+    sol = np.linalg.solve(Msys, np.broadcast_to(Bd[:, None, :, None], (N, f.size, n, 1)))[..., 0]
+    G = np.einsum("kj,kfj->kf", C, sol)
+    Kf = np.asarray(K(z), dtype=complex).reshape(1, 2, f.size) if nk else \
+        np.broadcast_to(K.D.reshape(1, 2, 1), (1, 2, f.size))
+    Tr = G * Kf[0, 0][None, :] / (1 - G * Kf[0, 1][None, :])
+    err_db = np.abs(20 * np.log10(np.abs(Tr)))
+    lag = -np.degrees(np.angle(Tr))
+    if stable.any():
+        worst_gain = float(np.max(err_db[stable]))
+        worst_lag = float(np.max(lag[stable]))
+        worst_index = int(np.flatnonzero(stable)[np.argmax(np.max(err_db[stable], axis=1))])
+    else:
+        worst_gain = worst_lag = float("inf")
+        worst_index = int(np.argmax(rho))
+    return SetRobustness(stable=stable, fraction_stable=float(stable.mean()), spectral_radius=rho,
+                         band_hz=f, worst_gain_db=worst_gain, worst_lag_deg=worst_lag,
+                         worst_index=worst_index)
+
+
+def _limit_job(args):
+    num, den, controller, values, family_kwargs = args
+    G = control.tf(num, den)
+    fam = (lambda f: Partition.table_7_1(f, **family_kwargs))
+    return stability_sweep(G, controller, values, fam).limit
+
+
+def rths_limits_over_set(r: Realizations, controller, frequencies_hz, *,
+                         executor: Executor | None = None, **table_7_1_kwargs) -> np.ndarray:
+    """Sampled RTHS stability limit (Table 7.1 family) of each realization; NaN if none.
+
+    The worst case over the set is ``np.nanmin`` of the result (a realization
+    unstable at the first frequency gives NaN: treat it as no limit at all).
+    """
+    values = np.asarray(frequencies_hz, dtype=float)
+    jobs = [(r.num[i], r.den[i], controller, values, table_7_1_kwargs) for i in range(len(r))]
+    it = executor.map(_limit_job, jobs) if executor is not None else map(_limit_job, jobs)
+    return np.array([np.nan if v is None else v for v in it], dtype=float)
