@@ -140,3 +140,15 @@ def test_pdc_command(examples, tmp_path, capsys):
     assert main(["pdc", str(examples / "frame_eq6_17.toml"), "--param", "Kp"]) == 2
     assert "[actuator]" in capsys.readouterr().err
     assert main(["pdc", str(examples / "actuator_table4_1.toml"), "--param", "mass"]) == 2
+
+
+def test_worst_case_rths_limit_over_a_set():
+    """The prediction over a set: each realization's sampled RTHS limit equals a direct sweep."""
+    from rths_design.rths import stability_sweep
+    from rths_design.uncertainty import rths_limits_over_set
+    K = loopshape(TABLE_4_1.transfer_function(), filter_cutoff_hz=90.0, bandwidth_hz=100.0).discrete
+    r = realize(TABLE_4_1, "Kp", np.array([[0.9], [1.0]]))
+    sweep = np.arange(1.0, 30.0, 2.0)
+    limits = rths_limits_over_set(r, K, sweep)
+    direct = [stability_sweep(r.system(i), K, sweep).limit for i in range(len(r))]
+    assert limits.tolist() == direct == [25.0, 29.0]       # Kp -10% lowers the limit
