@@ -22,7 +22,6 @@ __all__ = ["main", "run"]
 
 #: Subcommands of interfaces.md section 4 whose issues have not landed yet.
 _PLANNED = {
-    "identify": "identification from measured records",
     "simulate": "the time-domain RTHS simulator",
     "diagnose": "the model-discrepancy diagnosis workflow",
 }
@@ -80,13 +79,20 @@ def _build_parser() -> argparse.ArgumentParser:
     d.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 6.9/6.10 (8.4 for MIMO)")
     d.add_argument("--json", metavar="SUMMARY.json", help="write the design summary as JSON")
 
-    i = sub.add_parser("identify", help="fit a plant to measured records (not yet available)")
-    i.add_argument("data", nargs="+", metavar="DATA.csv")
+    i = sub.add_parser("identify", help="fit a plant with fixed numbers of poles and zeros to "
+                                        "measured records (FRF, SK + stable NLS, optional delay)")
+    i.add_argument("data", nargs="+", metavar="DATA.csv",
+                   help="record(s) of interfaces.md section 3; MIMO: one record per excited actuator")
     i.add_argument("--poles", type=int, required=True, metavar="N")
     i.add_argument("--zeros", type=int, default=0, metavar="M")
-    i.add_argument("--band", metavar="LO:HI")
-    i.add_argument("--out", metavar="PLANT.toml")
-    i.add_argument("--plot", metavar="FIG.png")
+    i.add_argument("--band", metavar="LO:HI", help="fit band in Hz (default: the whole FRF)")
+    i.add_argument("--delay", type=float, default=0.0, metavar="MAX_MS",
+                   help="also fit an input delay up to MAX_MS milliseconds (SISO)")
+    i.add_argument("--common-denominator", action="store_true",
+                   help="MIMO: one denominator for every entry (default: entry by entry)")
+    i.add_argument("--nperseg", type=int, metavar="N", help="Welch segment length (default: N/8, power of 2)")
+    i.add_argument("--out", metavar="PLANT.toml", help="write the fitted plant (default: print only)")
+    i.add_argument("--plot", metavar="FIG.png", help="data vs fit: magnitude, phase, coherence")
 
     q = sub.add_parser("pdc", help="performance degradation curve of physical parameter(s) "
                                    "(seed Sec. 4.2, Fig. 4.7)")
@@ -365,6 +371,56 @@ def _pdc(args) -> int:
     return 0
 
 
+def _identify(args) -> int:
+    from .identify import estimate_frf, fit_frf, frf_from_experiments
+    from .io import save_system
+    from .io.records import read_record
+
+    records = [read_record(p) for p in args.data]
+    n = records[0].actuators
+    if n == 1:
+        if len(records) != 1:
+            raise InputError("a single-actuator fit takes one record")
+        r = records[0]
+        frf = estimate_frf(r.commands()[0], r.measured(), r.fs, nperseg=args.nperseg)
+    else:
+        frf = frf_from_experiments(records, nperseg=args.nperseg)
+    band = _band(args.band) if args.band else None
+    if not 0 <= args.delay <= 1000:
+        raise InputError(f"--delay must be 0-1000 ms, got {args.delay}")
+    if args.delay and n > 1 and not args.common_denominator:
+        raise InputError("--delay is fitted for SISO plants or with --common-denominator")
+    fit = fit_frf(frf, args.poles, args.zeros, band_hz=band, common_denominator=args.common_denominator,
+                  delay_max_s=args.delay * 1e-3)
+    G = fit.G
+    lines = [f"{', '.join(args.data)}: {n} actuator(s), fs {records[0].fs:g} Hz, "
+             f"{frf.averages} averages ({frf.estimator}), fit over {fit.f_hz[0]:.3g}-{fit.f_hz[-1]:.3g} Hz",
+             f"  {args.poles} poles, {args.zeros} zeros" + (f", input delay {fit.delay_s * 1e3:.3f} ms"
+                                                         if args.delay else ""),
+             f"  chi-square per degree of freedom {fit.chi2_dof:.3g}; max magnitude error "
+             f"{100 * fit.max_magnitude_error:.2f}%, max phase error {fit.max_phase_error_deg:.2f} deg"]
+    for p in sorted(G.poles(), key=abs):
+        if p.imag >= 0:
+            lines.append(f"  pole {p.real:.6g}{p.imag:+.6g}j rad/s ({abs(p) / (2 * np.pi):.4g} Hz, "
+                         f"damping {-p.real / abs(p):.4f})")
+    if args.plot:
+        from .plotting import figure_format, identify_figure, save_figure
+        figure_format(args.plot)
+        fig = identify_figure(frf, fit)
+    if args.out:
+        desc = f"identified from {', '.join(args.data)}: {args.poles} poles, {args.zeros} zeros"
+        if args.delay:
+            desc += f"; input delay {fit.delay_s * 1e3:.3f} ms (not in the transfer function)"
+        save_system(args.out, G, description=desc, source="rths-design identify",
+                    units="x_c, x_m in the records' units")
+        lines.append(f"  wrote {args.out}")
+    if args.plot:
+        save_figure(fig, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    print("\n".join(lines))
+    return 0
+
+
 def _info(args) -> int:
     from .io import read_system_file
     from .io._files import atomic_write, json_dumps
@@ -440,6 +496,8 @@ def main(argv: list[str] | None = None) -> int:
             return _analyze(args)
         if args.command == "pdc":
             return _pdc(args)
+        if args.command == "identify":
+            return _identify(args)
         raise NotYetAvailable(f"'{args.command}' is not available in rths-design {__version__} yet "
                               f"({_PLANNED[args.command]} is still to be built)")
     except InputError as exc:

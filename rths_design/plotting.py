@@ -21,7 +21,8 @@ from .exceptions import InputError  # noqa: E402
 from .io._files import atomic_write  # noqa: E402
 from .lti import frequency_response  # noqa: E402
 
-__all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure"]
+__all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure",
+           "identify_figure"]
 
 
 #: Figure file types, by suffix.
@@ -241,5 +242,36 @@ def pdc_figure(result, model, f_hz=None):
     for ax in (a1, a2):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def identify_figure(frf, fit):
+    """Measured FRF against the fit: magnitude, phase and coherence per entry."""
+    p, m = frf.H.shape[:2]
+    f = frf.f_hz
+    model = fit.response(f)
+    fig, axes = plt.subplots(3, p * m, figsize=(5 * p * m, 8), squeeze=False, sharex=True)
+    for i in range(p):
+        for j in range(m):
+            c = i * m + j
+            lab = f"G{i + 1}{j + 1}" if p * m > 1 else "G"
+            axes[0, c].loglog(f, np.abs(frf.H[i, j]), ".", ms=2, label=f"measured {lab} ({frf.estimator})")
+            axes[0, c].loglog(f, np.abs(model[i, j]), "C3", label="fit")
+            axes[1, c].semilogx(f, np.degrees(np.unwrap(np.angle(frf.H[i, j]))), ".", ms=2)
+            axes[1, c].semilogx(f, np.degrees(np.unwrap(np.angle(model[i, j]))), "C3")
+            axes[2, c].semilogx(f, frf.coherence[i, j], "C2")
+            axes[0, c].set_title(f"{lab}: data vs fit")
+            axes[0, c].set_ylabel("magnitude")
+            axes[1, c].set_ylabel("phase (deg)")
+            axes[2, c].set_ylabel("coherence")
+            axes[2, c].set_xlabel("frequency (Hz)")
+            axes[2, c].set_ylim(0, 1.05)
+            for a in axes[:, c]:
+                a.grid(True, which="both", alpha=0.3)
+                a.axvspan(fit.f_hz[0], fit.f_hz[-1], color="0.9", zorder=0)
+            axes[0, c].legend(fontsize=8)
+    fig.suptitle(f"identification: chi2/dof {fit.chi2_dof:.3g}, max |error| "
+                 f"{100 * fit.max_magnitude_error:.2f}% / {fit.max_phase_error_deg:.2f} deg in the band")
     fig.tight_layout()
     return fig

@@ -51,7 +51,6 @@ def test_convert_round_trip(examples, tmp_path, capsys):
 
 @pytest.mark.parametrize("argv", [
     ["design", "examples/frame_eq6_17.toml", "--method", "inverse"],
-    ["identify", "data.csv", "--poles", "4"],
     ["simulate", "x"],
     ["diagnose", "--model", "m.toml", "--data", "d.csv"],
 ])
@@ -153,3 +152,9 @@ def test_design_refuses_an_unknown_figure_type_before_writing(examples, tmp_path
     assert main(["design", str(examples / "frame_eq6_17.toml"), "--out", str(out),
                  "--plot", str(tmp_path / "f.gif")]) == 2
     assert "unsupported figure type '.gif'" in capsys.readouterr().err and not out.exists()
+
+
+def test_identify_missing_file_exits_2(capsys):
+    assert main(["identify", "does-not-exist.csv", "--poles", "4"]) == 2
+    err = capsys.readouterr().err
+    assert "does-not-exist.csv" in err and err.count("\n") == 1

@@ -1,0 +1,145 @@
+"""Measured records (interfaces.md section 3): uniformly sampled CSV with a header row.
+
+Columns: ``t`` (s), ``x_c`` (command), ``x_m`` (measured displacement),
+optional ``f_m`` (force); several actuators use ``x_c1, x_c2, x_m1, ...``.
+Extra columns are kept. Reading is strict: a missing column, a non-number, a
+NaN, time that does not increase uniformly (relative jitter above 1e-6 of
+the step), or fewer than 16 rows is an error naming the file, the row or the
+column.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..exceptions import FileFormatError
+from ._files import _decode, atomic_write, read_bytes
+
+__all__ = ["Record", "read_record", "write_record", "MIN_ROWS"]
+
+MIN_ROWS = 16
+_JITTER = 1e-6
+
+
+@dataclass(frozen=True)
+class Record:
+    """A measured (or simulated) test record.
+
+    Attributes
+    ----------
+    path : str
+    t : ndarray
+        Time (s), uniformly spaced.
+    columns : dict of str -> ndarray
+        Every column but ``t``.
+    """
+
+    path: str
+    t: np.ndarray
+    columns: dict = field(default_factory=dict)
+
+    @property
+    def fs(self) -> float:
+        """Sample rate (Hz)."""
+        return 1.0 / float(self.t[1] - self.t[0])
+
+    @property
+    def actuators(self) -> int:
+        """Number of actuators (``x_c`` or ``x_c1..x_cn``)."""
+        if "x_c" in self.columns:
+            return 1
+        return sum(1 for k in self.columns if k.startswith("x_c") and k[3:].isdigit())
+
+    def commands(self) -> np.ndarray:
+        """``(n, N)`` array of the commands."""
+        return self._stack("x_c")
+
+    def measured(self) -> np.ndarray:
+        """``(n, N)`` array of the measured displacements."""
+        return self._stack("x_m")
+
+    def _stack(self, prefix):
+        if prefix in self.columns:
+            return self.columns[prefix][None, :]
+        n = self.actuators
+        return np.vstack([self.columns[f"{prefix}{i + 1}"] for i in range(n)])
+
+
+def read_record(path) -> Record:
+    """Read and validate a CSV record.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> p = os.path.join(tempfile.mkdtemp(), "r.csv")
+    >>> t = np.arange(32) / 1024
+    >>> write_record(p, t, {"x_c": np.sin(t), "x_m": np.sin(t)})
+    >>> r = read_record(p)
+    >>> r.fs, r.actuators
+    (1024.0, 1)
+    """
+    path = str(path)
+    text = _decode(path, read_bytes(path))
+    rows = list(csv.reader(io.StringIO(text)))
+    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    if not rows:
+        raise FileFormatError(path, None, "is empty (expected a header row and data rows)")
+    header = [h.strip() for h in rows[0]]
+    if len(set(header)) != len(header) or any(not h for h in header):
+        raise FileFormatError(path, None, "header names must be distinct and non-empty")
+    if "t" not in header:
+        raise FileFormatError(path, "t", "missing: the first column should be the time t (s)")
+    data = np.empty((len(rows) - 1, len(header)))
+    for i, row in enumerate(rows[1:], start=2):
+        if len(row) != len(header):
+            raise FileFormatError(path, f"row {i}", f"has {len(row)} values, the header {len(header)}")
+        for j, cell in enumerate(row):
+            try:
+                v = float(cell)
+            except ValueError:
+                raise FileFormatError(path, f"row {i}, {header[j]}", f"is not a number: {cell.strip()!r}") from None
+            if not math.isfinite(v):
+                raise FileFormatError(path, f"row {i}, {header[j]}", f"must be finite, got {cell.strip()}")
+            data[i - 2, j] = v
+    if data.shape[0] < MIN_ROWS:
+        raise FileFormatError(path, None, f"has {data.shape[0]} data rows (at least {MIN_ROWS} needed)")
+    cols = {h: data[:, j].copy() for j, h in enumerate(header)}
+    t = cols.pop("t")
+    dt = np.diff(t)
+    step = (t[-1] - t[0]) / (t.size - 1)
+    if step <= 0 or np.any(dt <= 0):
+        raise FileFormatError(path, "t", "must increase from row to row")
+    bad = np.flatnonzero(np.abs(dt - step) > _JITTER * step + 1e-12)
+    if bad.size:
+        raise FileFormatError(path, f"row {bad[0] + 3}, t", f"is not uniformly sampled (step "
+                                                           f"{dt[bad[0]]:.9g} s, expected {step:.9g} s)")
+    t = t[0] + step * np.arange(t.size)
+    has_single = "x_c" in cols or "x_m" in cols
+    if has_single:
+        for k in ("x_c", "x_m"):
+            if k not in cols:
+                raise FileFormatError(path, k, "missing (a record holds x_c and x_m)")
+    else:
+        n = sum(1 for k in cols if k.startswith("x_c") and k[3:].isdigit())
+        if n == 0:
+            raise FileFormatError(path, "x_c", "missing (x_c, x_m or x_c1.., x_m1..)")
+        for i in range(1, n + 1):
+            for k in (f"x_c{i}", f"x_m{i}"):
+                if k not in cols:
+                    raise FileFormatError(path, k, "missing")
+    return Record(path=path, t=t, columns=cols)
+
+
+def write_record(path, t, columns: dict) -> None:
+    """Write a record as CSV (``repr`` precision, atomically)."""
+    t = np.asarray(t, dtype=float)
+    names = ["t"] + list(columns)
+    arr = np.column_stack([t] + [np.asarray(columns[k], dtype=float) for k in columns])
+    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in arr]
+    atomic_write(path, "\n".join(lines) + "\n")

@@ -1,0 +1,170 @@
+"""The phenomenological Bouc-Wen model of an MR damper (seed eqs. 9.1-9.4, Table 9.1).
+
+Spencer, Dyke, Sain & Carlson (1997), the model of seed Fig. 9.1:
+
+- ``F = alpha(u) z + c0(u)(x' - y') + k0 (x - y) + k1 (x - x0)``  (eq. 9.1),
+  which equals ``c1(u) y' + k1 (x - x0)``;
+- ``z' = -gamma |x' - y'| z |z|^(n-1) - beta (x' - y') |z|^n + A (x' - y')``  (eq. 9.2);
+- ``y' = (alpha z + c0 x' + k0 (x - y)) / (c0 + c1)`` (the internal
+  displacement of the model; the seed prints only its consequences);
+- ``alpha, c0, c1`` linear in the filtered voltage ``u``  (eq. 9.3);
+- ``u' = -eta (u - v)``  (eq. 9.4).
+
+Units: in, lbf, s, V (Table 9.1). :func:`simulate_damper` integrates the
+states ``[z, y, u]`` for given displacement and velocity samples with fixed
+RK4 substeps (the displacement and velocity are interpolated linearly within
+a step and the voltage is held), vectorized over independent tests.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from ..exceptions import ParameterError
+
+__all__ = ["BoucWenParameters", "TABLE_9_1", "simulate_damper", "damper_force"]
+
+
+@dataclass(frozen=True)
+class BoucWenParameters:
+    """Parameters of the model (names of seed Table 9.1)."""
+
+    alpha_a: float
+    alpha_b: float
+    c0a: float
+    c0b: float
+    c1a: float
+    c1b: float
+    k0: float
+    k1: float
+    gamma: float
+    beta: float
+    A: float
+    x0: float
+    n: float
+    eta: float
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ParameterError(f.name, f"must be a finite number, got {v!r}")
+        if self.n < 1:
+            raise ParameterError("n", f"must be >= 1, got {self.n}")
+        if self.eta <= 0:
+            raise ParameterError("eta", f"must be > 0, got {self.eta}")
+
+    def as_array(self) -> np.ndarray:
+        return np.array([getattr(self, f.name) for f in fields(self)])
+
+    @classmethod
+    def from_array(cls, a) -> "BoucWenParameters":
+        return cls(*[float(x) for x in a])
+
+    def with_(self, **changes) -> "BoucWenParameters":
+        return replace(self, **changes)
+
+
+#: Seed Table 9.1 (LORD RD-8041-1).
+TABLE_9_1 = BoucWenParameters(alpha_a=10.97, alpha_b=33.59, c0a=3.72, c0b=5.96, c1a=11.93, c1b=82.14,
+                              k0=11.08, k1=0.01, gamma=23.44, beta=23.44, A=155.32, x0=0.0, n=2.0,
+                              eta=60.0)
+
+
+_NAMES = ("alpha_a", "alpha_b", "c0a", "c0b", "c1a", "c1b", "k0", "k1", "gamma", "beta", "A", "x0",
+          "n", "eta")
+
+
+class _Stack:
+    """Parameter sets as columns (one value per simulated test), read like BoucWenParameters."""
+
+    def __init__(self, P):
+        for j, name in enumerate(_NAMES):
+            setattr(self, name, P[:, j])
+
+
+def _rates(p, x, xd, state, v):
+    z, y, u = state
+    alpha = p.alpha_a + p.alpha_b * u
+    c0 = p.c0a + p.c0b * u
+    c1 = p.c1a + p.c1b * u
+    yd = (alpha * z + c0 * xd + p.k0 * (x - y)) / (c0 + c1)
+    r = xd - yd
+    az = np.abs(z)
+    zd = -p.gamma * np.abs(r) * z * az ** (p.n - 1) - p.beta * r * az ** p.n + p.A * r
+    ud = -p.eta * (u - v)
+    return np.stack([zd, yd, ud]), (alpha, c0, yd)
+
+
+def damper_force(p: BoucWenParameters, x, xd, state) -> np.ndarray:
+    """Force of eq. (9.1) for displacement, velocity and states ``[z, y, u]``."""
+    z, y, u = state
+    alpha = p.alpha_a + p.alpha_b * u
+    c0 = p.c0a + p.c0b * u
+    c1 = p.c1a + p.c1b * u
+    yd = (alpha * z + c0 * xd + p.k0 * (x - y)) / (c0 + c1)
+    return alpha * z + c0 * (xd - yd) + p.k0 * (x - y) + p.k1 * (x - p.x0)
+
+
+def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np.ndarray:
+    """Damper force for sampled displacement ``x`` and velocity ``xd`` (in, in/s).
+
+    ``x``, ``xd`` and ``volts`` may be ``(N,)`` or ``(tests, N)`` (independent
+    tests integrated together); ``p`` is a :class:`BoucWenParameters` or a
+    ``(tests, 14)`` matrix of parameter sets in Table 9.1's order (so that
+    many candidate parameter sets are integrated in one pass). ``state0`` defaults to ``z = 0``, ``y = x[0]``,
+    ``u = 0`` (voltage switched on at ``t[0]``). Returns the force, same shape.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0, 1.2, 1 / 1024)
+    >>> w = 2 * np.pi * 2.5
+    >>> F = simulate_damper(TABLE_9_1, t, 0.2 * np.sin(w * t), 0.2 * w * np.cos(w * t), 3.0)
+    >>> 150 < float(np.max(F[-410:])) < 450                    # lbf at 3 V, 2.5 Hz, 0.2 in
+    True
+    """
+    t = np.asarray(t, dtype=float)
+    one = max(np.ndim(x), np.ndim(xd), np.ndim(volts)) <= 1
+    x, xd, v = np.broadcast_arrays(*(np.atleast_2d(np.asarray(a, dtype=float)) for a in (x, xd, volts)))
+    if t.ndim != 1 or x.shape[-1] != t.size or t.size < 2:
+        raise ParameterError("t", "must be a time vector matching the samples")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd)) and np.all(np.isfinite(v))):
+        raise ParameterError("x", "displacement, velocity and voltage must be finite")
+    if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
+        raise ParameterError("substeps", f"must be an integer 1-1000, got {substeps!r}")
+    if not isinstance(p, BoucWenParameters):
+        P = np.atleast_2d(np.asarray(p, dtype=float))
+        if P.shape[1] != len(_NAMES):
+            raise ParameterError("p", f"a parameter matrix needs {len(_NAMES)} columns")
+        x, xd, v = np.broadcast_arrays(x, xd, v, np.zeros((P.shape[0], 1)))[:3]
+        p = _Stack(P)
+    dt = np.diff(t)
+    tests = x.shape[0]
+    if state0 is None:
+        state = np.stack([np.zeros(tests), x[:, 0].copy(), np.zeros(tests)])
+    else:
+        state = np.array(state0, dtype=float).reshape(3, -1) * np.ones((3, tests))
+    F = np.empty_like(x)
+    F[:, 0] = damper_force(p, x[:, 0], xd[:, 0], state)
+    for k in range(t.size - 1):
+        h = dt[k] / substeps
+        for s in range(substeps):
+            a0, a1 = s / substeps, (s + 0.5) / substeps
+            a2 = (s + 1) / substeps
+            xa = x[:, k] + a0 * (x[:, k + 1] - x[:, k])
+            xm = x[:, k] + a1 * (x[:, k + 1] - x[:, k])
+            xb = x[:, k] + a2 * (x[:, k + 1] - x[:, k])
+            va = xd[:, k] + a0 * (xd[:, k + 1] - xd[:, k])
+            vm = xd[:, k] + a1 * (xd[:, k + 1] - xd[:, k])
+            vb = xd[:, k] + a2 * (xd[:, k + 1] - xd[:, k])
+            k1, _ = _rates(p, xa, va, state, v[:, k])
+            k2, _ = _rates(p, xm, vm, state + 0.5 * h * k1, v[:, k])
+            k3, _ = _rates(p, xm, vm, state + 0.5 * h * k2, v[:, k])
+            k4, _ = _rates(p, xb, vb, state + h * k3, v[:, k])
+            state = state + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        F[:, k + 1] = damper_force(p, x[:, k + 1], xd[:, k + 1], state)
+    return F[0] if one else F
