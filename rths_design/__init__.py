@@ -24,6 +24,15 @@ Synthesis (``rths_design.synthesis``)
 ncfsyn, NcfResult                              McFarlane-Glover NCF controller, eqs. (6.3)-(6.11)
 loopshape, LoopShapingDesign                   verified Sec. 6.2 tracking design, exported at fs
 
+Compensators (``rths_design.compensators``)
+-------------------------------------------
+Controller, LinearController                   step(x_d, x_m) -> x_c; MRAC, MCS, Sec. 1.2 compensators
+simulate_tracking, chirp                       tracking runs and E_T (eq. 6.15)
+
+Identification (``rths_design.identify``)
+-----------------------------------------
+estimate_frf, fit_frf, era                     FRFs, rational fits, ERA
+
 Uncertainty (``rths_design.uncertainty``)
 -----------------------------------------
 performance_degradation_curve, realize         Monte Carlo over Table 4.1 parameters (Fig. 4.7)

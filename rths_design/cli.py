@@ -73,6 +73,8 @@ def _build_parser() -> argparse.ArgumentParser:
     gg.add_argument("--gamma-factor", type=float, default=1.1, metavar="F",
                     help="gamma = F gamma_min (default 1.1)")
     d.add_argument("--order", type=int, metavar="N", help="reduce H to N states (balanced truncation)")
+    d.add_argument("--alpha", type=float, metavar="A",
+                   help="inverse (samples, eq. 1.7) or model-based (eq. 1.10) compensator parameter")
     d.add_argument("--prewarp", type=float, metavar="HZ", help="Tustin prewarp frequency")
     d.add_argument("--out", metavar="CTRL.json", help="controller file, .json or .mat "
                                                        "(default PLANT-stem_controller.json here)")
@@ -170,14 +172,12 @@ def _design(args) -> int:
     from .io.systems import load_system
     from .synthesis import loopshape
 
-    if args.method != "hinf":
-        raise NotYetAvailable(f"--method {args.method} is not available in rths-design "
-                              f"{__version__} yet (the compensators are still to be built); "
-                              "use --method hinf")
     f = read_system_file(args.plant)
     if f.plant is None and f.actuator is None:
         raise InputError(f"{args.plant}: holds no [plant] or [actuator] to design for")
     G = f.system
+    if args.method != "hinf":
+        return _design_compensator(args, f, G)
     if args.target:
         target, target_name = load_system(args.target, "target"), f"[target] of {args.target}"
     elif args.bandwidth is not None:
@@ -417,6 +417,48 @@ def _identify(args) -> int:
     if args.plot:
         save_figure(fig, args.plot)
         lines.append(f"  wrote {args.plot}")
+    print("\n".join(lines))
+    return 0
+
+
+def _design_compensator(args, f, G) -> int:
+    """``--method inverse|model-based|none``: export the linear compensator, report its chirp E_T."""
+    from pathlib import Path
+
+    from .compensators import LinearController, chirp, simulate_tracking
+    from .io import save_controller
+    from .io._files import atomic_write, json_dumps
+    from .synthesis.compensators import inverse_compensator, model_based_compensator, no_compensation
+
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise InputError(f"{args.plant}: --method {args.method} is for one actuator")
+    if not np.isfinite(args.fs) or args.fs <= 0:
+        raise InputError(f"--fs must be a positive rate, got {args.fs}")
+    if args.method == "none":
+        K, design = no_compensation(args.fs), {}
+    else:
+        if args.alpha is None:
+            raise InputError(f"--method {args.method} needs --alpha (the seed's optima: inverse 15-18 "
+                             "samples, model-based 16-17)")
+        if args.method == "inverse":
+            K = inverse_compensator(args.alpha, args.fs)
+        else:
+            K = model_based_compensator(G, args.alpha, args.fs)
+        design = {"alpha": args.alpha}
+    t, xd = chirp(fs=args.fs)
+    e_t = simulate_tracking(G, LinearController(K), t, xd).e_t
+    design.update({"fs": args.fs, "chirp_tracking_error_pct": e_t, "order": K.nstates})
+    out = Path(args.out) if args.out else Path(f"{Path(args.plant).stem}_controller.json")
+    save_controller(out, K, kind=args.method, fs=args.fs, design=design,
+                    description=f"{args.method} compensator for {args.plant}")
+    lines = [f"{args.plant}: {args.method} compensator" + (f", alpha {args.alpha:g}" if args.alpha else "")
+             + f", {K.nstates} states at {args.fs:g} Hz",
+             f"  chirp 0.3 in, 0-10 Hz, 20 s (plant by ZOH): tracking error E_T {e_t:.2f}% (eq. 6.15)",
+             f"  wrote {out}"]
+    if args.json:
+        atomic_write(args.json, json_dumps({"plant": str(args.plant), "controller": str(out),
+                                            "kind": args.method, **design}))
+        lines.append(f"  wrote {args.json}")
     print("\n".join(lines))
     return 0
 

@@ -50,7 +50,6 @@ def test_convert_round_trip(examples, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv", [
-    ["design", "examples/frame_eq6_17.toml", "--method", "inverse"],
     ["simulate", "x"],
     ["diagnose", "--model", "m.toml", "--data", "d.csv"],
 ])
