@@ -193,3 +193,15 @@ def test_design_exports_the_linear_compensators(examples, tmp_path, capsys):
     assert "E_T 7.47%" in capsys.readouterr().out.split("model-based")[0]
     assert main(["design", str(examples / "frame_eq6_17.toml"), "--method", "inverse",
                  "--out", str(tmp_path / "x.json")]) == 2
+
+
+def test_polynomial_extrapolation_linear_form_and_exactness():
+    """Eq. 1.1's weights extrapolate a cubic exactly; its FIR form runs identically."""
+    c = PolynomialExtrapolation(0.01, 3, 1024.0)
+    t = np.arange(50) / 1024.0
+    x = 2 + 3 * t - 5 * t ** 2 + 7 * t ** 3
+    out = [c.step(v, 0.0) for v in x]
+    tp = t + 0.01
+    assert np.allclose(out[3:], (2 + 3 * tp - 5 * tp ** 2 + 7 * tp ** 3)[3:], atol=1e-9)
+    lin = LinearController(c.linear)
+    assert np.allclose([lin.step(v, 0.0) for v in x], out, atol=1e-12)

@@ -177,9 +177,13 @@ class PolynomialExtrapolation(_History):
 
 
 class HoriuchiKonno(_History):
-    """Seed eq. (1.2): ``x_c = x_d + d v_d + d^2 a_d / 3 + d^2 a_c / 6``, ``a_c = 2 a_d - a_d[k-1]``,
-    with the prediction period ``Delta t + delta_t`` from the previous step (as the authors do
-    when the integrator gives no current-step acceleration)."""
+    """Seed eq. (1.2): ``x_c = x_d + d v_d + d^2 a_d / 3 + d^2 a_c / 6``, ``a_c = 2 a_d - a_d[k-1]``.
+
+    The velocity and accelerations are backward differences at the current
+    sample, which the step interface provides, so the prediction period is
+    ``delay_s`` itself (the authors shift to ``Delta t + delta_t`` only when the
+    integrator lacks the current-step acceleration).
+    """
 
     kind = "horiuchi-konno"
 

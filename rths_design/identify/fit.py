@@ -164,6 +164,12 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
         Grid step of the delay search.
     band_hz : (lo, hi), optional
 
+    Returns
+    -------
+    FitResult
+        ``G`` is a SISO transfer function, or a list of them (one per
+        response, sharing the denominator) when ``H`` holds several responses.
+
     Examples
     --------
     >>> import numpy as np, control
