@@ -63,3 +63,10 @@ def test_ch4_uncertainty_numbers(quick):
     assert 1.0 < r["pdc"]["Kp"]["unstable_from"] <= 1.5
     assert r["pdc"]["k"]["unstable_from"] is None
     assert r["cover_excess_db"] < 3.0
+
+
+def test_ch6_tracking_ranking(quick):
+    r, _ = quick("ch6_tracking")
+    s = r["spring"]
+    assert s["PID"] > 2.5 * max(s["MRAC"], s["inverse"]) and min(s["MRAC"], s["inverse"]) > s["H-inf"]
+    assert 15 <= r["alpha_inv"]["spring"] <= 20 and 12 <= r["alpha_inv"]["frame"] <= 17
