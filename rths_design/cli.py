@@ -22,7 +22,6 @@ __all__ = ["main", "run"]
 
 #: Subcommands of interfaces.md section 4 whose issues have not landed yet.
 _PLANNED = {
-    "simulate": "the time-domain RTHS simulator",
     "diagnose": "the model-discrepancy diagnosis workflow",
 }
 
@@ -126,8 +125,25 @@ def _build_parser() -> argparse.ArgumentParser:
     an.add_argument("--json", metavar="OUT.json")
     an.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 7.3-7.5 (8.10-8.11 for two floors)")
 
-    a = sub.add_parser("simulate", help=f"{_PLANNED['simulate']} (not yet available)")
-    a.add_argument("args", nargs=argparse.REMAINDER)
+    sm = sub.add_parser("simulate", help="run the RTHS loop in the time domain for a ground motion "
+                                         "(seed Ch. 7-8)")
+    sm.add_argument("plant", metavar="PLANT")
+    sm.add_argument("--controller", required=True, metavar="CTRL.json")
+    sm.add_argument("--partition", required=True, metavar="FILE")
+    sm.add_argument("--member", type=float, metavar="V",
+                    help="family member: reference frequency (Hz, table_7_1) or mass per floor (kg, two_floor)")
+    sm.add_argument("--shown", type=int, metavar="I", help="use the I-th shown partition of the file (1-based)")
+    sm.add_argument("--motion", default="el-centro", metavar="el-centro|FILE",
+                    help="ground motion: el-centro (default), a two-column CSV t,a_g (in/s^2) or a PEER .AT2")
+    sm.add_argument("--scale", type=float, default=1.0, metavar="S", help="intensity factor (default 1)")
+    sm.add_argument("--integrator", choices=["cr", "newmark"], default="cr")
+    sm.add_argument("--delay", type=int, default=0, metavar="N", help="extra loop delay (samples)")
+    sm.add_argument("--noise-xm", type=float, default=0.0, metavar="RMS", help="sensor noise on x_m (in)")
+    sm.add_argument("--noise-fm", type=float, default=0.0, metavar="RMS", help="sensor noise on f_m (lbf)")
+    sm.add_argument("--seed", type=int, default=0, metavar="N")
+    sm.add_argument("--csv", metavar="OUT.csv", help="time histories t, a_g, x_d, x_c, x_m, f_m, x_ref")
+    sm.add_argument("--json", metavar="OUT.json", help="metrics (E_T, E_RTHS, J1-J9 per DOF)")
+    sm.add_argument("--plot", metavar="FIG.png", help="seed Fig. 7.7/8.12-style time histories and x-y plot")
 
     dg = sub.add_parser("diagnose", help="find and name a model-measurement gap (not yet available)")
     dg.add_argument("--model", required=True, metavar="MODEL")
@@ -463,6 +479,81 @@ def _design_compensator(args, f, G) -> int:
     return 0
 
 
+def _simulate(args) -> int:
+    from .exceptions import SimulationDiverged
+    from .io import read_controller, read_system_file
+    from .io._files import atomic_write, json_dumps
+    from .rths import read_partition
+    from .simulate import el_centro, read_at2, read_ground_csv, simulate_rths
+
+    f = read_system_file(args.plant)
+    if f.plant is None and f.actuator is None:
+        raise InputError(f"{args.plant}: holds no [plant] or [actuator]")
+    G = f.system
+    ctrl = read_controller(args.controller)
+    spec = read_partition(args.partition)
+    if args.member is not None and args.shown is not None:
+        raise InputError("give --member or --shown, not both")
+    if args.member is not None:
+        if spec.member is None:
+            raise InputError(f"{args.partition}: an explicit partition has no family members")
+        p = spec.member(args.member)
+        label = f"{spec.parameter.split(' (')[0]} {args.member:g}"
+    else:
+        i = 1 if args.shown is None else args.shown
+        if not 1 <= i <= len(spec.shown):
+            raise InputError(f"--shown must be 1-{len(spec.shown)} for {args.partition}")
+        label, p = spec.shown[i - 1]
+    if p.dofs != G.ninputs or ctrl.system.ninputs != 2 * G.ninputs:
+        raise InputError("plant, controller and partition disagree on the number of actuators")
+    if args.motion == "el-centro":
+        gm = el_centro()
+    elif args.motion.lower().endswith(".at2"):
+        gm = read_at2(args.motion)
+    else:
+        gm = read_ground_csv(args.motion)
+    if not np.isfinite(args.scale):
+        raise InputError(f"--scale must be finite, got {args.scale}")
+    if args.delay < 0 or args.noise_xm < 0 or args.noise_fm < 0 or args.seed < 0:
+        raise InputError("--delay, --noise-xm, --noise-fm and --seed must be >= 0")
+    gm = gm.scaled(args.scale)
+    head = (f"{args.plant} with {args.controller} ({ctrl.kind}); {label} (reference modes "
+            f"{', '.join(f'{x:.3g}' for x in p.frequencies_hz)} Hz); {gm.name}, {gm.t[-1]:.1f} s")
+    try:
+        res = simulate_rths(p, G, ctrl.system, gm, integrator=args.integrator, delay_samples=args.delay,
+                            noise_xm=args.noise_xm, noise_fm=args.noise_fm, seed=args.seed)
+    except SimulationDiverged as exc:
+        print(head + f"\n  {exc}")
+        if args.json:
+            atomic_write(args.json, json_dumps({"plant": str(args.plant), "controller": str(args.controller),
+                                                "partition": label, "diverged": True,
+                                                "unstable_at_s": exc.t, "reason": str(exc)}))
+        return 0
+    lines = [head, f"  back end: {res.backend}; timing: CR next-step x_d, ZOH command, f_m at kT-"]
+    for dof, m in res.metrics.items():
+        lines.append(f"  {dof}: E_T {m['E_T']:.2f}%, E_RTHS {m['E_RTHS']:.2f}%, tracking delay J1 "
+                     f"{m['J1']:.2f} ms, peak errors J3 {m['J3']:.1f}% J5 {m['J5']:.1f}%")
+    figure = None
+    if args.plot:
+        from .plotting import figure_format, simulation_figure
+        figure_format(args.plot)
+        figure = simulation_figure(res, title=f"{label}: ")
+    if args.csv:
+        res.to_csv(args.csv)
+        lines.append(f"  wrote {args.csv}")
+    if figure is not None:
+        from .plotting import save_figure
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        atomic_write(args.json, json_dumps({"plant": str(args.plant), "controller": str(args.controller),
+                                            "partition": label, "diverged": False, "backend": res.backend,
+                                            "metrics": res.metrics}))
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0
+
+
 def _info(args) -> int:
     from .io import read_system_file
     from .io._files import atomic_write, json_dumps
@@ -540,6 +631,8 @@ def main(argv: list[str] | None = None) -> int:
             return _pdc(args)
         if args.command == "identify":
             return _identify(args)
+        if args.command == "simulate":
+            return _simulate(args)
         raise NotYetAvailable(f"'{args.command}' is not available in rths-design {__version__} yet "
                               f"({_PLANNED[args.command]} is still to be built)")
     except InputError as exc:

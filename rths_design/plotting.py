@@ -22,7 +22,7 @@ from .io._files import atomic_write  # noqa: E402
 from .lti import frequency_response  # noqa: E402
 
 __all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure",
-           "identify_figure"]
+           "identify_figure", "simulation_figure"]
 
 
 #: Figure file types, by suffix.
@@ -273,5 +273,32 @@ def identify_figure(frf, fit):
             axes[0, c].legend(fontsize=8)
     fig.suptitle(f"identification: chi2/dof {fit.chi2_dof:.3g}, max |error| "
                  f"{100 * fit.max_magnitude_error:.2f}% / {fit.max_phase_error_deg:.2f} deg in the band")
+    fig.tight_layout()
+    return fig
+
+
+def simulation_figure(result, title: str = ""):
+    """Seed Figs. 7.7 / 8.12 style: reference against RTHS, tracking, and the x_d-x_m plot."""
+    df = result.frame
+    dofs = [c[3:] for c in df.columns if c.startswith("x_d")]
+    fig, axes = plt.subplots(len(dofs), 2, figsize=(13, 3.6 * len(dofs)), squeeze=False)
+    for i, s in enumerate(dofs):
+        a, b = axes[i]
+        a.plot(df.t, df[f"x_ref{s}"], "k", lw=1, label="reference")
+        a.plot(df.t, df[f"x_d{s}"], "C0", lw=0.8, label="RTHS x_d")
+        a.plot(df.t, df[f"x_m{s}"], "C3--", lw=0.6, label="measured x_m")
+        m = result.metrics[f"dof{i + 1}"]
+        a.set_title(f"{title}DOF {i + 1}: E_RTHS {m['E_RTHS']:.1f}%, E_T {m['E_T']:.1f}%")
+        a.set_xlabel("time (s)")
+        a.set_ylabel("displacement (in)")
+        a.legend(fontsize=8)
+        b.plot(df[f"x_d{s}"], df[f"x_m{s}"], lw=0.5)
+        lim = float(np.max(np.abs(df[f"x_d{s}"]))) or 1.0
+        b.plot([-lim, lim], [-lim, lim], "k:", lw=0.8)
+        b.set_xlabel("desired x_d (in)")
+        b.set_ylabel("measured x_m (in)")
+        b.set_title("x_d - x_m (a 45-degree line is perfect tracking)")
+        for ax in (a, b):
+            ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig

@@ -50,7 +50,6 @@ def test_convert_round_trip(examples, tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv", [
-    ["simulate", "x"],
     ["diagnose", "--model", "m.toml", "--data", "d.csv"],
 ])
 def test_planned_commands_exit_2_with_a_message(argv, capsys):

@@ -70,3 +70,9 @@ def test_ch6_tracking_ranking(quick):
     s = r["spring"]
     assert s["PID"] > 2.5 * max(s["MRAC"], s["inverse"]) and min(s["MRAC"], s["inverse"]) > s["H-inf"]
     assert 15 <= r["alpha_inv"]["spring"] <= 20 and 12 <= r["alpha_inv"]["frame"] <= 17
+
+
+def test_ch7_simulation_agrees_with_the_prediction(quick):
+    r, _ = quick("ch7_simulation")
+    assert all(not m for m in r["mismatches"].values())
+    assert r["first_growing_mass_kg"] is not None and 1500 <= r["first_growing_mass_kg"] < 2000

@@ -25,7 +25,8 @@ import numpy as np
 
 from ..exceptions import ParameterError
 
-__all__ = ["BoucWenParameters", "TABLE_9_1", "simulate_damper", "damper_force"]
+__all__ = ["BoucWenParameters", "TABLE_9_1", "simulate_damper", "damper_force", "damper_step",
+           "DamperState"]
 
 
 @dataclass(frozen=True)
@@ -151,20 +152,70 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
     F = np.empty_like(x)
     F[:, 0] = damper_force(p, x[:, 0], xd[:, 0], state)
     for k in range(t.size - 1):
-        h = dt[k] / substeps
-        for s in range(substeps):
-            a0, a1 = s / substeps, (s + 0.5) / substeps
-            a2 = (s + 1) / substeps
-            xa = x[:, k] + a0 * (x[:, k + 1] - x[:, k])
-            xm = x[:, k] + a1 * (x[:, k + 1] - x[:, k])
-            xb = x[:, k] + a2 * (x[:, k + 1] - x[:, k])
-            va = xd[:, k] + a0 * (xd[:, k + 1] - xd[:, k])
-            vm = xd[:, k] + a1 * (xd[:, k + 1] - xd[:, k])
-            vb = xd[:, k] + a2 * (xd[:, k + 1] - xd[:, k])
-            k1, _ = _rates(p, xa, va, state, v[:, k])
-            k2, _ = _rates(p, xm, vm, state + 0.5 * h * k1, v[:, k])
-            k3, _ = _rates(p, xm, vm, state + 0.5 * h * k2, v[:, k])
-            k4, _ = _rates(p, xb, vb, state + h * k3, v[:, k])
-            state = state + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        state = damper_step(p, state, x[:, k], x[:, k + 1], xd[:, k], xd[:, k + 1], v[:, k], dt[k], substeps)
         F[:, k + 1] = damper_force(p, x[:, k + 1], xd[:, k + 1], state)
     return F[0] if one else F
+
+
+def damper_step(p, state, x0, x1, v0, v1, volts, dt: float, substeps: int = 4):
+    """Advance the states ``[z, y, u]`` over one step (RK4 substeps; ``x``, ``x'`` linear in the
+    step, the voltage held): the tick-by-tick form used by the RTHS simulator."""
+    h = dt / substeps
+    for s in range(substeps):
+        a0, a1, a2 = s / substeps, (s + 0.5) / substeps, (s + 1) / substeps
+        xa, xm, xb = x0 + a0 * (x1 - x0), x0 + a1 * (x1 - x0), x0 + a2 * (x1 - x0)
+        va, vm, vb = v0 + a0 * (v1 - v0), v0 + a1 * (v1 - v0), v0 + a2 * (v1 - v0)
+        k1, _ = _rates(p, xa, va, state, volts)
+        k2, _ = _rates(p, xm, vm, state + 0.5 * h * k1, volts)
+        k3, _ = _rates(p, xm, vm, state + 0.5 * h * k2, volts)
+        k4, _ = _rates(p, xb, vb, state + h * k3, volts)
+        state = state + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return state
+
+
+class DamperState:
+    """One damper stepped tick by tick in plain floats (the simulator's fast path).
+
+    Same equations and RK4 substeps as :func:`damper_step`; ``force(x, v)``
+    gives eq. (9.1) for the current states.
+    """
+
+    def __init__(self, p: BoucWenParameters, x0: float = 0.0, substeps: int = 4):
+        self.p, self.sub = p, int(substeps)
+        self.z, self.y, self.u = 0.0, float(x0), 0.0
+
+    def _rates(self, x, xd, z, y, u, volts):
+        p = self.p
+        alpha = p.alpha_a + p.alpha_b * u
+        c0 = p.c0a + p.c0b * u
+        c1 = p.c1a + p.c1b * u
+        yd = (alpha * z + c0 * xd + p.k0 * (x - y)) / (c0 + c1)
+        r = xd - yd
+        az = abs(z)
+        zn1 = az ** (p.n - 1)
+        zd = -p.gamma * abs(r) * z * zn1 - p.beta * r * zn1 * az + p.A * r
+        return zd, yd, -p.eta * (u - volts)
+
+    def step(self, x0, x1, v0, v1, volts, dt):
+        h = dt / self.sub
+        z, y, u = self.z, self.y, self.u
+        for s in range(self.sub):
+            a0, a1, a2 = s / self.sub, (s + 0.5) / self.sub, (s + 1) / self.sub
+            xa, xm, xb = x0 + a0 * (x1 - x0), x0 + a1 * (x1 - x0), x0 + a2 * (x1 - x0)
+            va, vm, vb = v0 + a0 * (v1 - v0), v0 + a1 * (v1 - v0), v0 + a2 * (v1 - v0)
+            k1 = self._rates(xa, va, z, y, u, volts)
+            k2 = self._rates(xm, vm, z + 0.5 * h * k1[0], y + 0.5 * h * k1[1], u + 0.5 * h * k1[2], volts)
+            k3 = self._rates(xm, vm, z + 0.5 * h * k2[0], y + 0.5 * h * k2[1], u + 0.5 * h * k2[2], volts)
+            k4 = self._rates(xb, vb, z + h * k3[0], y + h * k3[1], u + h * k3[2], volts)
+            z += h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+            y += h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+            u += h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+        self.z, self.y, self.u = z, y, u
+
+    def force(self, x, xd):
+        p = self.p
+        alpha = p.alpha_a + p.alpha_b * self.u
+        c0 = p.c0a + p.c0b * self.u
+        c1 = p.c1a + p.c1b * self.u
+        yd = (alpha * self.z + c0 * xd + p.k0 * (x - self.y)) / (c0 + c1)
+        return alpha * self.z + c0 * (xd - yd) + p.k0 * (x - self.y) + p.k1 * (x - p.x0)

@@ -1,0 +1,17 @@
+"""Time-domain RTHS simulation (seed Ch. 7-9).
+
+Ground motions (``rths_design.simulate.ground_motion``)
+-------------------------------------------------------
+GroundMotion, el_centro, read_at2, read_ground_csv   in/s^2; scaling, resampling
+
+The loop (``rths_design.simulate.loop``)
+----------------------------------------
+simulate_rths, RthsResult, metrics                    linear or tick back end; E_T, E_RTHS, J1-J9
+ring_down                                             time-domain stability verdict (free-vibration tail)
+"""
+
+from .ground_motion import G_IN_S2, GroundMotion, el_centro, read_at2, read_ground_csv
+from .loop import RthsResult, metrics, reference_response_time, ring_down, simulate_rths
+
+__all__ = ["GroundMotion", "el_centro", "read_at2", "read_ground_csv", "G_IN_S2", "simulate_rths",
+           "RthsResult", "metrics", "reference_response_time", "ring_down"]

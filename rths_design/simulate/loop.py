@@ -1,0 +1,359 @@
+"""The time-domain RTHS loop (seed Ch. 7-9) and its metrics.
+
+Timing is that of :mod:`rths_design.rths.sampled` ("CR next-step x_d, ZOH
+command, f_m at kT-"), so a simulation and the sampled prediction describe
+the same loop. Two back ends:
+
+- **linear** (LTI plant, linear controller, linear specimen, no noise,
+  quantization, saturation or damper): the whole loop is assembled into one
+  discrete system (:func:`~rths_design.rths.sampled.sampled_rths_loop`) and
+  run mode by mode with ``scipy.signal.lfilter`` (falling back to a plain
+  recursion when the modal basis is ill-conditioned);
+- **tick**: a step-by-step loop with any :class:`~rths_design.compensators.Controller`
+  (adaptive ones included), the physical actuator model (nonlinear options
+  included, sub-stepped), seeded measurement noise on ``x_m`` and
+  ``f_m``, A/D quantization of ``x_m``, D/A quantization and saturation of
+  ``x_c``, extra loop delay, and the Bouc-Wen MR damper added to the
+  specimen force at the measured displacement and velocity.
+
+The reference structure is solved alone, exactly for a ground acceleration
+held over each step. A response exceeding ``divergence_factor`` times the
+reference's peak stops the run with
+:class:`~rths_design.exceptions.SimulationDiverged` ("unstable at t = ...").
+
+Metrics (per degree of freedom, percent unless noted): ``E_T`` (eq. 6.15,
+``x_d`` against ``x_m``), ``E_RTHS`` (eq. 7.2, ``x_ref`` against ``x_d``),
+and the benchmark indices ``J1`` (tracking delay, ms: the lag that maximizes
+the cross-correlation of ``x_d`` and ``x_m``, parabolic refinement), ``J2``/``J3``
+(RMS/peak tracking error normalized by ``x_d``), ``J4``/``J5`` (RMS/peak error of
+``x_d`` against ``x_ref``), ``J6``/``J7`` (the same for ``x_m``) and ``J8``/``J9``
+(RMS/peak error of the measured force against the reference's experimental
+restoring force ``K_e x + C_e x' + M_e x''``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import pandas as pd
+import scipy.linalg
+import scipy.signal
+
+from ..compensators.base import Controller, LinearController
+from ..exceptions import ParameterError, SimulationDiverged
+from ..rths.partition import Partition
+from ..rths.sampled import cr_parameters, sampled_rths_loop
+from .ground_motion import GroundMotion
+
+__all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
+
+
+@dataclass(frozen=True)
+class RthsResult:
+    """A simulated RTHS test.
+
+    Attributes
+    ----------
+    frame : pandas.DataFrame
+        ``t, a_g`` and per DOF ``x_d, x_c, x_m, f_m, x_ref`` (suffix ``1..n`` for several).
+    metrics : dict
+        Per DOF: ``E_T, E_RTHS, J1 .. J9`` (module docstring).
+    backend : str
+        ``"linear"`` or ``"tick"``.
+    """
+
+    frame: pd.DataFrame
+    metrics: dict = field(default_factory=dict)
+    backend: str = ""
+
+    def to_csv(self, path) -> None:
+        from ..io._files import atomic_write
+        atomic_write(path, self.frame.to_csv(index=False, float_format="%.10g"))
+
+
+def _dlsim(A, B, C, D, u):
+    """``x[k+1] = A x + B u, y = C x + D u`` from rest; modal lfilter when well conditioned."""
+    with np.errstate(over="ignore", invalid="ignore"):     # an unstable loop overflows: caught by the caller
+        return _dlsim_raw(A, B, C, D, u)
+
+
+def _dlsim_raw(A, B, C, D, u):
+    u = np.atleast_2d(u)
+    n = A.shape[0]
+    lam, V = np.linalg.eig(A)
+    if n and np.linalg.cond(V) < 1e8:
+        Vi = np.linalg.inv(V)
+        w = Vi @ B @ u                                        # (n, N) modal inputs
+        z = np.empty_like(w)
+        for i in range(n):
+            z[i] = scipy.signal.lfilter([0.0, 1.0], [1.0, -lam[i]], w[i])
+        return np.real(C @ V @ z) + D @ u
+    x = np.zeros(n)
+    y = np.empty((C.shape[0], u.shape[1]))
+    for k in range(u.shape[1]):
+        y[:, k] = C @ x + D @ u[:, k]
+        x = A @ x + B @ u[:, k]
+    return y
+
+
+def reference_response_time(p: Partition, motion: GroundMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``x, x', x''`` (each ``n x N``) of the reference structure for ``a_g`` held over each step."""
+    n = p.dofs
+    Mi = np.linalg.inv(p.Mt)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ p.Kt, -Mi @ p.Ct]])
+    B = np.vstack([np.zeros((n, 1)), -np.ones((n, 1))])
+    dt = motion.dt
+    E = scipy.linalg.expm(np.block([[A, B], [np.zeros((1, 2 * n + 1))]]) * dt)
+    Ad, Bd = E[:2 * n, :2 * n], E[:2 * n, 2 * n:]
+    X = _dlsim(Ad, Bd, np.eye(2 * n), np.zeros((2 * n, 1)), motion.a_g[None, :])
+    x, v = X[:n], X[n:]
+    acc = -Mi @ (p.Kt @ x + p.Ct @ v) - motion.a_g[None, :]
+    return x, v, acc
+
+
+def _delay_ms(a, b, dt):
+    a, b = a - a.mean(), b - b.mean()
+    n = a.size
+    c = scipy.signal.correlate(b, a, mode="full", method="fft")
+    lags = np.arange(-n + 1, n)
+    k = int(np.argmax(c))
+    if 0 < k < c.size - 1:
+        y0, y1, y2 = c[k - 1], c[k], c[k + 1]
+        den = y0 - 2 * y1 + y2
+        frac = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+    else:
+        frac = 0.0
+    return float((lags[k] + frac) * dt * 1e3)
+
+
+def _nrms(err, ref):
+    r = np.sqrt(np.mean(ref ** 2))
+    return float(100 * np.sqrt(np.mean(err ** 2)) / r) if r > 0 else float("nan")
+
+
+def _npeak(err, ref):
+    r = np.max(np.abs(ref))
+    return float(100 * np.max(np.abs(err)) / r) if r > 0 else float("nan")
+
+
+def metrics(x_d, x_m, x_ref, f_m, f_ref, dt: float) -> dict:
+    """``E_T, E_RTHS, J1..J9`` of one degree of freedom (module docstring)."""
+    return {"E_T": _nrms(x_d - x_m, x_d), "E_RTHS": _nrms(x_ref - x_d, x_ref),
+            "J1": _delay_ms(x_d, x_m, dt), "J2": _nrms(x_d - x_m, x_d), "J3": _npeak(x_d - x_m, x_d),
+            "J4": _nrms(x_d - x_ref, x_ref), "J5": _npeak(x_d - x_ref, x_ref),
+            "J6": _nrms(x_m - x_ref, x_ref), "J7": _npeak(x_m - x_ref, x_ref),
+            "J8": _nrms(f_m - f_ref, f_ref), "J9": _npeak(f_m - f_ref, f_ref)}
+
+
+def _as_controller(controller, fs) -> Controller:
+    if isinstance(controller, Controller):
+        if abs(controller.fs - fs) > 1e-9 * fs:
+            raise ParameterError("controller", f"runs at {controller.fs:g} Hz, the loop at {fs:g} Hz")
+        return controller
+    K = control.ss(controller)
+    if K.dt in (0, None) or abs(1.0 / K.dt - fs) > 1e-6 * fs:
+        raise ParameterError("controller", f"must be discrete at the loop rate {fs:g} Hz")
+    return LinearController(K)
+
+
+def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion, *, fs: float | None = None,
+                  integrator: str = "cr", delay_samples: int = 0, noise_xm: float = 0.0,
+                  noise_fm: float = 0.0, seed: int = 0, quantization: float | None = None,
+                  saturation: float | None = None, damper=None, damper_volts: float = 0.0,
+                  divergence_factor: float = 1e3, backend: str = "auto") -> RthsResult:
+    """Run the RTHS loop for a ground motion (module docstring).
+
+    Parameters
+    ----------
+    partition : Partition
+    plant : LTI or ActuatorModel
+        Continuous plant ``x_c -> x_m`` (``n x n``, strictly proper), or the physical actuator
+        model of the foundation issue (nonlinear options included), sub-stepped by
+        :class:`~rths_design.plants.NonlinearActuator`; then the measured force is its piston
+        force (the specimen ``m, c, k`` is inside the model, and the partition's experimental
+        part should describe the same specimen).
+    controller : control.StateSpace or Controller
+        At the loop rate.
+    motion : GroundMotion
+        Resampled to ``fs`` here (default: the controller's rate).
+    noise_xm, noise_fm : float
+        RMS of white measurement noise on ``x_m`` (in) and ``f_m`` (lbf), seeded.
+    quantization : float, optional
+        LSB of the A/D on ``x_m`` and the D/A on ``x_c`` (in).
+    saturation : float, optional
+        Largest ``|x_c|`` (in).
+    damper : BoucWenParameters, optional
+        An MR damper between the first floor and the ground, at constant ``damper_volts``.
+    backend : {"auto", "linear", "tick"}
+    """
+    if not isinstance(partition, Partition):
+        raise ParameterError("partition", "expected a Partition")
+    if not isinstance(motion, GroundMotion):
+        raise ParameterError("motion", "expected a GroundMotion")
+    fs_c = controller.fs if isinstance(controller, Controller) else 1.0 / control.ss(controller).dt
+    fs = float(fs_c if fs is None else fs)
+    ctrl = _as_controller(controller, fs)
+    gm = motion.resample(fs) if abs(motion.dt - 1.0 / fs) > 1e-9 / fs else motion
+    n = partition.dofs
+    from ..plants.actuator import ActuatorModel
+    linear_ok = (isinstance(ctrl, LinearController) and noise_xm == 0 and noise_fm == 0 and quantization is None
+                 and saturation is None and damper is None and not isinstance(plant, ActuatorModel))
+    if backend not in ("auto", "linear", "tick"):
+        raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
+    if backend == "linear" and not linear_ok:
+        raise ParameterError("backend", "the linear back end needs a linear controller and no noise, "
+                                        "quantization, saturation or damper")
+    use_linear = linear_ok and backend != "tick"
+    xr, vr, ar = reference_response_time(partition, gm)
+    limit = divergence_factor * max(np.max(np.abs(xr)), 1e-12)
+    if use_linear:
+        loop = sampled_rths_loop(partition, plant, ctrl.K, fs, integrator=integrator, delay_samples=delay_samples)
+        Y = _dlsim(loop.A, loop.B, loop.C, loop.D, gm.a_g[None, :])
+        # outputs at tick k: x_d = x_{k+1}; align x_d with time: x_d[k] is the displacement at (k+1)T
+        xd_next, xm, xc, fm = Y[:n], Y[n:2 * n], Y[2 * n:3 * n], Y[3 * n:]
+        bad = np.flatnonzero(~np.isfinite(xd_next).all(axis=0) | (np.max(np.abs(xd_next), axis=0) > limit))
+        if bad.size:
+            raise SimulationDiverged(float(gm.t[bad[0]]), f"response exceeded {limit:.3g} in "
+                                                          f"({divergence_factor:g} x the reference peak)")
+        xd = np.hstack([np.zeros((n, 1)), xd_next[:, :-1]])
+        be = "linear"
+    else:
+        xd, xc, xm, fm = _tick(partition, plant, ctrl, gm, integrator, delay_samples, noise_xm, noise_fm, seed,
+                               quantization, saturation, damper, damper_volts, limit)
+        be = "tick"
+    p = partition
+    f_ref = p.Ke @ xr + p.Ce @ vr + p.Me @ ar
+    cols = {"t": gm.t, "a_g": gm.a_g}
+    suffix = [""] if n == 1 else [str(i + 1) for i in range(n)]
+    for i, s in enumerate(suffix):
+        cols.update({f"x_d{s}": xd[i], f"x_c{s}": xc[i], f"x_m{s}": xm[i], f"f_m{s}": fm[i], f"x_ref{s}": xr[i]})
+    frame = pd.DataFrame(cols)
+    met = {f"dof{i + 1}": metrics(xd[i], xm[i], xr[i], fm[i], f_ref[i], 1.0 / fs) for i in range(n)}
+    return RthsResult(frame=frame, metrics=met, backend=be)
+
+
+def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit):
+    """The step-by-step loop (same timing as the sampled model)."""
+    from ..plants.mr_damper import DamperState
+
+    from ..plants.actuator import ActuatorModel
+    from ..plants.actuator_nonlinear import NonlinearActuator
+
+    n = p.dofs
+    T = gm.dt
+    physical = isinstance(plant, ActuatorModel)
+    if physical:
+        if n != 1:
+            raise ParameterError("plant", "a physical actuator model drives one degree of freedom")
+        act = NonlinearActuator(plant, T)
+        P = control.ss([[0.0]], [[0.0]], [[0.0]], [[0.0]])   # placeholder: the actuator keeps its own states
+    else:
+        P = control.ss(plant)
+        if np.any(P.D != 0) or (P.ninputs, P.noutputs) != (n, n):
+            raise ParameterError("plant", f"must be strictly proper and {n} x {n}")
+    Pz = control.sample_system(P, T, method="zoh")
+    A, B, C = P.A, P.B, P.C
+    Ad, Bd = Pz.A, Pz.B
+    rng = np.random.default_rng(seed)
+    N = gm.t.size
+    xp = np.zeros(P.nstates)
+    u_prev = np.zeros(n)
+    x = np.zeros(n)
+    v = np.zeros(n)
+    a = np.zeros(n)
+    ones = np.ones(n)
+    Mi = np.linalg.inv(p.Mn)
+    alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T) if integrator == "cr" else None
+    if integrator not in ("cr", "newmark"):
+        raise ParameterError("integrator", f"must be 'cr' or 'newmark', got {integrator!r}")
+    Kh = p.Kn + 2.0 / T * p.Cn + 4.0 / (T * T) * p.Mn
+    Khi = np.linalg.inv(Kh)
+    line = [np.zeros(n) for _ in range(delay)]
+    dmp = DamperState(damper) if damper is not None else None
+    out_xd, out_xc, out_xm, out_fm = (np.empty((n, N)) for _ in range(4))
+    xm_prev, vm_prev = np.zeros(n), np.zeros(n)
+    ctrl.reset()
+    if physical:
+        act.reset()
+    for k in range(N):
+        if physical:        # the load cell reads the piston force: the specimen is inside the model
+            xm_true = np.array([act.x_m])
+            vm = np.array([act.state[3]])
+            fm = np.array([act.force])
+        else:
+            xm_true = C @ xp
+            dxp = A @ xp + B @ u_prev
+            vm = C @ dxp
+            am = C @ A @ dxp
+            fm = p.Ke @ xm_true + p.Ce @ vm + p.Me @ am
+        if dmp is not None:
+            if k:
+                dmp.step(float(xm_prev[0]), float(xm_true[0]), float(vm_prev[0]), float(vm[0]), volts, T)
+            fm = fm.copy()
+            fm[0] += dmp.force(float(xm_true[0]), float(vm[0]))
+        xm_prev, vm_prev = xm_true, vm
+        xm_meas = xm_true + (noise_xm * rng.standard_normal(n) if noise_xm else 0.0)
+        if quant:
+            xm_meas = np.round(xm_meas / quant) * quant
+        fm_meas = fm + (noise_fm * rng.standard_normal(n) if noise_fm else 0.0)
+        F = -(p.Mt @ ones) * gm.a_g[k] - fm_meas
+        if integrator == "cr":
+            a = Mi @ (F - p.Cn @ v - p.Kn @ x)
+            xn = x + T * v + T * T * alpha @ a
+            vn = v + T * alpha @ a
+        else:
+            Fh = F + p.Mn @ (4 * x / (T * T) + 4 * v / T + a) + p.Cn @ (2 * x / T + v)
+            xn = Khi @ Fh
+            an = 4 * (xn - x) / (T * T) - 4 * v / T - a
+            vn = v + T / 2 * (a + an)
+            a = an
+        if not np.all(np.isfinite(xn)) or np.max(np.abs(xn)) > limit:
+            raise SimulationDiverged(float(gm.t[k]), f"response exceeded {limit:.3g} in")
+        xc = np.atleast_1d(np.asarray(ctrl.step(xn if n > 1 else float(xn[0]),
+                                                xm_meas if n > 1 else float(xm_meas[0])), dtype=float))
+        if sat is not None:
+            xc = np.clip(xc, -sat, sat)
+        if quant:
+            xc = np.round(xc / quant) * quant
+        if delay:
+            line.append(xc)
+            applied = line.pop(0)
+        else:
+            applied = xc
+        out_xd[:, k], out_xc[:, k], out_xm[:, k], out_fm[:, k] = x, xc, xm_meas, fm_meas
+        if physical:
+            act.step(float(applied[0]))
+        else:
+            xp = Ad @ xp + Bd @ applied
+        u_prev = applied
+        x, v = xn, vn
+    return out_xd, out_xc, out_xm, out_fm
+
+
+def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, tail_s: float = 20.0,
+              window_s: float = 2.0, **kwargs) -> tuple[bool, float, float | None]:
+    """Time-domain stability verdict: the record, then ``tail_s`` of free vibration.
+
+    Returns ``(stable, growth, diverged_at)``: ``growth`` is the RMS of ``x_d``
+    over the last ``window_s`` of the tail divided by its RMS over the first
+    ``window_s``; the loop is judged stable when it decays (``growth < 1``)
+    and did not diverge. Near a stability limit the decay or growth is slow,
+    so the verdict there is only as sharp as the tail is long.
+    """
+    fs = controller.fs if isinstance(controller, Controller) else 1.0 / control.ss(controller).dt
+    gm = motion.resample(fs, motion.t[-1] + tail_s)
+    try:
+        res = simulate_rths(partition, plant, controller, gm, **kwargs)
+    except SimulationDiverged as exc:
+        return False, float("inf"), exc.t
+    df = res.frame
+    cols = [c for c in df.columns if c.startswith("x_d")]
+    x = df[cols].to_numpy()
+    w = int(round(window_s * fs))
+    start = int(round(motion.t[-1] * fs)) + 1
+    first = np.sqrt(np.mean(x[start:start + w] ** 2))
+    last = np.sqrt(np.mean(x[-w:] ** 2))
+    growth = float(last / first) if first > 0 else float("inf")
+    return growth < 1.0, growth, None

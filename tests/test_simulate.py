@@ -1,0 +1,148 @@
+"""The time-domain RTHS simulator (rths_design.simulate): faithful to the sampled model, honest
+when a test diverges, and in agreement with the prediction."""
+
+import json
+
+import control
+import numpy as np
+import pytest
+
+from rths_design.cli import main
+from rths_design.compensators import InverseCompensator
+from rths_design.exceptions import FileFormatError, SimulationDiverged
+from rths_design.io import load_system
+from rths_design.plants import TABLE_9_1
+from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
+from rths_design.simulate import G_IN_S2, el_centro, read_at2, read_ground_csv, ring_down, simulate_rths
+from rths_design.synthesis import loopshape
+from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator, no_compensation
+
+
+@pytest.fixture(scope="module")
+def frame(examples):
+    return load_system(examples / "frame_eq6_17.toml")
+
+
+@pytest.fixture(scope="module")
+def hinf(frame):
+    return loopshape(frame).discrete
+
+
+def test_el_centro_record():
+    gm = el_centro()
+    assert abs(gm.pga / G_IN_S2 - 0.319) < 0.001 and gm.dt == pytest.approx(0.02)
+    r = gm.resample(1024.0)
+    assert r.dt == pytest.approx(1 / 1024) and abs(r.pga - gm.pga) / gm.pga < 0.02
+    assert gm.scaled(0.5).pga == pytest.approx(0.5 * gm.pga)
+
+
+def test_ground_motion_files(tmp_path):
+    at2 = tmp_path / "r.AT2"
+    at2.write_text("PEER NGA\nRECORD\nACCELERATION IN UNITS OF G\nNPTS=   4, DT=  .0100 SEC\n"
+                   "0.0 0.1 -0.2 0.05\n")
+    gm = read_at2(at2)
+    assert gm.t.tolist() == [0.0, 0.01, 0.02, 0.03] and gm.a_g[1] == pytest.approx(0.1 * G_IN_S2)
+    bad = tmp_path / "b.csv"
+    bad.write_text("t,a_g\n0,0\n0.01,1\n0.03,2\n")
+    with pytest.raises(FileFormatError, match="uniformly"):
+        read_ground_csv(bad)
+
+
+def test_linear_loop_equals_python_control_forced_response(frame, hinf):
+    """Issue figure: with an LTI plant and no noise the simulator's x_m equals python-control's
+    forced response of the same closed loop to 1e-9 (tick and linear back ends both)."""
+    p = Partition.table_7_1(5.0)
+    gm = el_centro().scaled(0.1).resample(1024.0, 10.0)
+    ref = control.forced_response(sampled_rths_loop(p, frame, hinf), gm.t, gm.a_g).outputs[1]
+    for backend in ("linear", "tick"):
+        x_m = simulate_rths(p, frame, hinf, gm, backend=backend).frame.x_m.to_numpy()
+        assert np.max(np.abs(x_m - ref)) <= 1e-9 * np.max(np.abs(ref))
+
+
+def test_divergence_stops_with_when_and_why(frame, hinf):
+    with pytest.raises(SimulationDiverged, match=r"unstable at t = .* response exceeded"):
+        simulate_rths(Partition.table_7_1(20.0), frame, hinf, el_centro().scaled(0.1))
+
+
+@pytest.mark.parametrize("name", ["none", "inverse 15", "model-based 17", "H-inf"])
+def test_time_domain_verdict_matches_the_prediction(frame, name):
+    """Issue figure: across Table 7.1, El Centro diverges or decays exactly where the sampled
+    prediction says, except within 1 Hz of its limit. Measured on 1-24 Hz at 1 Hz steps (linear
+    back end): no mismatch for any of the four controllers; the tick back end is checked 1.5 Hz
+    on either side of each limit."""
+    K = {"none": no_compensation(), "inverse 15": inverse_compensator(15),
+         "model-based 17": model_based_compensator(frame, 17), "H-inf": loopshape(frame).discrete}[name]
+    f = np.arange(1.0, 25.0, 1.0)
+    pred = stability_sweep(frame, K, f)
+    gm = el_centro().scaled(0.1)
+    for fi, ok in zip(f, pred.stable):
+        if pred.limit is not None and abs(fi - pred.limit) < 1.0:
+            continue
+        assert ring_down(Partition.table_7_1(fi), frame, K, gm)[0] == bool(ok)
+    if pred.limit is not None:
+        short = el_centro().scaled(0.1)
+        for fi, ok in ((pred.limit - 1.5, True), (pred.limit + 1.5, False)):
+            if fi >= 1.0:
+                assert ring_down(Partition.table_7_1(fi), frame, K, short, tail_s=10.0, backend="tick")[0] == ok
+
+
+def test_tick_back_end_options(frame):
+    """Noise is seeded (same seed, same numbers); an adaptive controller runs; the MR damper adds force."""
+    p = Partition.table_7_1(3.0)
+    gm = el_centro().scaled(0.05).resample(1024.0, 5.0)
+    K = InverseCompensator(15)
+    a = simulate_rths(p, frame, K, gm, noise_xm=1e-4, seed=3)
+    b = simulate_rths(p, frame, K, gm, noise_xm=1e-4, seed=3)
+    c = simulate_rths(p, frame, K, gm, noise_xm=1e-4, seed=4)
+    assert a.backend == "tick" and a.frame.equals(b.frame) and not a.frame.equals(c.frame)
+    plain = simulate_rths(p, frame, K, gm)
+    damped = simulate_rths(p, frame, K, gm, damper=TABLE_9_1, damper_volts=3.0)
+    assert np.std(damped.frame.x_d) < np.std(plain.frame.x_d)
+    sat = simulate_rths(p, frame, K, gm, saturation=0.001, quantization=1e-5)
+    assert np.max(np.abs(sat.frame.x_c)) <= 0.001 + 1e-12
+
+
+def test_two_floor_configurations(examples):
+    """Ch. 8 with the MIMO H-inf controller: configs 1-4 run with E_RTHS per floor; at 1500 kg per
+    floor the loop grows (the seed: unstable at 1500 kg; prediction: below 1914 kg)."""
+    G = load_system(examples / "two_floor_eq8_4.toml")
+    K = loopshape(G, load_system(examples / "target_eq8_5.toml", "target")).discrete
+    gm = el_centro().scaled(0.07)
+    for c in (1, 4):
+        r = simulate_rths(Partition.table_8_3(c), G, K, gm)
+        assert all(np.isfinite(m["E_RTHS"]) for m in r.metrics.values()) and len(r.metrics) == 2
+    assert not ring_down(Partition.two_floor(1500.0, 1500.0), G, K, gm)[0]
+    assert ring_down(Partition.table_8_3(4), G, K, gm)[0]
+
+
+def test_simulate_command(examples, tmp_path, capsys):
+    ctrl = tmp_path / "k.json"
+    assert main(["design", str(examples / "frame_eq6_17.toml"), "--out", str(ctrl)]) == 0
+    out = tmp_path / "m.json"
+    csv = tmp_path / "h.csv"
+    assert main(["simulate", str(examples / "frame_eq6_17.toml"), "--controller", str(ctrl), "--partition",
+                 str(examples / "partition_table7_1.toml"), "--member", "5", "--scale", "0.1",
+                 "--json", str(out), "--csv", str(csv), "--plot", str(tmp_path / "s.png")]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["diverged"] is False and set(rec["metrics"]["dof1"]) >= {"E_T", "E_RTHS", "J1", "J9"}
+    head = csv.read_text().splitlines()[0]
+    assert head == "t,a_g,x_d,x_c,x_m,f_m,x_ref"
+    assert main(["simulate", str(examples / "frame_eq6_17.toml"), "--controller", str(ctrl), "--partition",
+                 str(examples / "partition_table7_1.toml"), "--member", "20", "--json", str(out)]) == 0
+    assert "unstable at t =" in capsys.readouterr().out and json.loads(out.read_text())["diverged"] is True
+
+
+def test_physical_actuator_in_the_loop():
+    """The Table 4.1 model drives the specimen it contains: with every nonlinear option off, the
+    tick loop on the physical model equals the loop on its eq. 4.6 transfer function (1e-6)."""
+    from rths_design.plants import TABLE_4_1
+    a = TABLE_4_1
+    p = Partition.sdof(0.9, 2.0, 0.01 * a.k, a.m, a.c, a.k)
+    gm = el_centro().scaled(0.05).resample(1024.0, 5.0)
+    K = inverse_compensator(10)
+    phys = simulate_rths(p, a, K, gm)
+    lin = simulate_rths(p, a.transfer_function(), K, gm, backend="tick")
+    assert phys.backend == "tick"
+    scale = np.max(np.abs(lin.frame.x_m))
+    assert np.max(np.abs(phys.frame.x_m - lin.frame.x_m)) < 1e-6 * scale
+    assert np.max(np.abs(phys.frame.f_m - lin.frame.f_m)) < 1e-4 * np.max(np.abs(lin.frame.f_m))
