@@ -19,7 +19,8 @@ from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_system
 from rths_design.plotting import plt
 from rths_design.rths import Partition, stability_sweep
-from rths_design.simulate import el_centro, ring_down, simulate_rths
+from rths_design.plants import TABLE_9_1
+from rths_design.simulate import el_centro, ring_down, semi_active_phase_one, simulate_rths
 from rths_design.synthesis import loopshape
 from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator
 
@@ -28,6 +29,7 @@ from ._report import save_figure, write_page
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TABLE_8_5 = {"E_RTHS": [(12.88, 11.82), (12.04, 11.15), (19.03, 18.98), (17.74, 17.25)],
              "E_T": [(5.11, 4.03), (4.14, 3.25), (4.35, 3.28), (7.71, 4.98)]}
+TABLE_9_4_PHASE_I_RMS = {1: (69.90, 69.87), 2: (38.33, 38.42), 3: (38.30, 38.39), 4: (39.16, 39.37)}
 TABLE_8_6 = [(16.52, 16.51), (21.54, 21.56), (18.70, 18.74), (15.76, 15.73)]
 INTENSITY = {1: 0.07, 2: 0.1, 3: 0.15, 4: 0.15}
 
@@ -98,6 +100,14 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         rows.append((f"config {c}: E_T floor 1 / 2 (%)",
                      f"lab {TABLE_8_5['E_T'][c - 1][0]} / {TABLE_8_5['E_T'][c - 1][1]}", f"{t1:.2f} / {t2:.2f}",
                      "no sensor noise here"))
+    phase1 = {}
+    for c in (1, 2, 3, 4):
+        pc = Partition.table_8_3(c)
+        r = semi_active_phase_one(pc.Mt, pc.Ct, pc.Kt, TABLE_9_1, el_centro().scaled(INTENSITY[c]))
+        phase1[c] = (100 * r.rms_ratio(), 100 * r.peak_ratio())
+        rows.append((f"config {c}, MR damper, Phase I: RMS floor 1 / 2 (% of uncontrolled)",
+                     f"{TABLE_9_4_PHASE_I_RMS[c][0]} / {TABLE_9_4_PHASE_I_RMS[c][1]} (Table 9.4)",
+                     f"{phase1[c][0][0]:.1f} / {phase1[c][0][1]:.1f}", "clipped-optimal LQG, all numerical"))
     rows.append(("two floors: largest mass per floor that grows (kg)", "unstable at 1500",
                  f"{first_growing:.0f}" if first_growing else "none", "ring-down test, El Centro x 0.07"))
     report = out / "README.md"
@@ -107,4 +117,4 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                       "noise-excited oscillation (seed Fig. 7.9) that the model lacks. Timing: CR next-step "
                       "x_d, ZOH command, f_m at kT-."])
     return {"report": str(report), "mismatches": agree, "config_errors": rows8,
-            "first_growing_mass_kg": first_growing}
+            "first_growing_mass_kg": first_growing, "phase1_rms_pct": {c: v[0].tolist() for c, v in phase1.items()}}

@@ -8,10 +8,16 @@ The loop (``rths_design.simulate.loop``)
 ----------------------------------------
 simulate_rths, RthsResult, metrics                    linear or tick back end; E_T, E_RTHS, J1-J9
 ring_down                                             time-domain stability verdict (free-vibration tail)
+
+Semi-active control (``rths_design.simulate.semiactive``)
+---------------------------------------------------------
+ClippedOptimalLQG, semi_active_phase_one              eqs. 9.6-9.15; Sec. 9.3 Phase I
 """
 
 from .ground_motion import G_IN_S2, GroundMotion, el_centro, read_at2, read_ground_csv
 from .loop import RthsResult, metrics, reference_response_time, ring_down, simulate_rths
+from .semiactive import ClippedOptimalLQG, PhaseOneResult, semi_active_phase_one
 
 __all__ = ["GroundMotion", "el_centro", "read_at2", "read_ground_csv", "G_IN_S2", "simulate_rths",
-           "RthsResult", "metrics", "reference_response_time", "ring_down"]
+           "RthsResult", "metrics", "reference_response_time", "ring_down", "ClippedOptimalLQG",
+           "PhaseOneResult", "semi_active_phase_one"]
