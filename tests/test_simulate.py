@@ -161,3 +161,26 @@ def test_clipped_optimal_phase_one_table_9_4():
         out[c] = 100 * r.rms_ratio()
         assert np.all(r.volts[(r.volts != 0)] == 3.0) and 0 < np.mean(r.volts > 0) < 1
     assert out[3].max() < 40.0 and out[4].max() < 40.0 and out[2].max() < 45.0
+
+
+def test_hysteretic_story_springs(frame):
+    """A bilinear spring that never yields reproduces the linear specimen; one that yields
+    dissipates energy (the x_m - f_m loop encloses area) and lowers the peak force."""
+    from rths_design.plants import HystereticSpring
+    p = Partition.table_7_1(3.0)
+    ke = float(p.Ke[0, 0])
+    gm = el_centro().scaled(0.05).resample(1024.0, 6.0)
+    K = inverse_compensator(15)
+    lin = simulate_rths(p, frame, K, gm, backend="tick")
+    big = simulate_rths(p, frame, K, gm, springs=[HystereticSpring.bilinear(ke, 1e9, 0.02)])
+    assert np.max(np.abs(big.frame.x_m - lin.frame.x_m)) < 1e-9 * np.max(np.abs(lin.frame.x_m))
+    fy = 0.3 * ke * np.max(np.abs(lin.frame.x_m))
+    soft = simulate_rths(p, frame, K, gm, springs=[HystereticSpring.trilinear(ke, 0.5 * fy, fy, 0.5, 0.02)])
+    assert np.all(np.isfinite(soft.frame.f_m)) and np.max(np.abs(soft.frame.f_m)) < np.max(np.abs(lin.frame.f_m))
+    # one cycle to +/-2 x_y: an elastic-perfectly-plastic element dissipates 4 F_y x_y (1 - a)
+    s = HystereticSpring.bilinear(100.0, 10.0, 0.1)
+    xs = np.concatenate([np.linspace(0, 0.2, 201), np.linspace(0.2, -0.2, 401), np.linspace(-0.2, 0.2, 401)])
+    fs = np.array([s.force(v) for v in xs])
+    loop = slice(201, None)
+    area = abs(np.trapezoid(fs[loop], xs[loop]))
+    assert area == pytest.approx(4 * 9.0 * (0.2 - 0.1), rel=0.01)

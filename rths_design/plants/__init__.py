@@ -16,13 +16,18 @@ MR damper (seed Ch. 9)
 ----------------------
 BoucWenParameters, TABLE_9_1   phenomenological Bouc-Wen model, eqs. (9.1)-(9.4)
 simulate_damper                force for sampled displacement, velocity and voltage
+
+Hysteretic springs
+------------------
+HystereticSpring               bilinear / trilinear kinematic hardening story springs
 """
 
 from .actuator import (ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, TABLE_4_1, ActuatorModel,
                        NonlinearOptions)
 from .actuator_nonlinear import ActuatorResponse, NonlinearActuator, simulate_actuator
+from .hysteretic import HystereticSpring
 from .mr_damper import TABLE_9_1, BoucWenParameters, simulate_damper
 
 __all__ = ["ActuatorModel", "NonlinearOptions", "TABLE_4_1", "ACTUATOR_KEYS", "SPECIMEN_KEYS",
            "NONLINEAR_KEYS", "NonlinearActuator", "simulate_actuator", "ActuatorResponse",
-           "BoucWenParameters", "TABLE_9_1", "simulate_damper"]
+           "BoucWenParameters", "TABLE_9_1", "simulate_damper", "HystereticSpring"]

@@ -13,8 +13,9 @@ the same loop. Two back ends:
   (adaptive ones included), the physical actuator model (nonlinear options
   included, sub-stepped), seeded measurement noise on ``x_m`` and
   ``f_m``, A/D quantization of ``x_m``, D/A quantization and saturation of
-  ``x_c``, extra loop delay, and the Bouc-Wen MR damper added to the
-  specimen force at the measured displacement and velocity.
+  ``x_c``, extra loop delay, the Bouc-Wen MR damper added to the
+  specimen force at the measured displacement and velocity, and bilinear or
+  trilinear hysteretic story springs in place of the specimen's ``K_e``.
 
 The reference structure is solved alone, exactly for a ground acceleration
 held over each step. A response exceeding ``divergence_factor`` times the
@@ -162,7 +163,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
                   integrator: str = "cr", delay_samples: int = 0, noise_xm: float = 0.0,
                   noise_fm: float = 0.0, seed: int = 0, quantization: float | None = None,
                   saturation: float | None = None, damper=None, damper_volts: float = 0.0,
-                  divergence_factor: float = 1e3, backend: str = "auto") -> RthsResult:
+                  springs=None, divergence_factor: float = 1e3, backend: str = "auto") -> RthsResult:
     """Run the RTHS loop for a ground motion (module docstring).
 
     Parameters
@@ -186,6 +187,9 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         Largest ``|x_c|`` (in).
     damper : BoucWenParameters, optional
         An MR damper between the first floor and the ground, at constant ``damper_volts``.
+    springs : sequence of HystereticSpring, optional
+        One hysteretic story spring per story (story ``i`` between floors ``i-1`` and ``i``); they
+        replace the specimen's linear ``K_e`` in the measured force (the reference stays linear).
     backend : {"auto", "linear", "tick"}
     """
     if not isinstance(partition, Partition):
@@ -199,7 +203,8 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     n = partition.dofs
     from ..plants.actuator import ActuatorModel
     linear_ok = (isinstance(ctrl, LinearController) and noise_xm == 0 and noise_fm == 0 and quantization is None
-                 and saturation is None and damper is None and not isinstance(plant, ActuatorModel))
+                 and saturation is None and damper is None and springs is None
+                 and not isinstance(plant, ActuatorModel))
     if backend not in ("auto", "linear", "tick"):
         raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
     if backend == "linear" and not linear_ok:
@@ -221,7 +226,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         be = "linear"
     else:
         xd, xc, xm, fm = _tick(partition, plant, ctrl, gm, integrator, delay_samples, noise_xm, noise_fm, seed,
-                               quantization, saturation, damper, damper_volts, limit)
+                               quantization, saturation, damper, damper_volts, limit, springs)
         be = "tick"
     p = partition
     f_ref = p.Ke @ xr + p.Ce @ vr + p.Me @ ar
@@ -234,7 +239,8 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     return RthsResult(frame=frame, metrics=met, backend=be)
 
 
-def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit):
+def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit,
+          springs=None):
     """The step-by-step loop (same timing as the sampled model)."""
     from ..plants.mr_damper import DamperState
 
@@ -277,6 +283,13 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
     ctrl.reset()
     if physical:
         act.reset()
+    if springs is not None:
+        springs = list(springs)
+        if len(springs) != n:
+            raise ParameterError("springs", f"give one story spring per story ({n}), got {len(springs)}")
+        for s in springs:
+            s.reset()
+        drift = np.eye(n) - np.eye(n, k=-1)               # story i: x_i - x_{i-1}
     for k in range(N):
         if physical:        # the load cell reads the piston force: the specimen is inside the model
             xm_true = np.array([act.x_m])
@@ -287,7 +300,11 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             dxp = A @ xp + B @ u_prev
             vm = C @ dxp
             am = C @ A @ dxp
-            fm = p.Ke @ xm_true + p.Ce @ vm + p.Me @ am
+            if springs is None:
+                fm = p.Ke @ xm_true + p.Ce @ vm + p.Me @ am
+            else:
+                story = np.array([s.force(d) for s, d in zip(springs, drift @ xm_true)])
+                fm = drift.T @ story + p.Ce @ vm + p.Me @ am
         if dmp is not None:
             if k:
                 dmp.step(float(xm_prev[0]), float(xm_true[0]), float(vm_prev[0]), float(vm[0]), volts, T)
