@@ -18,9 +18,9 @@ import numpy as np
 from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_system
 from rths_design.plotting import plt
-from rths_design.rths import Partition, stability_sweep
+from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
 from rths_design.plants import TABLE_9_1
-from rths_design.simulate import el_centro, ring_down, semi_active_phase_one, simulate_rths
+from rths_design.simulate import el_centro, ring_down, semi_active_phase_one, semi_active_rths, simulate_rths
 from rths_design.synthesis import loopshape
 from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator
 
@@ -30,6 +30,10 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TABLE_8_5 = {"E_RTHS": [(12.88, 11.82), (12.04, 11.15), (19.03, 18.98), (17.74, 17.25)],
              "E_T": [(5.11, 4.03), (4.14, 3.25), (4.35, 3.28), (7.71, 4.98)]}
 TABLE_9_4_PHASE_I_RMS = {1: (69.90, 69.87), 2: (38.33, 38.42), 3: (38.30, 38.39), 4: (39.16, 39.37)}
+TABLE_9_3 = {2: [(11.33, 10.49, 6.32), (9.35, 9.09, 9.42), (11.85, 11.76, 11.93), (15.93, 14.68, 19.93)],
+             3: [(43.28, 42.05, 5.90), (32.59, 31.63, 7.83), (35.95, 36.51, 8.99), (38.57, 39.01, 21.02)]}
+TABLE_9_4_RMS = {2: [(65.74, 67.19), (37.30, 37.92), (36.78, 37.10), (38.30, 38.19)],
+                 3: [(50.76, 53.07), (30.76, 32.42), (31.24, 32.57), (32.84, 35.09)]}
 TABLE_8_6 = [(16.52, 16.51), (21.54, 21.56), (18.70, 18.74), (15.76, 15.73)]
 INTENSITY = {1: 0.07, 2: 0.1, 3: 0.15, 4: 0.15}
 
@@ -108,6 +112,42 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         rows.append((f"config {c}, MR damper, Phase I: RMS floor 1 / 2 (% of uncontrolled)",
                      f"{TABLE_9_4_PHASE_I_RMS[c][0]} / {TABLE_9_4_PHASE_I_RMS[c][1]} (Table 9.4)",
                      f"{phase1[c][0][0]:.1f} / {phase1[c][0][1]:.1f}", "clipped-optimal LQG, all numerical"))
+    G_off = load_system(EXAMPLES / "mr_damper_off_eq9_5.toml")
+    K_off = loopshape(G_off).discrete
+    hybrid = {}
+    for c in (1, 2, 3, 4):
+        pc = Partition.table_8_3(c)
+        gm_c = el_centro().scaled(INTENSITY[c])
+        if quick:
+            gm_c = gm_c.resample(1024.0, 8.0)
+        for ph, (G_ph, K_ph) in ((2, (G_off, K_off)), (3, (G2, K2))):
+            r = semi_active_rths(pc, ph, G_ph, K_ph, TABLE_9_1, gm_c)
+            e, et, rms = r.e_rths(), r.e_tracking(), 100 * r.rms_ratio()
+            hybrid[(c, ph)] = (e.tolist(), et.tolist(), rms.tolist())
+            s3, s4 = TABLE_9_3[ph][c - 1], TABLE_9_4_RMS[ph][c - 1]
+            roman = "II" if ph == 2 else "III"
+            rows.append((f"config {c}, Phase {roman}: E_RTHS floor 1 / 2 vs Phase I (%)",
+                         f"{s3[0]} / {s3[1]} (Table 9.3, lab)", f"{e[0]:.1f} / {e[1]:.1f}",
+                         "no sensor noise" + ("; eq. 8.4 plant, designed without the damper (Table 9.5 "
+                                              "case)" if ph == 3 else "; G_off eq. 9.5, one actuator")))
+            rows.append((f"config {c}, Phase {roman}: E_T (%) / RMS floor 1 (% of uncontrolled)",
+                         f"{s3[2]} / {s4[0]} (Tables 9.3, 9.4)",
+                         f"{et[0]:.1f} / {rms[0]:.1f}", ""))
+    # the same question by the sampled prediction: the damper linearized as experimental damping
+    # c0 and pre-yield stiffness alpha*A at 0 / 1 / 3 V, added to floor 1 of the Phase III split
+    d = TABLE_9_1
+    radius = {}
+    for c in (1, 4):
+        pc = Partition.table_8_3(c)
+        for v in (0.0, 1.0, 3.0):
+            Ce, Ke = pc.Ce.copy(), pc.Ke.copy()
+            Ce[0, 0] += d.c0a + d.c0b * v
+            Ke[0, 0] += (d.alpha_a + d.alpha_b * v) * d.A
+            loop = sampled_rths_loop(Partition(pc.Mn, pc.Cn, pc.Kn, pc.Me, Ce, Ke), G2, K2, 1024.0)
+            radius[(c, v)] = float(np.max(np.abs(np.linalg.eigvals(loop.A))))
+        rows.append((f"config {c}, Phase III, damper linearized at 0 / 1 / 3 V: spectral radius of the sampled loop",
+                     "config 4 unstable (Table 9.5)" if c == 4 else "stable (Table 9.5)",
+                     " / ".join(f"{radius[(c, v)]:.5f}" for v in (0.0, 1.0, 3.0)), "> 1: unstable"))
     rows.append(("two floors: largest mass per floor that grows (kg)", "unstable at 1500",
                  f"{first_growing:.0f}" if first_growing else "none", "ring-down test, El Centro x 0.07"))
     report = out / "README.md"
@@ -115,6 +155,16 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                + (" --quick" if quick else ""), rows, figs,
                notes=["Simulated with the identified plants and no sensor noise: the lab's E_T includes "
                       "noise-excited oscillation (seed Fig. 7.9) that the model lacks. Timing: CR next-step "
-                      "x_d, ZOH command, f_m at kT-."])
+                      "x_d, ZOH command, f_m at kT-.",
+                      "Phases II/III (Sec. 9.3): the RTHS errors are against Phase I, as in the seed. Phase III "
+                      "uses the eq. 8.4 plant and its design: the seed identified the plant with the damper "
+                      "installed (Fig. 9.12) but did not print it, so our Phase III is the seed's Table 9.5 "
+                      "robustness case (controller designed without the damper). The damper's viscous and "
+                      "pre-yield stiffness act as extra experimental damping and stiffness on floor 1; in "
+                      "config 4 they take the sampled loop past its limit at 1 V and above (spectral radius "
+                      "row), the simulated loop then limit-cycles (large E_T), as the seed's config 4 was "
+                      "unstable in Table 9.5. The lab's 9-16% Phase II errors come from sensor noise and "
+                      "identification error that the noise-free model lacks."])
     return {"report": str(report), "mismatches": agree, "config_errors": rows8,
-            "first_growing_mass_kg": first_growing, "phase1_rms_pct": {c: v[0].tolist() for c, v in phase1.items()}}
+            "first_growing_mass_kg": first_growing, "hybrid": hybrid,
+            "damper_radius": {f"{c}@{v:g}V": r for (c, v), r in radius.items()}, "phase1_rms_pct": {c: v[0].tolist() for c, v in phase1.items()}}

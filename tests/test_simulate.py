@@ -9,7 +9,7 @@ import pytest
 
 from rths_design.cli import main
 from rths_design.compensators import InverseCompensator
-from rths_design.exceptions import FileFormatError, SimulationDiverged
+from rths_design.exceptions import FileFormatError, ParameterError, SimulationDiverged
 from rths_design.io import load_system
 from rths_design.plants import TABLE_9_1
 from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
@@ -161,6 +161,29 @@ def test_clipped_optimal_phase_one_table_9_4():
         out[c] = 100 * r.rms_ratio()
         assert np.all(r.volts[(r.volts != 0)] == 3.0) and 0 < np.mean(r.volts > 0) < 1
     assert out[3].max() < 40.0 and out[4].max() < 40.0 and out[2].max() < 45.0
+
+
+def test_phases_two_and_three_against_phase_one(examples):
+    """Seed Sec. 9.3 / Tables 9.3-9.4, config 2 (El Centro x 0.1, 8 s). Phase II (only the damper
+    physical, one actuator on floor 1, G_off of eq. 9.5 with its H-inf design) must reproduce
+    Phase I: measured E_RTHS 1.6% against Phase I (seed, in the lab with noise: 9.35 / 9.09);
+    bound 3% so a timing or sign error in the partial actuation (which moves it to tens of
+    percent) fails. Phase III (frame and damper physical, eq. 8.4 and its design) stays
+    close to Phase I too (measured 8.4%; bound 15%), and only the actuated DOF has x_c."""
+    from rths_design.simulate import semi_active_rths
+    G_off = load_system(examples / "mr_damper_off_eq9_5.toml")
+    G2 = load_system(examples / "two_floor_eq8_4.toml")
+    K2 = loopshape(G2, load_system(examples / "target_eq8_5.toml", "target")).discrete
+    pc = Partition.table_8_3(2)
+    gm = el_centro().scaled(0.1).resample(1024.0, 8.0)
+    two = semi_active_rths(pc, 2, G_off, loopshape(G_off).discrete, TABLE_9_1, gm)
+    assert np.isnan(two.rths.frame.x_c2).all() and np.isfinite(two.rths.frame.x_c1).all()
+    assert np.all(two.e_rths() < 3.0) and two.e_tracking().shape == (1,)
+    assert np.all(two.rms_ratio() < 0.6)
+    three = semi_active_rths(pc, 3, G2, K2, TABLE_9_1, gm)
+    assert np.all(three.e_rths() < 15.0) and np.all(three.e_tracking() < 10.0)
+    with pytest.raises(ParameterError, match="phase"):
+        semi_active_rths(pc, 1, G2, K2, TABLE_9_1, gm)
 
 
 def test_hysteretic_story_springs(frame):

@@ -76,3 +76,7 @@ def test_ch7_simulation_agrees_with_the_prediction(quick):
     r, _ = quick("ch7_simulation")
     assert all(not m for m in r["mismatches"].values())
     assert r["first_growing_mass_kg"] is not None and 1500 <= r["first_growing_mass_kg"] < 2000
+    # Sec. 9.3: Phase II follows Phase I closely; the damper linearized into the config-4 split
+    # takes the sampled loop past its limit (seed Table 9.5: config 4 unstable), config 1 not
+    assert max(r["hybrid"][(2, 2)][0]) < 3.0
+    assert r["damper_radius"]["4@3V"] > 1.0 > r["damper_radius"]["1@3V"]

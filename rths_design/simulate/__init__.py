@@ -12,12 +12,13 @@ ring_down                                             time-domain stability verd
 Semi-active control (``rths_design.simulate.semiactive``)
 ---------------------------------------------------------
 ClippedOptimalLQG, semi_active_phase_one              eqs. 9.6-9.15; Sec. 9.3 Phase I
+semi_active_rths, PhaseResult                         Sec. 9.3 Phases II and III (Tables 9.3, 9.4)
 """
 
 from .ground_motion import G_IN_S2, GroundMotion, el_centro, read_at2, read_ground_csv
 from .loop import RthsResult, metrics, reference_response_time, ring_down, simulate_rths
-from .semiactive import ClippedOptimalLQG, PhaseOneResult, semi_active_phase_one
+from .semiactive import ClippedOptimalLQG, PhaseOneResult, PhaseResult, semi_active_phase_one, semi_active_rths
 
 __all__ = ["GroundMotion", "el_centro", "read_at2", "read_ground_csv", "G_IN_S2", "simulate_rths",
            "RthsResult", "metrics", "reference_response_time", "ring_down", "ClippedOptimalLQG",
-           "PhaseOneResult", "semi_active_phase_one"]
+           "PhaseOneResult", "semi_active_phase_one", "PhaseResult", "semi_active_rths"]

@@ -163,7 +163,8 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
                   integrator: str = "cr", delay_samples: int = 0, noise_xm: float = 0.0,
                   noise_fm: float = 0.0, seed: int = 0, quantization: float | None = None,
                   saturation: float | None = None, damper=None, damper_volts: float = 0.0,
-                  springs=None, divergence_factor: float = 1e3, backend: str = "auto") -> RthsResult:
+                  springs=None, actuated=None, semi_active=None, divergence_factor: float = 1e3,
+                  backend: str = "auto") -> RthsResult:
     """Run the RTHS loop for a ground motion (module docstring).
 
     Parameters
@@ -190,6 +191,15 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     springs : sequence of HystereticSpring, optional
         One hysteretic story spring per story (story ``i`` between floors ``i-1`` and ``i``); they
         replace the specimen's linear ``K_e`` in the measured force (the reference stays linear).
+    actuated : sequence of int, optional
+        The degrees of freedom driven by actuators (default all). The plant is then
+        ``len(actuated)`` square and the partition's experimental matrices must vanish outside
+        those DOFs (e.g. seed Sec. 9.3 Phase II: the whole structure numerical, only the damper
+        physical at floor 1). Non-actuated DOFs have no ``x_c, x_m, f_m`` (NaN).
+    semi_active : ClippedOptimalLQG, optional
+        Chooses the damper voltage each tick from the numerical substructure's absolute
+        accelerations and the measured damper force (seed Sec. 9.3); overrides ``damper_volts``.
+        A ``volts`` column is added.
     backend : {"auto", "linear", "tick"}
     """
     if not isinstance(partition, Partition):
@@ -203,8 +213,8 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     n = partition.dofs
     from ..plants.actuator import ActuatorModel
     linear_ok = (isinstance(ctrl, LinearController) and noise_xm == 0 and noise_fm == 0 and quantization is None
-                 and saturation is None and damper is None and springs is None
-                 and not isinstance(plant, ActuatorModel))
+                 and saturation is None and damper is None and springs is None and actuated is None
+                 and semi_active is None and not isinstance(plant, ActuatorModel))
     if backend not in ("auto", "linear", "tick"):
         raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
     if backend == "linear" and not linear_ok:
@@ -225,8 +235,9 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         xd = np.hstack([np.zeros((n, 1)), xd_next[:, :-1]])
         be = "linear"
     else:
-        xd, xc, xm, fm = _tick(partition, plant, ctrl, gm, integrator, delay_samples, noise_xm, noise_fm, seed,
-                               quantization, saturation, damper, damper_volts, limit, springs)
+        xd, xc, xm, fm, volts = _tick(partition, plant, ctrl, gm, integrator, delay_samples, noise_xm, noise_fm,
+                                      seed, quantization, saturation, damper, damper_volts, limit, springs,
+                                      actuated, semi_active)
         be = "tick"
     p = partition
     f_ref = p.Ke @ xr + p.Ce @ vr + p.Me @ ar
@@ -234,21 +245,40 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     suffix = [""] if n == 1 else [str(i + 1) for i in range(n)]
     for i, s in enumerate(suffix):
         cols.update({f"x_d{s}": xd[i], f"x_c{s}": xc[i], f"x_m{s}": xm[i], f"f_m{s}": fm[i], f"x_ref{s}": xr[i]})
+    if semi_active is not None:
+        cols["volts"] = volts
     frame = pd.DataFrame(cols)
-    met = {f"dof{i + 1}": metrics(xd[i], xm[i], xr[i], fm[i], f_ref[i], 1.0 / fs) for i in range(n)}
+    met = {}
+    for i in range(n):
+        if np.all(np.isfinite(xm[i])):
+            met[f"dof{i + 1}"] = metrics(xd[i], xm[i], xr[i], fm[i], f_ref[i], 1.0 / fs)
+        else:                                    # a DOF without an actuator: only the RTHS errors
+            met[f"dof{i + 1}"] = {"E_RTHS": _nrms(xr[i] - xd[i], xr[i]), "J4": _nrms(xd[i] - xr[i], xr[i]),
+                                  "J5": _npeak(xd[i] - xr[i], xr[i])}
     return RthsResult(frame=frame, metrics=met, backend=be)
 
 
 def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit,
-          springs=None):
+          springs=None, actuated=None, semi_active=None):
     """The step-by-step loop (same timing as the sampled model)."""
     from ..plants.mr_damper import DamperState
 
     from ..plants.actuator import ActuatorModel
     from ..plants.actuator_nonlinear import NonlinearActuator
 
-    n = p.dofs
+    nn = p.dofs
     T = gm.dt
+    idx = list(range(nn)) if actuated is None else [int(i) for i in actuated]
+    if not idx or len(set(idx)) != len(idx) or min(idx) < 0 or max(idx) >= nn:
+        raise ParameterError("actuated", f"must list distinct DOFs 0..{nn - 1}, got {actuated!r}")
+    n = len(idx)                                          # actuators
+    S = np.eye(nn)[:, idx]                                # actuated force -> all DOFs
+    rest = [i for i in range(nn) if i not in idx]
+    for name in ("Me", "Ce", "Ke"):
+        Mx = getattr(p, name)
+        if rest and (np.any(Mx[rest, :] != 0) or np.any(Mx[:, rest] != 0)):
+            raise ParameterError("actuated", f"the partition's {name} must vanish outside the actuated DOFs")
+    Me, Ce, Ke = (getattr(p, k)[np.ix_(idx, idx)] for k in ("Me", "Ce", "Ke"))
     physical = isinstance(plant, ActuatorModel)
     if physical:
         if n != 1:
@@ -258,7 +288,9 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
     else:
         P = control.ss(plant)
         if np.any(P.D != 0) or (P.ninputs, P.noutputs) != (n, n):
-            raise ParameterError("plant", f"must be strictly proper and {n} x {n}")
+            raise ParameterError("plant", f"must be strictly proper and {n} x {n} (one per actuated DOF)")
+    if semi_active is not None and damper is None:
+        raise ParameterError("semi_active", "needs a damper")
     Pz = control.sample_system(P, T, method="zoh")
     A, B, C = P.A, P.B, P.C
     Ad, Bd = Pz.A, Pz.B
@@ -266,10 +298,10 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
     N = gm.t.size
     xp = np.zeros(P.nstates)
     u_prev = np.zeros(n)
-    x = np.zeros(n)
-    v = np.zeros(n)
-    a = np.zeros(n)
-    ones = np.ones(n)
+    x = np.zeros(nn)
+    v = np.zeros(nn)
+    a = np.zeros(nn)
+    ones = np.ones(nn)
     Mi = np.linalg.inv(p.Mn)
     alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T) if integrator == "cr" else None
     if integrator not in ("cr", "newmark"):
@@ -278,7 +310,11 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
     Khi = np.linalg.inv(Kh)
     line = [np.zeros(n) for _ in range(delay)]
     dmp = DamperState(damper) if damper is not None else None
-    out_xd, out_xc, out_xm, out_fm = (np.empty((n, N)) for _ in range(4))
+    out_xd = np.empty((nn, N))
+    out_xc, out_xm, out_fm = (np.full((nn, N), np.nan) for _ in range(3))
+    out_v = np.zeros(N)
+    if semi_active is not None:
+        semi_active.reset()
     xm_prev, vm_prev = np.zeros(n), np.zeros(n)
     ctrl.reset()
     if physical:
@@ -301,21 +337,23 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             vm = C @ dxp
             am = C @ A @ dxp
             if springs is None:
-                fm = p.Ke @ xm_true + p.Ce @ vm + p.Me @ am
+                fm = Ke @ xm_true + Ce @ vm + Me @ am
             else:
                 story = np.array([s.force(d) for s, d in zip(springs, drift @ xm_true)])
-                fm = drift.T @ story + p.Ce @ vm + p.Me @ am
+                fm = drift.T @ story + Ce @ vm + Me @ am
+        f_damper = 0.0
         if dmp is not None:
             if k:
                 dmp.step(float(xm_prev[0]), float(xm_true[0]), float(vm_prev[0]), float(vm[0]), volts, T)
             fm = fm.copy()
-            fm[0] += dmp.force(float(xm_true[0]), float(vm[0]))
+            f_damper = dmp.force(float(xm_true[0]), float(vm[0]))
+            fm[0] += f_damper
         xm_prev, vm_prev = xm_true, vm
         xm_meas = xm_true + (noise_xm * rng.standard_normal(n) if noise_xm else 0.0)
         if quant:
             xm_meas = np.round(xm_meas / quant) * quant
         fm_meas = fm + (noise_fm * rng.standard_normal(n) if noise_fm else 0.0)
-        F = -(p.Mt @ ones) * gm.a_g[k] - fm_meas
+        F = -(p.Mt @ ones) * gm.a_g[k] - S @ fm_meas
         if integrator == "cr":
             a = Mi @ (F - p.Cn @ v - p.Kn @ x)
             xn = x + T * v + T * T * alpha @ a
@@ -328,7 +366,11 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             a = an
         if not np.all(np.isfinite(xn)) or np.max(np.abs(xn)) > limit:
             raise SimulationDiverged(float(gm.t[k]), f"response exceeded {limit:.3g} in")
-        xc = np.atleast_1d(np.asarray(ctrl.step(xn if n > 1 else float(xn[0]),
+        if semi_active is not None:                  # absolute accelerations of the numerical floors
+            volts = semi_active.step(a + gm.a_g[k], f_damper)
+        out_v[k] = volts
+        xa = xn[idx]
+        xc = np.atleast_1d(np.asarray(ctrl.step(xa if n > 1 else float(xa[0]),
                                                 xm_meas if n > 1 else float(xm_meas[0])), dtype=float))
         if sat is not None:
             xc = np.clip(xc, -sat, sat)
@@ -339,14 +381,15 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             applied = line.pop(0)
         else:
             applied = xc
-        out_xd[:, k], out_xc[:, k], out_xm[:, k], out_fm[:, k] = x, xc, xm_meas, fm_meas
+        out_xd[:, k] = x
+        out_xc[idx, k], out_xm[idx, k], out_fm[idx, k] = xc, xm_meas, fm_meas
         if physical:
             act.step(float(applied[0]))
         else:
             xp = Ad @ xp + Bd @ applied
         u_prev = applied
         x, v = xn, vn
-    return out_xd, out_xc, out_xm, out_fm
+    return out_xd, out_xc, out_xm, out_fm, out_v
 
 
 def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, tail_s: float = 20.0,
