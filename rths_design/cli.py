@@ -79,6 +79,24 @@ def _build_parser() -> argparse.ArgumentParser:
                                                        "(default PLANT-stem_controller.json here)")
     d.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 6.9/6.10 (8.4 for MIMO)")
     d.add_argument("--json", metavar="SUMMARY.json", help="write the design summary as JSON")
+    d.add_argument("--partition", metavar="FILE", help="partition file (family and sweep): predict the "
+                                                       "RTHS stability limit of the design")
+    d.add_argument("--uncertainty", metavar="FILE", help="uncertainty file: the plant set, required "
+                                                         "limits and constraints (interfaces.md 7a)")
+    d.add_argument("--optimize", action="store_true",
+                   help="search the loop-shaping knobs for the largest predicted limit over the set")
+    d.add_argument("--budget", type=int, default=600, metavar="N", help="candidates to evaluate (default 600)")
+    d.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the search (default 0)")
+    d.add_argument("--workers", type=int, default=1, metavar="N", help="parallel processes (default 1)")
+    d.add_argument("--fix", action="append", default=[], metavar="KNOB=VALUE",
+                   help="hold a knob fixed during --optimize (repeatable)")
+    d.add_argument("--max-tracking-error", type=float, metavar="PCT",
+                   help="constraint: chirp tracking error (eq. 6.15) on the nominal plant")
+    d.add_argument("--min-margin", type=float, metavar="B", help="constraint: NCF margin b(G, H Fs)")
+    d.add_argument("--max-hf-gain", type=float, metavar="G",
+                   help="constraint: largest |x_c/x_m| of the controller from 100 Hz to Nyquist")
+    d.add_argument("--knob-plot", metavar="FIG.png",
+                   help="with --optimize: the predicted limit against each knob around the optimum")
 
     i = sub.add_parser("identify", help="fit a plant with fixed numbers of poles and zeros to "
                                         "measured records (FRF, SK + stable NLS, optional delay)")
@@ -192,8 +210,16 @@ def _design(args) -> int:
     if f.plant is None and f.actuator is None:
         raise InputError(f"{args.plant}: holds no [plant] or [actuator] to design for")
     G = f.system
+    robust_flags = [n for n in ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
+                    if getattr(args, n) is not None] + (["fix"] if args.fix else [])
+    if args.method != "hinf" and (args.partition or args.optimize or robust_flags):
+        raise InputError("--partition, --uncertainty and --optimize go with --method hinf")
     if args.method != "hinf":
         return _design_compensator(args, f, G)
+    if args.optimize:
+        return _design_robust(args, f, G)
+    if robust_flags:
+        raise InputError(f"--{robust_flags[0].replace('_', '-')} needs --optimize")
     if args.target:
         target, target_name = load_system(args.target, "target"), f"[target] of {args.target}"
     elif args.bandwidth is not None:
@@ -247,6 +273,16 @@ def _design(args) -> int:
     if m > 1:
         worst = max(row["magnitude"][i][j] for row in table for i in range(m) for j in range(m) if i != j)
         lines.append(f"  largest coupling |T_ij| (i != j) at those frequencies: {worst:.2e}")
+    prediction = None
+    if args.partition:
+        from .synthesis.robust import rths_problem, scenario_limits
+        spec = _partition_family(args.partition)
+        problem = rths_problem(G, spec.member, spec.sweep, parameter=spec.parameter, fs=d.fs)
+        lim = scenario_limits(problem, d.discrete)[0]
+        prediction = {"partition": str(args.partition), "parameter": spec.parameter, "limit": lim}
+        lines.append(f"  predicted RTHS limit ({spec.parameter}, {args.partition}): "
+                     + (f"stable from {spec.sweep[0]:g} to {lim:.4g}" if lim is not None
+                        else f"unstable at {spec.sweep[0]:g}"))
     lines.append(f"  wrote {out}")
     if figure is not None:
         from .plotting import save_figure
@@ -255,6 +291,129 @@ def _design(args) -> int:
     if args.json:
         record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
                   **summary, "closed_loop": table}
+        if prediction is not None:
+            record["prediction"] = prediction
+        atomic_write(args.json, json_dumps(record))
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0
+
+
+def _partition_family(path):
+    from .rths import read_partition
+    spec = read_partition(path)
+    if spec.member is None or spec.sweep.size < 2:
+        raise InputError(f"{path}: the design needs a partition family with a sweep of at least two values")
+    return spec
+
+
+def _design_robust(args, f, G) -> int:
+    """``design --optimize``: the RTHS-aware robust design (rths_design.synthesis.robust)."""
+    from concurrent.futures import ProcessPoolExecutor
+    from pathlib import Path
+
+    from .io import save_controller
+    from .io._files import atomic_write, json_dumps
+    from .synthesis.robust import (KNOBS, DesignConstraints, knob_sensitivity, limit_blas_threads, optimize_design,
+                                   rths_problem)
+    from .uncertainty.plant_set import read_uncertainty
+
+    if not args.partition:
+        raise InputError("--optimize needs --partition FILE (the family whose stability limit is maximized)")
+    if args.target:
+        raise InputError("--optimize searches the target loop: --target cannot be combined with it")
+    if not 1 <= args.budget <= 100000:
+        raise InputError(f"--budget must be 1-100000, got {args.budget}")
+    if not 1 <= args.workers <= 64:
+        raise InputError(f"--workers must be 1-64, got {args.workers}")
+    spec = _partition_family(args.partition)
+    pset = read_uncertainty(args.uncertainty, G) if args.uncertainty else None
+    cons = dict(pset.constraints) if pset is not None else {}
+    for flag, key in (("max_tracking_error", "max_tracking_error_pct"), ("min_margin", "min_margin"),
+                      ("max_hf_gain", "max_hf_gain")):
+        val = getattr(args, flag)
+        if val is not None:
+            if not (np.isfinite(val) and val > 0):
+                raise InputError(f"--{flag.replace('_', '-')} must be a positive number, got {val}")
+            cons[key] = val
+    fixed = {}
+    for item in args.fix:
+        name, _, val = item.partition("=")
+        if name not in KNOBS:
+            raise InputError(f"--fix {item}: unknown knob {name!r} (knobs: {', '.join(KNOBS)})")
+        try:
+            fixed[name] = float(val)
+        except ValueError:
+            raise InputError(f"--fix {item}: the value must be a number") from None
+    if args.order is not None:
+        fixed["order"] = args.order
+    if args.prewarp is not None:
+        fixed["prewarp_hz"] = args.prewarp
+    knobs = {k: v for k, v in KNOBS.items() if k not in fixed}
+    problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=DesignConstraints(**cons),
+                           parameter=spec.parameter, fs=args.fs, knobs=knobs, fixed=fixed)
+
+    def progress(gen, total, best):
+        print(f"  generation {gen}/{total}: best score {best:.4f}", file=sys.stderr, flush=True)
+
+    if args.workers > 1:
+        with ProcessPoolExecutor(args.workers, initializer=limit_blas_threads, initargs=(1,)) as pool:
+            r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=progress)
+    else:
+        r = optimize_design(problem, budget=args.budget, seed=args.seed, progress=progress)
+    ev = r.evaluation
+    sens = None
+    if args.knob_plot:
+        from .plotting import figure_format
+        figure_format(args.knob_plot)
+        sens = knob_sensitivity(problem, ev.settings, points=7)
+    figure = None
+    if args.plot:
+        from .plotting import design_figure, figure_format
+        figure_format(args.plot)
+        figure = design_figure(r.design, title=f"{Path(args.plant).name} (optimized): ")
+    out = Path(args.out) if args.out else Path(f"{Path(args.plant).stem}_controller.json")
+    summary = r.summary()
+    design_record = {**r.design.summary(), "robust": {k: v for k, v in summary.items() if k != "design"}}
+    save_controller(out, r.design.discrete, kind="hinf-loopshaping", fs=r.design.fs, design=design_record,
+                    description=f"RTHS-aware H-infinity loop shaping for {args.plant} ({args.partition})")
+    unit = spec.parameter
+    lines = [f"{args.plant}: RTHS-aware design for {args.partition} ({unit}), {r.evaluations} candidates, "
+             f"seed {args.seed}",
+             "  chosen settings: " + ", ".join(f"{k} {v:.4g}" for k, v in ev.settings.items()
+                                               if isinstance(v, float)),
+             f"  predicted limits ({r.timing}); required in brackets; seed hand design:"]
+    for i, sc in enumerate(problem.scenarios):
+        lim = ev.limits[i]
+        base = r.baseline.limits[i] if r.baseline.limits else None
+        shown = "unstable" if lim is None else f"{lim:9.4g}" + (" (whole sweep)" if lim == spec.sweep[-1] else "")
+        lines.append(f"    {sc.label:<28} " + shown
+                     + (f" [{sc.required:g}]" if sc.required is not None else "")
+                     + "   seed: " + (f"{base:.4g}" if base is not None else "unstable"))
+    c = ev.constraints
+    lines.append(f"  tracking error {c.get('tracking_error_pct', float('nan')):.3f}% (chirp 0.3 in, 0-10 Hz); "
+                 f"NCF margin {c['ncf_margin']:.4f}; command gain above {problem.constraints.hf_band_hz:g} Hz "
+                 f"{c.get('hf_command_gain', float('nan')):.4g}; controller {c['order']} states")
+    lines.append(f"  limited by: {r.binding}" + (f"; active constraints: {', '.join(r.active)}" if r.active
+                                                  else "; no constraint active"))
+    if ev.violations:
+        lines.append("  WARNING: constraints not met: " + ", ".join(f"{k} ({v:.3g} over)"
+                                                                    for k, v in ev.violations.items()))
+    lines.append(f"  wrote {out}")
+    if sens is not None:
+        from .plotting import knob_figure, save_figure
+        save_figure(knob_figure(sens, [s.label for s in problem.scenarios], unit), args.knob_plot)
+        lines.append(f"  wrote {args.knob_plot}")
+    if figure is not None:
+        from .plotting import save_figure
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
+                  "partition": str(args.partition), "uncertainty": args.uncertainty,
+                  "parameter": unit, **summary}
+        if sens is not None:
+            record["knob_sensitivity"] = sens
         atomic_write(args.json, json_dumps(record))
         lines.append(f"  wrote {args.json}")
     print("\n".join(lines))

@@ -12,11 +12,12 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+import scipy.signal
 
 from .exceptions import InputError
 
 __all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary",
-           "tracking_loop", "tracking_response", "balance"]
+           "tracking_loop", "tracking_response", "balance", "dlsim"]
 
 
 def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
@@ -229,3 +230,39 @@ def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True
     p = Gf.shape[1]
     Kd, Km = Kf[:, :, :p], Kf[:, :, p:]
     return np.linalg.solve(np.eye(p) - Gf @ Km, Gf @ Kd).transpose(1, 2, 0)
+
+
+def dlsim(A, B, C, D, u):
+    """``x[k+1] = A x + B u, y = C x + D u`` from rest for inputs ``u`` (``m x N``).
+
+    Modal: one first-order ``lfilter`` per eigenvalue when the eigenvectors are well
+    conditioned (a loop of hundreds of thousands of steps in milliseconds); the plain
+    recursion otherwise. An unstable system overflows silently (the caller checks).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> dlsim(np.array([[0.5]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1)), np.ones((1, 3)))
+    array([[0. , 1. , 1.5]])
+    """
+    with np.errstate(over="ignore", invalid="ignore"):     # an unstable loop overflows: caught by the caller
+        return _dlsim_raw(A, B, C, D, u)
+
+
+def _dlsim_raw(A, B, C, D, u):
+    u = np.atleast_2d(u)
+    n = A.shape[0]
+    lam, V = np.linalg.eig(A)
+    if n and np.linalg.cond(V) < 1e8:
+        Vi = np.linalg.inv(V)
+        w = Vi @ B @ u                                        # (n, N) modal inputs
+        z = np.empty_like(w)
+        for i in range(n):
+            z[i] = scipy.signal.lfilter([0.0, 1.0], [1.0, -lam[i]], w[i])
+        return np.real(C @ V @ z) + D @ u
+    x = np.zeros(n)
+    y = np.empty((C.shape[0], u.shape[1]))
+    for k in range(u.shape[1]):
+        y[:, k] = C @ x + D @ u[:, k]
+        x = A @ x + B @ u[:, k]
+    return y

@@ -22,7 +22,7 @@ from .io._files import atomic_write  # noqa: E402
 from .lti import frequency_response  # noqa: E402
 
 __all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure",
-           "identify_figure", "simulation_figure"]
+           "identify_figure", "simulation_figure", "knob_figure"]
 
 
 #: Figure file types, by suffix.
@@ -300,5 +300,41 @@ def simulation_figure(result, title: str = ""):
         b.set_title("x_d - x_m (a 45-degree line is perfect tracking)")
         for ax in (a, b):
             ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+#: Knobs searched on a log scale (frequencies): plotted on log axes.
+_KNOB_UNITS = {"bandwidth_hz": "target loop gain f_b (Hz)", "low_hz": "target low pole (Hz)",
+               "high_hz": "target high pole (Hz)", "rolloff_hz": "pre-compensator roll-off (Hz)",
+               "filter_cutoff_hz": "feedback filter cutoff (Hz)", "filter_damping": "feedback filter damping",
+               "gamma_factor": "gamma / gamma_min", "design_point": "design plant (family parameter)"}
+
+
+def knob_figure(sensitivity: dict, labels, parameter: str):
+    """The predicted RTHS limit of each scenario against each knob, the others at the optimum
+    (:func:`rths_design.synthesis.robust.knob_sensitivity`); the chosen value is marked."""
+    names = list(sensitivity)
+    cols = min(3, len(names))
+    rows = -(-len(names) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    for ax, name in zip(axes.ravel(), names):
+        d = sensitivity[name]
+        x = np.asarray(d["values"], dtype=float)
+        L = np.array([[np.nan if v is None else v for v in row] for row in d["limits"]], dtype=float)
+        for j, lab in enumerate(labels):
+            ax.plot(x, L[:, j], "o-", ms=3, label=lab)
+        if d.get("chosen") is not None:
+            ax.axvline(d["chosen"], color="k", lw=0.8, ls="--")
+        if name.endswith("_hz"):
+            ax.set_xscale("log")
+        ax.set_xlabel(_KNOB_UNITS.get(name, name))
+        ax.set_ylabel(f"predicted limit: {parameter}")
+        ax.grid(True, which="both", alpha=0.3)
+    for ax in axes.ravel()[len(names):]:
+        ax.set_visible(False)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("RTHS-aware design: predicted stability limit against each knob (dashed: chosen; "
+                 "gaps: unstable at the first member)")
     fig.tight_layout()
     return fig

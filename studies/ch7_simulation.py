@@ -15,12 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
+from rths_design.compensators.tracking import kp_family
 from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_system
 from rths_design.plotting import plt
 from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
 from rths_design.plants import TABLE_9_1
-from rths_design.simulate import el_centro, ring_down, semi_active_phase_one, semi_active_rths, simulate_rths
+from rths_design.simulate import (el_centro, reference_response_time, ring_down, semi_active_phase_one,
+                                  semi_active_rths, simulate_rths)
 from rths_design.synthesis import loopshape
 from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator
 
@@ -30,6 +32,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TABLE_8_5 = {"E_RTHS": [(12.88, 11.82), (12.04, 11.15), (19.03, 18.98), (17.74, 17.25)],
              "E_T": [(5.11, 4.03), (4.14, 3.25), (4.35, 3.28), (7.71, 4.98)]}
 TABLE_9_4_PHASE_I_RMS = {1: (69.90, 69.87), 2: (38.33, 38.42), 3: (38.30, 38.39), 4: (39.16, 39.37)}
+TABLE_7_2 = {"Model Based": (1261.1, 134.4, 56.61), "Inverse": (585.4, 55.64, 50.27), "H_inf": (22.8, 9.56, 24.96)}
 TABLE_9_3 = {2: [(11.33, 10.49, 6.32), (9.35, 9.09, 9.42), (11.85, 11.76, 11.93), (15.93, 14.68, 19.93)],
              3: [(43.28, 42.05, 5.90), (32.59, 31.63, 7.83), (35.95, 36.51, 8.99), (38.57, 39.01, 21.02)]}
 TABLE_9_4_RMS = {2: [(65.74, 67.19), (37.30, 37.92), (36.78, 37.10), (38.30, 38.19)],
@@ -78,6 +81,45 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         a.legend(fontsize=8)
     figs = [save_figure(fig, out / "fig7_6_errors.png")]
 
+    # Table 7.2: the inner-loop P gain 2.5 / 3 / 3.5 (of 3.0) at 6 Hz, the controllers not redesigned
+    t72 = {}
+    for name, K in ctrls.items():
+        t72[name] = []
+        for kp in (2.5, 3.0, 3.5):
+            try:
+                t72[name].append(simulate_rths(Partition.table_7_1(6.0), kp_family(G, kp, 3.0), K, gm)
+                                 .metrics["dof1"]["E_RTHS"])
+            except SimulationDiverged:
+                t72[name].append(np.inf)
+    # Fig. 7.11: the experimental mass and damping subtracted from the numerical part (solid) or not
+    f711 = np.arange(2.0, 16.0, 4.0 if quick else 1.0)
+    e711 = {}
+    for name, K in ctrls.items():
+        for sub in (True, False):
+            errs = []
+            for f in f711:
+                # both against the intended reference (Table 7.1's M_t = K_t / w^2): the uncorrected
+                # partition's own totals count M_e and C_e twice
+                x_ref = reference_response_time(Partition.table_7_1(float(f)), gm.resample(1024.0))[0][0]
+                try:
+                    x_d = simulate_rths(Partition.table_7_1(float(f), subtract_experimental=sub), G, K, gm) \
+                        .frame["x_d"].to_numpy()
+                    errs.append(100 * np.sqrt(np.mean((x_ref - x_d) ** 2) / np.mean(x_ref ** 2)))
+                except SimulationDiverged:
+                    errs.append(np.nan)
+            e711[(name, sub)] = np.array(errs)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for i, name in enumerate(ctrls):
+        c = f"C{i}"
+        ax.semilogy(f711, e711[(name, True)], "o-", color=c, ms=3, label=f"{name}, M_e and C_e subtracted")
+        ax.semilogy(f711, e711[(name, False)], "--", color=c, alpha=0.6, label=f"{name}, not subtracted")
+    ax.set_title("Seed Fig. 7.11: effect of the experimental mass and damping (simulated, El Centro x 0.1)")
+    ax.set_xlabel("reference frequency (Hz)")
+    ax.set_ylabel("E_RTHS (%)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    figs.append(save_figure(fig, out / "fig7_11_mass_damping.png"))
+
     G2 = load_system(EXAMPLES / "two_floor_eq8_4.toml")
     K2 = loopshape(G2, load_system(EXAMPLES / "target_eq8_5.toml", "target")).discrete
     rows8 = []
@@ -96,6 +138,18 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                      f"{lim:.2f} Hz / {agree[name] or 'none'}", "1 Hz grid" if not quick else "2 Hz grid"))
         rows.append((f"{name}: E_RTHS at 1 / 5 Hz (%)", "Fig. 7.6 (lab)",
                      f"{at.get(1.0, np.nan):.1f} / {at.get(5.0, np.nan):.1f}", "El Centro x 0.1"))
+    names72 = {"model-based, alpha 17": "Model Based", "inverse, alpha 15": "Inverse", "H-inf, seed settings": "H_inf"}
+    for name, errs in t72.items():
+        rows.append((f"Table 7.2, {name}: E_RTHS at 6 Hz, P gain 2.5 / 3 / 3.5 (%)",
+                     " / ".join(f"{v:g}" for v in TABLE_7_2[names72[name]]) + " (lab)",
+                     " / ".join("diverged" if not np.isfinite(v) else f"{v:.1f}" for v in errs),
+                     "eq. 6.17 moved by eq. 4.6's Kp terms; not redesigned"))
+    i5 = int(np.argmin(np.abs(f711 - 10.0)))
+    for name in ctrls:
+        a, b = e711[(name, True)][i5], e711[(name, False)][i5]
+        rows.append((f"Fig. 7.11, {name}: E_RTHS at {f711[i5]:g} Hz, subtracted / not (%)",
+                     "H-inf: subtracting helps; others: worse",
+                     " / ".join(f"{x:.1f}" if np.isfinite(x) else "diverged" for x in (a, b)), "El Centro x 0.1"))
     for c, r1, r2, t1, t2 in rows8:
         rows.append((f"config {c}: E_RTHS floor 1 / 2 (%)",
                      f"lab {TABLE_8_5['E_RTHS'][c - 1][0]} / {TABLE_8_5['E_RTHS'][c - 1][1]}; "
@@ -156,6 +210,15 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                notes=["Simulated with the identified plants and no sensor noise: the lab's E_T includes "
                       "noise-excited oscillation (seed Fig. 7.9) that the model lacks. Timing: CR next-step "
                       "x_d, ZOH command, f_m at kT-.",
+                      "Table 7.2: the P-gain family is eq. 6.17 moved by eq. 4.6's Kp terms (numerator and "
+                      "constant term). On that model the seed's H-inf tracking loop itself is unstable at P "
+                      "gain 3.5 (ratio 1.167; the robust-design study finds the same), while the lab's was "
+                      "stable: the real plant's Kp dependence is not exactly eq. 4.6's on an identified fit. "
+                      "The feed-forward compensators diverge at 2.5 where the lab measured 585-1261%.",
+                      "Fig. 7.11: both curves against the intended reference (M_t = K_t / w^2). In the "
+                      "noise-free model the correction changes the H-inf error little (the sampled-loop "
+                      "timing error dominates E_RTHS here, about 3x the lab's), and makes the feed-forward "
+                      "compensators worse, as in the seed.",
                       "Phases II/III (Sec. 9.3): the RTHS errors are against Phase I, as in the seed. Phase III "
                       "uses the eq. 8.4 plant and its design: the seed identified the plant with the damper "
                       "installed (Fig. 9.12) but did not print it, so our Phase III is the seed's Table 9.5 "
@@ -167,4 +230,6 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                       "identification error that the noise-free model lacks."])
     return {"report": str(report), "mismatches": agree, "config_errors": rows8,
             "first_growing_mass_kg": first_growing, "hybrid": hybrid,
+            "table_7_2": t72, "fig_7_11": {f"{n} {'subtracted' if sub else 'not'}": v.tolist()
+                                           for (n, sub), v in e711.items()},
             "damper_radius": {f"{c}@{v:g}V": r for (c, v), r in radius.items()}, "phase1_rms_pct": {c: v[0].tolist() for c, v in phase1.items()}}

@@ -20,6 +20,7 @@ continuous_unstable_poles    argument-principle count of right half-plane poles
 Sampled-data loop (``rths_design.rths.sampled``)
 -------------------------------------------------
 sampled_rths_loop            the loop at fs as one discrete system (CR or Newmark, ZOH)
+SampledLoop                  plant and controller prepared once for many partitions
 
 Partition files (``rths_design.rths.partition_file``)
 -----------------------------------------------------
@@ -28,6 +29,7 @@ read_partition, PartitionSpec        TOML/JSON partition families, sweeps, shown
 Limits (``rths_design.rths.sweep``)
 -----------------------------------
 stability_sweep, sampled_stability, StabilitySweep
+stability_limit              the sampled limit only, stopping at the first unstable member
 
 The whole prediction (``rths_design.rths.analysis``)
 ----------------------------------------------------
@@ -39,12 +41,12 @@ from .continuous import (SystemErrorIndex, continuous_unstable_poles, reference_
                          rths_response, system_error)
 from .partition import TABLE_7_1, Partition, rayleigh
 from .partition_file import PartitionSpec, read_partition
-from .sampled import cr_parameters, sampled_rths_loop, spectral_radius
+from .sampled import SampledLoop, cr_parameters, sampled_rths_loop, spectral_radius
 from .sensitivity import LinearizedHybrid, linearized_hybrid, max_allowable_delay, ratios
-from .sweep import StabilitySweep, is_stable, sampled_stability, stability_sweep
+from .sweep import StabilitySweep, is_stable, sampled_stability, stability_limit, stability_sweep
 
 __all__ = ["Partition", "TABLE_7_1", "rayleigh", "linearized_hybrid", "LinearizedHybrid",
            "max_allowable_delay", "ratios", "rths_response", "reference_response", "system_error",
            "SystemErrorIndex", "continuous_unstable_poles", "sampled_rths_loop", "cr_parameters",
-           "spectral_radius", "stability_sweep", "sampled_stability", "StabilitySweep", "is_stable",
+           "spectral_radius", "SampledLoop", "stability_limit", "stability_sweep", "sampled_stability", "StabilitySweep", "is_stable",
            "read_partition", "PartitionSpec", "analyze", "Analysis", "sampled_response"]

@@ -12,6 +12,7 @@ by Table 8.3 are converted with 1 lb-s^2/in = 175.127 kg).
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -198,7 +199,7 @@ class Partition:
 
 
 def _positive(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not math.isfinite(value) \
             or value <= 0:
         raise ParameterError(name, f"must be a positive number, got {value!r}")
     return float(value)

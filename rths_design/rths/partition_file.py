@@ -29,12 +29,12 @@ from typing import Callable
 
 import numpy as np
 
-from ..exceptions import InputError
+from ..exceptions import InputError, ParameterError
 from ..io._files import read_document
 from ..io._validate import Validator
 from .partition import TABLE_8_3_KG, Partition
 
-__all__ = ["PartitionSpec", "read_partition", "MAX_SWEEP_POINTS"]
+__all__ = ["PartitionSpec", "PartitionFamily", "read_partition", "MAX_SWEEP_POINTS"]
 
 #: Longest sweep a file may ask for.
 MAX_SWEEP_POINTS = 2000
@@ -73,6 +73,33 @@ class PartitionSpec:
     member: Callable[[float], Partition] | None
     sweep: np.ndarray
     shown: tuple
+
+
+class PartitionFamily:
+    """``value -> Partition`` for a named family with fixed options (picklable, for executors).
+
+    Examples
+    --------
+    >>> fam = PartitionFamily("two_floor", {})
+    >>> fam(2000.0).dofs, fam.parameter
+    (2, 'mass per floor (kg)')
+    """
+
+    PARAMETERS = {"table_7_1": "reference frequency (Hz)", "two_floor": "mass per floor (kg)"}
+
+    def __init__(self, name: str, options: dict | None = None):
+        if name not in self.PARAMETERS:
+            raise ParameterError("family", f"must be one of {sorted(self.PARAMETERS)}, got {name!r}")
+        self.name, self.options = name, dict(options or {})
+        self.parameter = self.PARAMETERS[name]
+
+    def __call__(self, value: float) -> Partition:
+        if self.name == "table_7_1":
+            return Partition.table_7_1(value, **self.options)
+        return Partition.two_floor(value, value, **self.options)
+
+    def __repr__(self) -> str:
+        return f"PartitionFamily({self.name!r}, {self.options!r})"
 
 
 def _values(v: Validator, value, key) -> np.ndarray:
@@ -173,13 +200,13 @@ def read_partition(path) -> PartitionSpec:
     kw = _family_kwargs(v, t, family)
     sweep = _values(v, t["sweep"], "partition.sweep") if "sweep" in t else np.zeros(0)
     if family == "table_7_1":
-        member = lambda f: Partition.table_7_1(f, **kw)  # noqa: E731
+        member = PartitionFamily("table_7_1", kw)
         parameter = "reference frequency (Hz)"
         shown_values = _values(v, t["show"], "partition.show") if "show" in t else np.array([1.0, 5.0, 8.0])
         shown = tuple((f"Table 7.1 at {f:g} Hz", _build(v, "partition.show", lambda f=f: member(f)))
                       for f in shown_values)
     else:
-        member = lambda m: Partition.two_floor(m, m, **kw)  # noqa: E731
+        member = PartitionFamily("two_floor", kw)
         parameter = "mass per floor (kg)"
         if "configurations_kg" in t:
             configs = v.matrix(t["configurations_kg"], "partition.configurations_kg")

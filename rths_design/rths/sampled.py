@@ -38,7 +38,7 @@ from ..exceptions import ParameterError
 from ..synthesis.discretize import check_rate
 from .partition import Partition
 
-__all__ = ["sampled_rths_loop", "cr_parameters", "spectral_radius", "TIMING"]
+__all__ = ["sampled_rths_loop", "SampledLoop", "cr_parameters", "spectral_radius", "TIMING"]
 
 #: The timing convention of this module, as reported with every answer.
 TIMING = {"cr": "sampled: CR next-step x_d, ZOH command, f_m at kT-",
@@ -72,6 +72,140 @@ def _as_discrete_controller(K, fs: float, n: int) -> control.StateSpace:
     return C
 
 
+class SampledLoop:
+    """The plant and controller of a sampled RTHS loop, prepared once for many partitions.
+
+    :func:`sampled_rths_loop` builds one loop; a stability search over a family
+    of partitions (hundreds of members, many candidate controllers in the
+    robust design) builds the plant's ZOH and the controller's realization once
+    here and assembles only the partition-dependent rows per member.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> K = control.ss([], [], [], [[1.0, 0.0]], 1 / 1024)            # no outer loop
+    >>> loop = SampledLoop(G, K, 1024.0)
+    >>> loop.radius(Partition.table_7_1(1.0)) > 1                      # seed: unstable at 1 Hz
+    True
+    """
+
+    def __init__(self, plant, controller, fs: float = 1024.0, *, integrator: str = "cr",
+                 delay_samples: int = 0, dofs: int | None = None):
+        self.fs = check_rate(fs)
+        self.T = 1.0 / self.fs
+        P = control.ss(plant)
+        n = P.ninputs if dofs is None else dofs
+        if P.dt not in (0, None) or (P.ninputs, P.noutputs) != (n, n):
+            raise ParameterError("plant", f"must be a continuous {n} x {n} system x_c -> x_m "
+                                          f"(one actuator per degree of freedom)")
+        if np.any(P.D != 0):
+            raise ParameterError("plant", "must be strictly proper (an actuator has no direct feedthrough)")
+        if integrator not in TIMING:
+            raise ParameterError("integrator", f"must be 'cr' or 'newmark', got {integrator!r}")
+        if isinstance(delay_samples, bool) or not isinstance(delay_samples, (int, np.integer)) \
+                or not 0 <= delay_samples <= 1000:
+            raise ParameterError("delay_samples", f"must be an integer 0-1000, got {delay_samples!r}")
+        self.n, self.integrator, self.delay = n, integrator, int(delay_samples)
+        self.Kc = _as_discrete_controller(controller, self.fs, n)
+        Pz = control.sample_system(P, self.T, method="zoh")
+        self.A, self.B, self.Cp = P.A, P.B, P.C
+        self.PzA, self.PzB = Pz.A, Pz.B
+        # plant output and its first two derivatives at kT- (command held over the last step)
+        self.CpA, self.CpAA = self.Cp @ self.A, self.Cp @ self.A @ self.A
+        self.CpB, self.CpAB = self.Cp @ self.B, self.Cp @ self.A @ self.B
+
+    def matrices(self, partition: Partition):
+        """``(Phi, Gam, Cout, Dout)`` of the loop for ``partition`` (outputs ``x_d, x_m, x_c, f_m``)."""
+        if not isinstance(partition, Partition):
+            raise ParameterError("partition", f"expected a Partition, not {type(partition).__name__}")
+        n, T, Kc, p = self.n, self.T, self.Kc, partition
+        if p.dofs != n:
+            raise ParameterError("plant", f"must be a continuous {p.dofs} x {p.dofs} system x_c -> x_m "
+                                          f"(one actuator per degree of freedom)")
+        npl, nk, d = self.A.shape[0], Kc.nstates, self.delay
+        na = n if self.integrator == "newmark" else 0
+        # state z = [x_p, u_prev, x, v, a (Newmark), x_k, delay line]
+        sl = {}
+        start = 0
+        for name, size in (("p", npl), ("u", n), ("x", n), ("v", n), ("a", na), ("k", nk), ("d", d * n)):
+            sl[name] = slice(start, start + size)
+            start += size
+        N = start
+        E = np.eye(N)
+        ones = np.ones((n, 1))
+        # measured x_m and f_m as maps from z (f_m derivatives at kT- with the held command)
+        xm = np.zeros((n, N))
+        xm[:, sl["p"]] = self.Cp
+        fm = np.zeros((n, N))
+        fm[:, sl["p"]] = p.Ke @ self.Cp + p.Ce @ self.CpA + p.Me @ self.CpAA
+        fm[:, sl["u"]] = p.Ce @ self.CpB + p.Me @ self.CpAB
+        force = -fm                                     # F = -M_t i a_g - f_m
+        force_g = -p.Mt @ ones
+        X, V = E[sl["x"]], E[sl["v"]]
+        if self.integrator == "cr":
+            alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T)
+            Mi = np.linalg.inv(p.Mn)
+            acc = Mi @ (force - p.Cn @ V - p.Kn @ X)
+            acc_g = Mi @ force_g
+            xn = X + T * V + T * T * alpha @ acc
+            xn_g = T * T * alpha @ acc_g
+            vn = V + T * alpha @ acc
+            vn_g = T * alpha @ acc_g
+        else:
+            g, b = 0.5, 0.25
+            Aa = E[sl["a"]]
+            Kh = p.Kn + g / (b * T) * p.Cn + p.Mn / (b * T * T)
+            Fh = force + p.Mn @ (X / (b * T * T) + V / (b * T) + (0.5 / b - 1) * Aa) \
+                + p.Cn @ (g / (b * T) * X + (g / b - 1) * V + T * (0.5 * g / b - 1) * Aa)
+            Khi = np.linalg.inv(Kh)
+            xn, xn_g = Khi @ Fh, Khi @ force_g
+            an = (xn - X) / (b * T * T) - V / (b * T) - (0.5 / b - 1) * Aa
+            an_g = xn_g / (b * T * T)
+            vn = V + T * ((1 - g) * Aa + g * an)
+            vn_g = T * g * an_g
+        Bd, Bm = Kc.B[:, :n], Kc.B[:, n:]
+        Dd, Dm = Kc.D[:, :n], Kc.D[:, n:]
+        xc = Dd @ xn + Dm @ xm
+        xc[:, sl["k"]] += Kc.C
+        xc_g = Dd @ xn_g
+        if d:
+            applied, applied_g = E[sl["d"]][(d - 1) * n:], np.zeros((n, 1))
+        else:
+            applied, applied_g = xc, xc_g
+        Phi = np.zeros((N, N))
+        Gam = np.zeros((N, 1))
+        Phi[sl["p"]] = self.PzA @ E[sl["p"]] + self.PzB @ applied
+        Gam[sl["p"]] = self.PzB @ applied_g
+        Phi[sl["u"]], Gam[sl["u"]] = applied, applied_g
+        Phi[sl["x"]], Gam[sl["x"]] = xn, xn_g
+        Phi[sl["v"]], Gam[sl["v"]] = vn, vn_g
+        if na:
+            Phi[sl["a"]], Gam[sl["a"]] = an, an_g
+        Phi[sl["k"]] = Kc.A @ E[sl["k"]] + Bd @ xn + Bm @ xm
+        Gam[sl["k"]] = Bd @ xn_g
+        if d:
+            ds = sl["d"].start
+            Phi[ds:ds + n], Gam[ds:ds + n] = xc, xc_g
+            for j in range(1, d):
+                Phi[ds + j * n:ds + (j + 1) * n] = E[ds + (j - 1) * n:ds + j * n]
+        Cout = np.vstack([xn, xm, xc, fm])
+        Dout = np.vstack([xn_g, np.zeros((n, 1)), xc_g, np.zeros((n, 1))])
+        return Phi, Gam, Cout, Dout
+
+    def system(self, partition: Partition) -> control.StateSpace:
+        """The loop for ``partition`` as a discrete ``control.StateSpace`` (input ``a_g``)."""
+        Phi, Gam, Cout, Dout = self.matrices(partition)
+        suffix = [""] if self.n == 1 else [str(i + 1) for i in range(self.n)]
+        outputs = [f"{s}{i}" for s in ("x_d", "x_m", "x_c", "f_m") for i in suffix]
+        return control.ss(Phi, Gam, Cout, Dout, self.T, inputs=["a_g"], outputs=outputs)
+
+    def radius(self, partition: Partition) -> float:
+        """Spectral radius of the loop for ``partition`` (< 1: stable)."""
+        Phi = self.matrices(partition)[0]
+        return float(np.max(np.abs(np.linalg.eigvals(Phi)))) if Phi.size else 0.0
+
+
 def sampled_rths_loop(partition: Partition, plant, controller, fs: float = 1024.0, *,
                       integrator: str = "cr", delay_samples: int = 0) -> control.StateSpace:
     """Discrete state-space of the RTHS loop (module docstring for the timing).
@@ -97,97 +231,10 @@ def sampled_rths_loop(partition: Partition, plant, controller, fs: float = 1024.
     control.StateSpace
         ``dt = 1/fs``, input ``a_g``, outputs ``x_d, x_m, x_c, f_m`` (each ``n``).
     """
-    fs = check_rate(fs)
-    T = 1.0 / fs
     if not isinstance(partition, Partition):
         raise ParameterError("partition", f"expected a Partition, not {type(partition).__name__}")
-    n = partition.dofs
-    P = control.ss(plant)
-    if P.dt not in (0, None) or (P.ninputs, P.noutputs) != (n, n):
-        raise ParameterError("plant", f"must be a continuous {n} x {n} system x_c -> x_m "
-                                      f"(one actuator per degree of freedom)")
-    if np.any(P.D != 0):
-        raise ParameterError("plant", "must be strictly proper (an actuator has no direct feedthrough)")
-    if integrator not in TIMING:
-        raise ParameterError("integrator", f"must be 'cr' or 'newmark', got {integrator!r}")
-    if isinstance(delay_samples, bool) or not isinstance(delay_samples, int) \
-            or not 0 <= delay_samples <= 1000:
-        raise ParameterError("delay_samples", f"must be an integer 0-1000, got {delay_samples!r}")
-    Kc = _as_discrete_controller(controller, fs, n)
-    p = partition
-    Pz = control.sample_system(P, T, method="zoh")
-    A, B, Cp = P.A, P.B, P.C
-    npl, nk, d = P.nstates, Kc.nstates, delay_samples
-    na = n if integrator == "newmark" else 0
-    # state z = [x_p, u_prev, x, v, a (Newmark), x_k, delay line]
-    sl = {}
-    start = 0
-    for name, size in (("p", npl), ("u", n), ("x", n), ("v", n), ("a", na), ("k", nk), ("d", d * n)):
-        sl[name] = slice(start, start + size)
-        start += size
-    N = start
-    E = np.eye(N)
-    ones = np.ones((n, 1))
-    # measured x_m and f_m as maps from z (f_m derivatives at kT- with the held command)
-    xm = np.zeros((n, N))
-    xm[:, sl["p"]] = Cp
-    fm = np.zeros((n, N))
-    fm[:, sl["p"]] = p.Ke @ Cp + p.Ce @ Cp @ A + p.Me @ Cp @ A @ A
-    fm[:, sl["u"]] = p.Ce @ Cp @ B + p.Me @ Cp @ A @ B
-    force = -fm                                     # F = -M_t i a_g - f_m
-    force_g = -p.Mt @ ones
-    X, V = E[sl["x"]], E[sl["v"]]
-    if integrator == "cr":
-        alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T)
-        Mi = np.linalg.inv(p.Mn)
-        acc = Mi @ (force - p.Cn @ V - p.Kn @ X)
-        acc_g = Mi @ force_g
-        xn = X + T * V + T * T * alpha @ acc
-        xn_g = T * T * alpha @ acc_g
-        vn = V + T * alpha @ acc
-        vn_g = T * alpha @ acc_g
-    else:
-        g, b = 0.5, 0.25
-        Aa = E[sl["a"]]
-        Kh = p.Kn + g / (b * T) * p.Cn + p.Mn / (b * T * T)
-        Fh = force + p.Mn @ (X / (b * T * T) + V / (b * T) + (0.5 / b - 1) * Aa) \
-            + p.Cn @ (g / (b * T) * X + (g / b - 1) * V + T * (0.5 * g / b - 1) * Aa)
-        Khi = np.linalg.inv(Kh)
-        xn, xn_g = Khi @ Fh, Khi @ force_g
-        an = (xn - X) / (b * T * T) - V / (b * T) - (0.5 / b - 1) * Aa
-        an_g = xn_g / (b * T * T)
-        vn = V + T * ((1 - g) * Aa + g * an)
-        vn_g = T * g * an_g
-    Bd, Bm = Kc.B[:, :n], Kc.B[:, n:]
-    Dd, Dm = Kc.D[:, :n], Kc.D[:, n:]
-    xc = Dd @ xn + Dm @ xm
-    xc[:, sl["k"]] += Kc.C
-    xc_g = Dd @ xn_g
-    if d:
-        applied, applied_g = E[sl["d"]][(d - 1) * n:], np.zeros((n, 1))
-    else:
-        applied, applied_g = xc, xc_g
-    Phi = np.zeros((N, N))
-    Gam = np.zeros((N, 1))
-    Phi[sl["p"]] = Pz.A @ E[sl["p"]] + Pz.B @ applied
-    Gam[sl["p"]] = Pz.B @ applied_g
-    Phi[sl["u"]], Gam[sl["u"]] = applied, applied_g
-    Phi[sl["x"]], Gam[sl["x"]] = xn, xn_g
-    Phi[sl["v"]], Gam[sl["v"]] = vn, vn_g
-    if na:
-        Phi[sl["a"]], Gam[sl["a"]] = an, an_g
-    Phi[sl["k"]] = Kc.A @ E[sl["k"]] + Bd @ xn + Bm @ xm
-    Gam[sl["k"]] = Bd @ xn_g
-    if d:
-        ds = sl["d"].start
-        Phi[ds:ds + n], Gam[ds:ds + n] = xc, xc_g
-        for j in range(1, d):
-            Phi[ds + j * n:ds + (j + 1) * n] = E[ds + (j - 1) * n:ds + j * n]
-    Cout = np.vstack([xn, xm, xc, fm])
-    Dout = np.vstack([xn_g, np.zeros((n, 1)), xc_g, np.zeros((n, 1))])
-    suffix = [""] if n == 1 else [str(i + 1) for i in range(n)]
-    outputs = [f"{s}{i}" for s in ("x_d", "x_m", "x_c", "f_m") for i in suffix]
-    return control.ss(Phi, Gam, Cout, Dout, T, inputs=["a_g"], outputs=outputs)
+    return SampledLoop(plant, controller, fs, integrator=integrator, delay_samples=delay_samples,
+                       dofs=partition.dofs).system(partition)
 
 
 def spectral_radius(loop: control.StateSpace) -> float:

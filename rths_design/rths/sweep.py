@@ -19,9 +19,9 @@ from .continuous import TIMING as CONTINUOUS_TIMING
 from .continuous import continuous_unstable_poles
 from .partition import Partition
 from .sampled import TIMING as SAMPLED_TIMING
-from .sampled import sampled_rths_loop, spectral_radius
+from .sampled import SampledLoop
 
-__all__ = ["StabilitySweep", "stability_sweep", "sampled_stability", "is_stable"]
+__all__ = ["StabilitySweep", "stability_sweep", "stability_limit", "sampled_stability", "is_stable"]
 
 
 @dataclass(frozen=True)
@@ -66,22 +66,52 @@ class StabilitySweep:
                 "first_unstable": self.first_unstable}
 
 
-def is_stable(partition: Partition, plant, controller, *, method: str = "sampled",
-              integrator: str = "cr", delay_samples: int = 0) -> tuple[bool, float]:
-    """``(stable, measure)`` of one partition (``measure`` as in :class:`StabilitySweep`)."""
+def _verdict(plant, controller, method: str, integrator: str, delay_samples: int):
+    """``partition -> (stable, measure)`` with the plant and controller prepared once."""
     if method == "sampled":
         K = control.ss(controller)
         if K.dt in (0, None):
             raise ParameterError("controller", "the sampled analysis needs a discrete controller")
-        rho = spectral_radius(sampled_rths_loop(partition, plant, K, 1.0 / K.dt,
-                                                integrator=integrator, delay_samples=delay_samples))
-        return rho < 1.0, rho
+        loops = {}
+
+        def sampled(partition):
+            n = partition.dofs
+            if n not in loops:
+                loops[n] = SampledLoop(plant, K, 1.0 / K.dt, integrator=integrator,
+                                       delay_samples=delay_samples, dofs=n)
+            rho = loops[n].radius(partition)
+            return rho < 1.0, rho
+        return sampled
     if method == "continuous":
         if delay_samples:
             raise ParameterError("delay_samples", "the continuous analysis has no sample delay")
-        k = continuous_unstable_poles(partition, plant, controller)
-        return k == 0, float(k)
+
+        def continuous(partition):
+            k = continuous_unstable_poles(partition, plant, controller)
+            return k == 0, float(k)
+        return continuous
     raise ParameterError("method", f"must be 'sampled' or 'continuous', got {method!r}")
+
+
+def is_stable(partition: Partition, plant, controller, *, method: str = "sampled",
+              integrator: str = "cr", delay_samples: int = 0) -> tuple[bool, float]:
+    """``(stable, measure)`` of one partition (``measure`` as in :class:`StabilitySweep`)."""
+    return _verdict(plant, controller, method, integrator, delay_samples)(partition)
+
+
+def _sweep_values(values) -> np.ndarray:
+    v = np.atleast_1d(np.asarray(values, dtype=float))
+    if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
+        raise InputError("the sweep values must be a non-empty list of finite numbers")
+    return v
+
+
+def _bisect(verdict, family, lo: float, hi: float, tol: float) -> tuple[float, float]:
+    """Refine a stable ``lo`` / unstable ``hi`` pair of the family's parameter to ``tol``."""
+    while abs(hi - lo) > tol:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if verdict(family(mid))[0] else (lo, mid)
+    return lo, hi
 
 
 def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
@@ -99,11 +129,9 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
     >>> r.stable.tolist(), r.limit                                    # seed: unstable at 1 Hz
     ([False, False], None)
     """
-    v = np.atleast_1d(np.asarray(values, dtype=float))
-    if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
-        raise InputError("the sweep values must be a non-empty list of finite numbers")
-    verdicts = [is_stable(family(float(x)), plant, controller, method=method,
-                          integrator=integrator, delay_samples=delay_samples) for x in v]
+    v = _sweep_values(values)
+    verdict = _verdict(plant, controller, method, integrator, delay_samples)
+    verdicts = [verdict(family(float(x))) for x in v]
     stable = np.array([s for s, _ in verdicts])
     measure = np.array([m for _, m in verdicts], dtype=float)
     limit = first_bad = None
@@ -114,12 +142,7 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
             i = int(np.argmin(stable))            # first unstable index
             lo, hi = float(v[i - 1]), float(v[i])
             tol = tolerance if tolerance is not None else abs(hi - lo) / 64
-            while abs(hi - lo) > tol:
-                mid = 0.5 * (lo + hi)
-                ok, _ = is_stable(family(mid), plant, controller, method=method,
-                                  integrator=integrator, delay_samples=delay_samples)
-                lo, hi = (mid, hi) if ok else (lo, mid)
-            limit, first_bad = lo, hi
+            limit, first_bad = _bisect(verdict, family, lo, hi, tol)
     else:
         first_bad = float(v[0])
     timing = SAMPLED_TIMING[integrator] if method == "sampled" else CONTINUOUS_TIMING
@@ -132,3 +155,30 @@ def sampled_stability(plant, controller, frequencies_hz, *, family=Partition.tab
     """The sampled-data sweep over reference frequencies (default: seed Table 7.1)."""
     return stability_sweep(plant, controller, frequencies_hz, family, method="sampled",
                            integrator=integrator, delay_samples=delay_samples)
+
+
+def stability_limit(plant, controller, values, family=Partition.table_7_1, *, integrator: str = "cr",
+                    delay_samples: int = 0, tolerance: float | None = None) -> tuple[float | None, float | None]:
+    """``(limit, first_unstable)`` of the sampled analysis, stopping at the first unstable value.
+
+    The same answer as :func:`stability_sweep` (``limit`` is the last stable value of the run
+    that starts at ``values[0]``, refined by bisection) without evaluating the values past the
+    first unstable one: the search the robust design repeats for every candidate.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> K = control.ss([], [], [], [[1.0, 0.0]], 1 / 1024)            # no outer loop
+    >>> stability_limit(G, K, [1.0, 2.0])
+    (None, 1.0)
+    """
+    v = _sweep_values(values)
+    verdict = _verdict(plant, controller, "sampled", integrator, delay_samples)
+    for i, x in enumerate(v):
+        if not verdict(family(float(x)))[0]:
+            if i == 0:
+                return None, float(x)
+            lo, hi = float(v[i - 1]), float(x)
+            return _bisect(verdict, family, lo, hi, tolerance if tolerance is not None else abs(hi - lo) / 64)
+    return float(v[-1]), None

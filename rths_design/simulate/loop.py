@@ -44,6 +44,7 @@ import scipy.signal
 
 from ..compensators.base import Controller, LinearController
 from ..exceptions import ParameterError, SimulationDiverged
+from ..lti import dlsim as _dlsim
 from ..rths.partition import Partition
 from ..rths.sampled import cr_parameters, sampled_rths_loop
 from .ground_motion import GroundMotion
@@ -72,31 +73,6 @@ class RthsResult:
     def to_csv(self, path) -> None:
         from ..io._files import atomic_write
         atomic_write(path, self.frame.to_csv(index=False, float_format="%.10g"))
-
-
-def _dlsim(A, B, C, D, u):
-    """``x[k+1] = A x + B u, y = C x + D u`` from rest; modal lfilter when well conditioned."""
-    with np.errstate(over="ignore", invalid="ignore"):     # an unstable loop overflows: caught by the caller
-        return _dlsim_raw(A, B, C, D, u)
-
-
-def _dlsim_raw(A, B, C, D, u):
-    u = np.atleast_2d(u)
-    n = A.shape[0]
-    lam, V = np.linalg.eig(A)
-    if n and np.linalg.cond(V) < 1e8:
-        Vi = np.linalg.inv(V)
-        w = Vi @ B @ u                                        # (n, N) modal inputs
-        z = np.empty_like(w)
-        for i in range(n):
-            z[i] = scipy.signal.lfilter([0.0, 1.0], [1.0, -lam[i]], w[i])
-        return np.real(C @ V @ z) + D @ u
-    x = np.zeros(n)
-    y = np.empty((C.shape[0], u.shape[1]))
-    for k in range(u.shape[1]):
-        y[:, k] = C @ x + D @ u[:, k]
-        x = A @ x + B @ u[:, k]
-    return y
 
 
 def reference_response_time(p: Partition, motion: GroundMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

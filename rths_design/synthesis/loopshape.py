@@ -36,7 +36,7 @@ from .discretize import check_rate, tustin, zoh
 from .ncf import DEFAULT_GAMMA_FACTOR, NcfResult, four_block, ncf_margin, ncfsyn
 from .precompensator import Precompensator, inverse_precompensator
 
-__all__ = ["LoopShapingDesign", "loopshape", "seed_target", "butterworth",
+__all__ = ["LoopShapingDesign", "loopshape", "seed_target", "target_loop", "butterworth", "lowpass2",
            "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ"]
 
 #: Seed eq. (6.16): ``Gd = 2.39e5 / (s^2 + 628.32 s + 3.95e3)``.
@@ -79,6 +79,51 @@ def seed_target(bandwidth_hz: float | None = None, channels: int = 1) -> control
     nums = [[[num] if i == j else [0.0] for j in range(channels)] for i in range(channels)]
     dens = [[list(den) if i == j else [1.0] for j in range(channels)] for i in range(channels)]
     return control.tf(nums, dens)
+
+
+def target_loop(bandwidth_hz: float, low_hz: float = 1.0, high_hz: float = 100.0,
+                channels: int = 1) -> control.TransferFunction:
+    """The eq. (6.16) shape with all three corners free: ``2 pi f_b (w_l + w_r) / ((s + w_l)(s + w_r))``.
+
+    ``w_l = 2 pi low_hz`` is the leaky integrator's corner, ``w_r = 2 pi high_hz``
+    the roll-off pole, and ``bandwidth_hz`` the unit-gain frequency of the
+    integrator part (the :func:`seed_target` convention: eq. 6.16 is close to
+    ``target_loop(60.5, 1.01, 99.0)``). The knobs of the robust design.
+
+    Examples
+    --------
+    >>> Gd = target_loop(60.5, 1.0101, 98.99)
+    >>> [round(float(c), 1) for c in Gd.den[0][0]]         # eq. 6.16: s^2 + 628.32 s + 3.95e3
+    [1.0, 628.3, 3947.4]
+    """
+    f_b = check_rate(bandwidth_hz, "bandwidth_hz")
+    wl = 2 * math.pi * check_rate(low_hz, "low_hz")
+    wr = 2 * math.pi * check_rate(high_hz, "high_hz")
+    if not (isinstance(channels, int) and channels >= 1):
+        raise ParameterError("channels", f"must be a positive integer, got {channels!r}")
+    num, den = 2 * math.pi * f_b * (wl + wr), [1.0, wl + wr, wl * wr]
+    if channels == 1:
+        return control.tf([num], den)
+    nums = [[[num] if i == j else [0.0] for j in range(channels)] for i in range(channels)]
+    dens = [[den if i == j else [1.0] for j in range(channels)] for i in range(channels)]
+    return control.tf(nums, dens)
+
+
+def lowpass2(cutoff_hz: float, damping: float, channels: int = 1) -> control.StateSpace:
+    """Unity-gain second-order low-pass ``w^2 / (s^2 + 2 zeta w s + w^2)`` (``zeta = 1/sqrt 2``:
+    the 2nd-order Butterworth).
+
+    Examples
+    --------
+    >>> Fs = lowpass2(50.0, 2 ** -0.5)
+    >>> round(abs(complex(Fs(2j * math.pi * 50.0))), 6)
+    0.707107
+    """
+    wc = 2 * math.pi * check_rate(cutoff_hz, "filter_cutoff_hz")
+    if not (isinstance(damping, (int, float)) and math.isfinite(damping) and 0 < damping <= 5):
+        raise ParameterError("filter_damping", f"must be a number in (0, 5], got {damping!r}")
+    one = control.ss(control.tf([wc * wc], [1.0, 2 * damping * wc, wc * wc]))
+    return control.append(*([one] * channels)) if channels > 1 else one
 
 
 def butterworth(cutoff_hz: float, order: int = 2, channels: int = 1) -> control.StateSpace:
@@ -214,7 +259,7 @@ class LoopShapingDesign:
 def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
               rolloff_hz: float | None = None,
               filter_cutoff_hz: float | None = DEFAULT_FILTER_CUTOFF_HZ, filter_order: int = 2,
-              gamma: float | None = None, gamma_factor: float = DEFAULT_GAMMA_FACTOR,
+              filter_damping: float | None = None, gamma: float | None = None, gamma_factor: float = DEFAULT_GAMMA_FACTOR,
               fs: float = 1024.0, prewarp_hz: float | None = None,
               order: int | None = None) -> LoopShapingDesign:
     """Design, verify and discretize the loop-shaping tracking controller of seed Sec. 6.2.
@@ -245,6 +290,9 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
         Sec. 6.3); None for no filter (``x_c = H (x_d - x_m)``).
     filter_order : int
         Order of ``Fs`` (default 2).
+    filter_damping : float or None
+        With ``filter_order = 2``: the damping ratio of ``Fs`` (:func:`lowpass2`) instead of
+        the Butterworth's ``1/sqrt 2``.
     gamma, gamma_factor : float
         H-inf tolerance; default ``1.1 gamma_min`` (MATLAB ncfsyn's default).
     fs : float
@@ -295,7 +343,14 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
     if filter_cutoff_hz is not None and check_rate(filter_cutoff_hz, "filter_cutoff_hz") >= fs / 2:
         raise ParameterError("filter_cutoff_hz", f"must be below the Nyquist frequency {fs / 2} Hz, "
                                                  f"got {filter_cutoff_hz}")
-    Fs = None if filter_cutoff_hz is None else butterworth(filter_cutoff_hz, filter_order, m)
+    if filter_damping is not None and filter_order != 2:
+        raise ParameterError("filter_damping", "applies to a second-order filter (filter_order = 2)")
+    if filter_cutoff_hz is None:
+        Fs = None
+    elif filter_damping is None:
+        Fs = butterworth(filter_cutoff_hz, filter_order, m)
+    else:
+        Fs = lowpass2(filter_cutoff_hz, filter_damping, m)
     if order is not None and not (isinstance(order, int) and order >= 1):
         raise ParameterError("order", f"must be a positive integer, got {order!r}")
     pre = inverse_precompensator(G, Gd, rolloff_hz)
@@ -342,6 +397,7 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
                              f"{rho:.6f}): raise fs or lower rolloff_hz / filter_cutoff_hz")
     settings = {"rolloff_hz": rolloff_hz, "rolloff_order": pre.rolloff_order,
                 "filter_cutoff_hz": filter_cutoff_hz, "filter_order": filter_order if Fs else None,
+                "filter_damping": filter_damping if Fs else None,
                 "bandwidth_hz": bandwidth_hz, "prewarp_hz": prewarp_hz,
                 "gamma_factor": res.gamma / res.gamma_min, "reduced_from": reduced_from,
                 "discretization": "tustin"}
