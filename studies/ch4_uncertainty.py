@@ -28,7 +28,7 @@ from ._report import save_figure, write_page
 LABELS = {"m": "specimen mass m", "k": "specimen stiffness k", "Kp": "inner-loop gain Kp"}
 
 
-def run(out_dir: Path, quick: bool = False) -> dict:
+def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     """Compute the figures and write ``out_dir/ch4_uncertainty/``; returns the numbers."""
     out = Path(out_dir) / "ch4_uncertainty"
     out.mkdir(parents=True, exist_ok=True)
@@ -68,7 +68,8 @@ def run(out_dir: Path, quick: bool = False) -> dict:
 
     bounds = np.round(np.arange(0.0, 2.0001, 0.25 if quick else 0.1), 2)
     samples = 300 if quick else 2000
-    pdcs = {n: performance_degradation_curve(TABLE_4_1, n, bounds, samples=samples, seed=20121)
+    pdcs = {n: performance_degradation_curve(TABLE_4_1, n, bounds, samples=samples, seed=20121,
+                                                executor=executor)
             for n in ("m", "k", "Kp")}
     fig, ax = plt.subplots(figsize=(7, 4))
     for n, r in pdcs.items():

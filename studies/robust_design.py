@@ -19,10 +19,10 @@ scaled El Centro record and 20 s of free vibration):
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from rths_design.compensators import LinearController
 from rths_design.compensators.tracking import chirp, simulate_tracking
@@ -42,19 +42,30 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 REQUIRED = {"nominal": 35.0, "set": 20.0, "delay": 15.0}
 
 
-def _progress(name):
-    def report(gen, total, best):
-        if gen == total or gen % 5 == 0:
-            print(f"  {name}: generation {gen}/{total}, best score {best:.3f}", file=sys.stderr, flush=True)
-    return report
+class _Progress:
+    """A tqdm bar over the search's generations (on stderr)."""
+
+    def __init__(self, name):
+        self.name, self.bar = name, None
+
+    def __call__(self, gen, total, best):
+        if self.bar is None:
+            self.bar = tqdm(total=total, desc=self.name, unit="gen", leave=False)
+        self.bar.update(1)
+        self.bar.set_postfix(score=f"{best:.3f}")
+        if gen == total:
+            self.bar.close()
 
 
 def _fmt(x, digits=4):
     return "unstable" if x is None else f"{x:.{digits}g}"
 
 
-def run(out_dir: Path, quick: bool = False) -> dict:
-    """Optimize, verify and write ``out_dir/robust_design/``; returns the numbers."""
+def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
+    """Optimize, verify and write ``out_dir/robust_design/``; returns the numbers.
+
+    ``executor`` evaluates each generation of the searches in parallel (same seed, same designs).
+    """
     out = Path(out_dir) / "robust_design"
     out.mkdir(parents=True, exist_ok=True)
     rows, figs, result = [], [], {}
@@ -71,7 +82,8 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     freqs = np.arange(1.0, 51.0, 1.0)
     prob = rths_problem(G, Partition.table_7_1, freqs, plant_set=pset, requirements=REQUIRED,
                         constraints=DesignConstraints(max_tracking_error_pct=4.5))
-    r = optimize_design(prob, budget=200 if quick else 600, seed=0, progress=_progress("eq. 6.17"))
+    r = optimize_design(prob, budget=200 if quick else 600, seed=0, executor=executor,
+                        progress=_Progress("eq. 6.17"))
     ev, base = r.evaluation, r.baseline
     K = r.design.discrete
     lim = dict(zip(r.labels, ev.limits))
@@ -118,7 +130,8 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     # the same search with a robustness floor: NCF margin at least 0.05 (the hand design has 0.073)
     prob_m = rths_problem(G, Partition.table_7_1, freqs, plant_set=pset, requirements=REQUIRED,
                           constraints=DesignConstraints(max_tracking_error_pct=4.5, min_margin=0.05))
-    rm = optimize_design(prob_m, budget=100 if quick else 600, seed=0, progress=_progress("eq. 6.17, margin"))
+    rm = optimize_design(prob_m, budget=100 if quick else 600, seed=0, executor=executor,
+                        progress=_Progress("eq. 6.17, margin"))
     lm = dict(zip(rm.labels, rm.evaluation.limits))
     rows.append(("eq. 6.17 with NCF margin >= 0.05: nominal / worst Kp / +1 sample (Hz)",
                  "required 35 / 20 / 15",
@@ -141,7 +154,8 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     fam = PartitionFamily("two_floor")
     prob2 = rths_problem(G2, fam, masses, requirements={"nominal": 300.0}, parameter="mass per floor (kg)",
                          constraints=DesignConstraints(max_tracking_error_pct=4.5))
-    r2 = optimize_design(prob2, budget=60 if quick else 300, seed=0, progress=_progress("two floors"))
+    r2 = optimize_design(prob2, budget=60 if quick else 300, seed=0, executor=executor,
+                        progress=_Progress("two floors"))
     m_opt, m_seed = r2.evaluation.limits[0], r2.baseline.limits[0]
     gm2 = el_centro().scaled(0.07)
     if quick:
@@ -164,7 +178,8 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     prob3 = rths_problem(G_off, Partition.table_7_1, freqs,
                          plant_set=PlantSet(labels=("G_on (3 V)",), plants=(G_on,)),
                          constraints=DesignConstraints(max_tracking_error_pct=4.5))
-    r3 = optimize_design(prob3, budget=60 if quick else 300, seed=0, progress=_progress("eq. 9.5"))
+    r3 = optimize_design(prob3, budget=60 if quick else 300, seed=0, executor=executor,
+                        progress=_Progress("eq. 9.5"))
     K3 = r3.design.discrete
     gm3 = el_centro().scaled(0.1)
     if quick:

@@ -207,3 +207,54 @@ def test_hysteretic_story_springs(frame):
     loop = slice(201, None)
     area = abs(np.trapezoid(fs[loop], xs[loop]))
     assert area == pytest.approx(4 * 9.0 * (0.2 - 0.1), rel=0.01)
+
+
+def test_chirp_tracking_through_the_tick_loop(frame, examples):
+    """Issue figure: the compensators' chirp tracking numbers (seed Table 6.3 on eq. 6.17: PID
+    44.9, inverse alpha 15 7.47, model-based alpha 17 9.39, H-inf 2.54 %) produced by the RTHS
+    tick loop's actuator path equal compensators.simulate_tracking to 1e-9 (same timing); with
+    one sample of extra delay the H-inf loop's own slow instability (spectral radius 1.0007)
+    grows the error past 1000%."""
+    from rths_design.compensators import LinearController
+    from rths_design.compensators.tracking import chirp, simulate_tracking
+    from rths_design.simulate import simulate_command
+    t, xd = chirp()
+    ctrls = {"PID": no_compensation(), "inverse": inverse_compensator(15),
+             "model-based": model_based_compensator(frame, 17), "H-inf": loopshape(frame).discrete}
+    got = {}
+    for name, K in ctrls.items():
+        r = simulate_command(frame, K, t, xd)
+        ref = simulate_tracking(frame, LinearController(K), t, xd)
+        assert np.max(np.abs(r.frame.x_m.to_numpy() - ref.x_m)) < 1e-9 * np.max(np.abs(ref.x_m))
+        got[name] = r.metrics["dof1"]["E_T"]
+    assert got["PID"] == pytest.approx(44.9, abs=0.1) and got["inverse"] == pytest.approx(7.47, abs=0.02)
+    assert got["model-based"] == pytest.approx(9.39, abs=0.02) and got["H-inf"] == pytest.approx(2.54, abs=0.02)
+    noisy = simulate_command(frame, ctrls["H-inf"], t, xd, noise_xm=1e-3, quantization=1e-4, seed=4)
+    assert got["H-inf"] < noisy.metrics["dof1"]["E_T"] < 3 * got["H-inf"]
+    late = simulate_command(frame, ctrls["H-inf"], t, xd, delay_samples=1)
+    assert late.metrics["dof1"]["E_T"] > 1000
+    with pytest.raises(SimulationDiverged):
+        simulate_command(frame, ctrls["H-inf"], t, xd, delay_samples=1, divergence_factor=10.0)
+    G2 = load_system(examples / "two_floor_eq8_4.toml")
+    K2 = loopshape(G2, load_system(examples / "target_eq8_5.toml", "target")).discrete
+    two = simulate_command(G2, K2, t, np.vstack([xd, xd]))
+    assert set(two.metrics) == {"dof1", "dof2"} and max(m["E_T"] for m in two.metrics.values()) < 5
+
+
+def test_damper_fast_path_equals_the_tick_loop(examples):
+    """The assembled loop with the Bouc-Wen damper stepped beside it (back end "linear+damper")
+    is the tick loop rearranged: every column equal to 1e-9 relative, for constant voltage and
+    for the clipped-optimal LQG, with CR and Newmark (measured: 5e-13 to 1e-11)."""
+    from rths_design.simulate import ClippedOptimalLQG
+    G2 = load_system(examples / "two_floor_eq8_4.toml")
+    K2 = loopshape(G2, load_system(examples / "target_eq8_5.toml", "target")).discrete
+    gm = el_centro().scaled(0.1).resample(1024.0, 4.0)
+    p = Partition.table_8_3(2)
+    for kw in ({"damper_volts": 3.0}, {"semi_active": ClippedOptimalLQG(p.Mt, p.Ct, p.Kt)}):
+        for integrator in ("cr", "newmark"):
+            a = simulate_rths(p, G2, K2, gm, damper=TABLE_9_1, integrator=integrator, **kw)
+            b = simulate_rths(p, G2, K2, gm, damper=TABLE_9_1, integrator=integrator, backend="tick", **kw)
+            assert a.backend == "linear+damper" and b.backend == "tick"
+            for c in b.frame.columns:
+                scale = max(np.max(np.abs(b.frame[c])), 1e-30)
+                assert np.max(np.abs(a.frame[c] - b.frame[c])) < 1e-9 * scale, c

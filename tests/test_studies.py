@@ -80,3 +80,40 @@ def test_ch7_simulation_agrees_with_the_prediction(quick):
     # takes the sampled loop past its limit (seed Table 9.5: config 4 unstable), config 1 not
     assert max(r["hybrid"][(2, 2)][0]) < 3.0
     assert r["damper_radius"]["4@3V"] > 1.0 > r["damper_radius"]["1@3V"]
+
+
+def test_ch8_numbers(quick):
+    """Seed Ch. 8: H-inf cuts the PID-only tracking error by an order of magnitude (Table 8.1:
+    45.9/49.4 -> 7.4/6.0 in the lab); ERA recovers the frame model's modes; eq. 8.6 updating
+    recovers eq. 8.9; the RTHS error is larger at mode 2 than at mode 1 (Fig. 8.11)."""
+    r, _ = quick("ch8_mimo")
+    assert max(r["e_t_hinf"]) < 0.1 * min(r["e_t_pid"]) and 40 < min(r["e_t_pid"]) < 55
+    assert r["era_hz"] == pytest.approx(r["true_hz"], rel=0.005)
+    import numpy as np
+    from rths_design.rths.partition import EQ_8_9_LB_PER_IN
+    assert np.allclose(r["updated_K"], EQ_8_9_LB_PER_IN, rtol=0.005)
+    e1, e2 = r["rths_tf_error"][3]
+    assert e2 > e1
+
+
+def test_ch9_numbers(quick):
+    """Seed Ch. 9: the Bouc-Wen fit recovers Table 9.1 (force NRMSE at the 0.5% noise floor);
+    E_T grows with the voltage for both controllers and H-inf stays far below PID-only."""
+    r, _ = quick("ch9_mr_damper")
+    assert max(r["bouc_wen_nrmse"]) < 0.01
+    for name in ("PID", "H-inf"):
+        assert all(a < b for a, b in zip(r["e_t"][name], r["e_t"][name][1:]))
+    assert all(h < 0.25 * p for h, p in zip(r["e_t"]["H-inf"], r["e_t"]["PID"]))
+
+
+def test_robust_design_study_meets_the_issue(quick):
+    """The robust-design study (reduced budget) meets the issue's eq. 6.17 figures and the time
+    domain agrees at the required frequencies; the MIMO limit beats the seed's hand design."""
+    r, _ = quick("robust_design")
+    e = r["eq6_17"]
+    assert e["limits"]["nominal"] >= 35 and e["dense_worst"] >= 20 and e["limits"]["nominal, +1 sample"] >= 15
+    assert e["tracking_pct"] <= 4.5 and abs(e["tracking_pct"] - e["tracking_sim_pct"]) < 1e-6
+    assert all(e["time_domain_stable"].values()) and e["past_limit_stable"] is False
+    t = r["two_floor"]
+    assert t["lowest_kg"] < t["seed_kg"] and t["time_domain_stable"] and not t["seed_at_1500_stable"]
+    assert all(v is not None for v in r["eq9_5"]["limits"].values())

@@ -197,19 +197,36 @@ class DamperState:
         return zd, yd, -p.eta * (u - volts)
 
     def step(self, x0, x1, v0, v1, volts, dt):
-        h = dt / self.sub
+        p = self.p
+        aa, ab, c0a, c0b, c1a, c1b = p.alpha_a, p.alpha_b, p.c0a, p.c0b, p.c1a, p.c1b
+        k0, g, b, A, eta, nm1 = p.k0, p.gamma, p.beta, p.A, p.eta, p.n - 1
+        square = nm1 == 1.0
+
+        def rates(x, xd, z, y, u):                # the same expressions as _rates, in locals
+            alpha = aa + ab * u
+            c0 = c0a + c0b * u
+            c1 = c1a + c1b * u
+            yd = (alpha * z + c0 * xd + k0 * (x - y)) / (c0 + c1)
+            r = xd - yd
+            az = abs(z)
+            zn1 = az if square else az ** nm1
+            return -g * abs(r) * z * zn1 - b * r * zn1 * az + A * r, yd, -eta * (u - volts)
+
+        sub = self.sub
+        h = dt / sub
         z, y, u = self.z, self.y, self.u
-        for s in range(self.sub):
-            a0, a1, a2 = s / self.sub, (s + 0.5) / self.sub, (s + 1) / self.sub
-            xa, xm, xb = x0 + a0 * (x1 - x0), x0 + a1 * (x1 - x0), x0 + a2 * (x1 - x0)
-            va, vm, vb = v0 + a0 * (v1 - v0), v0 + a1 * (v1 - v0), v0 + a2 * (v1 - v0)
-            k1 = self._rates(xa, va, z, y, u, volts)
-            k2 = self._rates(xm, vm, z + 0.5 * h * k1[0], y + 0.5 * h * k1[1], u + 0.5 * h * k1[2], volts)
-            k3 = self._rates(xm, vm, z + 0.5 * h * k2[0], y + 0.5 * h * k2[1], u + 0.5 * h * k2[2], volts)
-            k4 = self._rates(xb, vb, z + h * k3[0], y + h * k3[1], u + h * k3[2], volts)
-            z += h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-            y += h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-            u += h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+        dx, dv = x1 - x0, v1 - v0
+        for s in range(sub):
+            a0, a1, a2 = s / sub, (s + 0.5) / sub, (s + 1) / sub
+            xa, xm, xb = x0 + a0 * dx, x0 + a1 * dx, x0 + a2 * dx
+            va, vm, vb = v0 + a0 * dv, v0 + a1 * dv, v0 + a2 * dv
+            z1, y1, u1 = rates(xa, va, z, y, u)
+            z2, y2, u2 = rates(xm, vm, z + 0.5 * h * z1, y + 0.5 * h * y1, u + 0.5 * h * u1)
+            z3, y3, u3 = rates(xm, vm, z + 0.5 * h * z2, y + 0.5 * h * y2, u + 0.5 * h * u2)
+            z4, y4, u4 = rates(xb, vb, z + h * z3, y + h * y3, u + h * u3)
+            z += h / 6.0 * (z1 + 2 * z2 + 2 * z3 + z4)
+            y += h / 6.0 * (y1 + 2 * y2 + 2 * y3 + y4)
+            u += h / 6.0 * (u1 + 2 * u2 + 2 * u3 + u4)
         self.z, self.y, self.u = z, y, u
 
     def force(self, x, xd):

@@ -115,8 +115,13 @@ class SampledLoop:
         self.CpA, self.CpAA = self.Cp @ self.A, self.Cp @ self.A @ self.A
         self.CpB, self.CpAB = self.Cp @ self.B, self.Cp @ self.A @ self.B
 
-    def matrices(self, partition: Partition):
-        """``(Phi, Gam, Cout, Dout)`` of the loop for ``partition`` (outputs ``x_d, x_m, x_c, f_m``)."""
+    def matrices(self, partition: Partition, *, force_inputs: bool = False):
+        """``(Phi, Gam, Cout, Dout)`` of the loop for ``partition`` (outputs ``x_d, x_m, x_c, f_m``).
+
+        ``force_inputs`` adds ``n`` inputs after ``a_g``: forces added to the measured ``f_m``
+        (e.g. a damper beside the specimen), and two output blocks after ``f_m``: the plant
+        velocity ``x_m'`` at ``kT-`` and the numerical substructure's acceleration of the step.
+        """
         if not isinstance(partition, Partition):
             raise ParameterError("partition", f"expected a Partition, not {type(partition).__name__}")
         n, T, Kc, p = self.n, self.T, self.Kc, partition
@@ -142,6 +147,9 @@ class SampledLoop:
         fm[:, sl["u"]] = p.Ce @ self.CpB + p.Me @ self.CpAB
         force = -fm                                     # F = -M_t i a_g - f_m
         force_g = -p.Mt @ ones
+        if force_inputs:
+            force_g = np.hstack([force_g, -np.eye(n)])
+        ni = force_g.shape[1]
         X, V = E[sl["x"]], E[sl["v"]]
         if self.integrator == "cr":
             alpha = cr_parameters(p.Mn, p.Cn, p.Kn, T)
@@ -170,11 +178,11 @@ class SampledLoop:
         xc[:, sl["k"]] += Kc.C
         xc_g = Dd @ xn_g
         if d:
-            applied, applied_g = E[sl["d"]][(d - 1) * n:], np.zeros((n, 1))
+            applied, applied_g = E[sl["d"]][(d - 1) * n:], np.zeros((n, ni))
         else:
             applied, applied_g = xc, xc_g
         Phi = np.zeros((N, N))
-        Gam = np.zeros((N, 1))
+        Gam = np.zeros((N, ni))
         Phi[sl["p"]] = self.PzA @ E[sl["p"]] + self.PzB @ applied
         Gam[sl["p"]] = self.PzB @ applied_g
         Phi[sl["u"]], Gam[sl["u"]] = applied, applied_g
@@ -190,7 +198,16 @@ class SampledLoop:
             for j in range(1, d):
                 Phi[ds + j * n:ds + (j + 1) * n] = E[ds + (j - 1) * n:ds + j * n]
         Cout = np.vstack([xn, xm, xc, fm])
-        Dout = np.vstack([xn_g, np.zeros((n, 1)), xc_g, np.zeros((n, 1))])
+        Dout = np.vstack([xn_g, np.zeros((n, ni)), xc_g, np.zeros((n, ni))])
+        if force_inputs:
+            vel = np.zeros((n, N))
+            vel[:, sl["p"]], vel[:, sl["u"]] = self.CpA, self.CpB
+            if self.integrator == "cr":
+                acc_z, acc_u = acc, acc_g
+            else:
+                acc_z, acc_u = an, an_g
+            Cout = np.vstack([Cout, vel, acc_z])
+            Dout = np.vstack([Dout, np.zeros((n, ni)), acc_u])
         return Phi, Gam, Cout, Dout
 
     def system(self, partition: Partition) -> control.StateSpace:

@@ -49,7 +49,7 @@ from ..rths.partition import Partition
 from ..rths.sampled import cr_parameters, sampled_rths_loop
 from .ground_motion import GroundMotion
 
-__all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
+__all__ = ["RthsResult", "simulate_rths", "simulate_command", "metrics", "reference_response_time", "ring_down"]
 
 
 @dataclass(frozen=True)
@@ -177,6 +177,11 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         accelerations and the measured damper force (seed Sec. 9.3); overrides ``damper_volts``.
         A ``volts`` column is added.
     backend : {"auto", "linear", "tick"}
+        ``"auto"``: the assembled linear loop when everything is linear; with an MR damper as
+        the only nonlinearity (linear controller, LTI plant, no noise, quantization,
+        saturation, springs or partial actuation) the assembled loop with the damper stepped
+        beside it (``result.backend == "linear+damper"``, equal to the tick loop to 1e-11,
+        about 3x faster); otherwise the tick loop.
     """
     if not isinstance(partition, Partition):
         raise ParameterError("partition", "expected a Partition")
@@ -197,6 +202,10 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         raise ParameterError("backend", "the linear back end needs a linear controller and no noise, "
                                         "quantization, saturation or damper")
     use_linear = linear_ok and backend != "tick"
+    # the damper as the only nonlinearity: the linear parts assembled, the damper stepped beside them
+    damper_fast = (backend == "auto" and damper is not None and isinstance(ctrl, LinearController)
+                   and noise_xm == 0 and noise_fm == 0 and quantization is None and saturation is None
+                   and springs is None and actuated is None and not isinstance(plant, ActuatorModel))
     xr, vr, ar = reference_response_time(partition, gm)
     limit = divergence_factor * max(np.max(np.abs(xr)), 1e-12)
     if use_linear:
@@ -210,6 +219,10 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
                                                           f"({divergence_factor:g} x the reference peak)")
         xd = np.hstack([np.zeros((n, 1)), xd_next[:, :-1]])
         be = "linear"
+    elif damper_fast:
+        xd, xc, xm, fm, volts = _damper_loop(partition, plant, ctrl, gm, integrator, delay_samples, damper,
+                                             damper_volts, limit, semi_active)
+        be = "linear+damper"
     else:
         xd, xc, xm, fm, volts = _tick(partition, plant, ctrl, gm, integrator, delay_samples, noise_xm, noise_fm,
                                       seed, quantization, saturation, damper, damper_volts, limit, springs,
@@ -234,9 +247,69 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     return RthsResult(frame=frame, metrics=met, backend=be)
 
 
+def _damper_loop(p, plant, ctrl, gm, integrator, delay, damper, volts, limit, semi_active):
+    """The loop with an MR damper as its only nonlinearity, at the tick loop's timing.
+
+    The plant, controller, numerical substructure and delay line are one discrete system with
+    the damper force as an extra input (:meth:`~rths_design.rths.sampled.SampledLoop.matrices`
+    with ``force_inputs``); per tick only the damper (plain floats) and one matrix-vector
+    product run in Python, and the outputs are formed at the end in one product.
+    """
+    from ..plants.mr_damper import DamperState
+
+    from ..rths.sampled import SampledLoop
+
+    n = p.dofs
+    T = gm.dt
+    Phi, Gam, Cout, Dout = SampledLoop(plant, ctrl.K, 1.0 / T, integrator=integrator, delay_samples=delay,
+                                       dofs=n).matrices(p, force_inputs=True)
+    N = gm.t.size
+    cx, cv, ca = Cout[n], Cout[4 * n], Cout[5 * n:6 * n]          # x_m1, x_m1' at kT-, accelerations
+    da_g, da_f = Dout[5 * n:6 * n, 0], Dout[5 * n:6 * n, 1]
+    g0, g1 = Gam[:, 0].copy(), Gam[:, 1].copy()
+    dmp = DamperState(damper)
+    if semi_active is not None:
+        semi_active.reset()
+    Z = np.empty((N, Phi.shape[0]))                                 # row k: the state at tick k
+    Fd = np.empty(N)
+    V = np.empty(N)
+    z = np.zeros(Phi.shape[0])
+    a_g = gm.a_g
+    forced = np.outer(a_g, g0)                                      # the ground's part of every step
+    cxv = np.vstack([cx, cv])
+    xm_prev = vm_prev = 0.0
+    step, force = dmp.step, dmp.force
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(N):
+            xm1, vm1 = (cxv @ z).tolist()
+            if k:
+                step(xm_prev, xm1, vm_prev, vm1, volts, T)
+            f = force(xm1, vm1)
+            if semi_active is not None:
+                acc = ca @ z + da_g * a_g[k] + da_f * f
+                volts = semi_active.step(acc + a_g[k], f)
+            Z[k], Fd[k], V[k] = z, f, volts
+            z = Phi @ z + forced[k] + g1 * f
+            xm_prev, vm_prev = xm1, vm1
+    U = np.zeros((Gam.shape[1], N))
+    U[0], U[1] = a_g, Fd
+    Y = Cout[:4 * n] @ Z.T + Dout[:4 * n] @ U
+    xd_next, xm, xc, fm = Y[:n], Y[n:2 * n], Y[2 * n:3 * n], Y[3 * n:4 * n]
+    bad = np.flatnonzero(~np.isfinite(xd_next).all(axis=0) | (np.max(np.abs(xd_next), axis=0) > limit))
+    if bad.size:
+        raise SimulationDiverged(float(gm.t[bad[0]]), f"response exceeded {limit:.3g} in")
+    fm[0] += Fd
+    xd = np.hstack([np.zeros((n, 1)), xd_next[:, :-1]])
+    return xd, xc, xm, fm, V
+
+
 def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit,
-          springs=None, actuated=None, semi_active=None):
-    """The step-by-step loop (same timing as the sampled model)."""
+          springs=None, actuated=None, semi_active=None, prescribed=None):
+    """The step-by-step loop (same timing as the sampled model).
+
+    ``prescribed`` (``n x N``) replaces the numerical substructure: ``x_d[k]`` is given (a tracking
+    test through the same actuator, specimen, noise, quantization, saturation and delay path).
+    """
     from ..plants.mr_damper import DamperState
 
     from ..plants.actuator import ActuatorModel
@@ -330,7 +403,11 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             xm_meas = np.round(xm_meas / quant) * quant
         fm_meas = fm + (noise_fm * rng.standard_normal(n) if noise_fm else 0.0)
         F = -(p.Mt @ ones) * gm.a_g[k] - S @ fm_meas
-        if integrator == "cr":
+        if prescribed is not None:
+            if not np.all(np.isfinite(xm_true)) or np.max(np.abs(xm_true)) > limit:
+                raise SimulationDiverged(float(gm.t[k]), f"x_m exceeded {limit:.3g} in")
+            xn = vn = prescribed[:, k]
+        elif integrator == "cr":
             a = Mi @ (F - p.Cn @ v - p.Kn @ x)
             xn = x + T * v + T * T * alpha @ a
             vn = v + T * alpha @ a
@@ -357,7 +434,7 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             applied = line.pop(0)
         else:
             applied = xc
-        out_xd[:, k] = x
+        out_xd[:, k] = x if prescribed is None else xn
         out_xc[idx, k], out_xm[idx, k], out_fm[idx, k] = xc, xm_meas, fm_meas
         if physical:
             act.step(float(applied[0]))
@@ -366,6 +443,54 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
         u_prev = applied
         x, v = xn, vn
     return out_xd, out_xc, out_xm, out_fm, out_v
+
+
+def simulate_command(plant, controller, t, x_d, *, specimen: Partition | None = None, noise_xm: float = 0.0,
+                     seed: int = 0, quantization: float | None = None, saturation: float | None = None,
+                     delay_samples: int = 0, divergence_factor: float = 1e6) -> RthsResult:
+    """A tracking test through the tick loop: the command ``x_d`` (``t`` at the controller's rate)
+    replaces the numerical substructure; everything else is :func:`simulate_rths`'s path.
+
+    The chirp tracking errors of the compensators (seed Tables 6.1-6.3) come out of this loop
+    identical to :func:`~rths_design.compensators.tracking.simulate_tracking` (same timing:
+    ``x_d[k]`` and ``x_m[k]`` in, ``x_c[k]`` held), and with noise, quantization, saturation,
+    loop delay or the physical actuator model, which that routine does not have.
+
+    Parameters
+    ----------
+    plant, controller
+        As for :func:`simulate_rths` (SISO or MIMO; ``x_d`` is ``n x N`` for ``n`` actuators).
+    specimen : Partition, optional
+        Its experimental part is the specimen whose force ``f_m`` is reported (default none).
+
+    Returns
+    -------
+    RthsResult
+        ``frame`` with ``t, x_d, x_c, x_m, f_m`` (suffixes for MIMO); ``metrics[dofI]["E_T"]``.
+    """
+    t = np.asarray(t, dtype=float)
+    X = np.atleast_2d(np.asarray(x_d, dtype=float))
+    if t.ndim != 1 or t.size < 2 or X.shape[1] != t.size or not np.all(np.isfinite(X)):
+        raise ParameterError("x_d", "must be finite and match the time vector (n x N)")
+    n = X.shape[0]
+    fs_c = controller.fs if isinstance(controller, Controller) else 1.0 / control.ss(controller).dt
+    if not np.allclose(np.diff(t), 1.0 / fs_c, rtol=1e-6):
+        raise ParameterError("t", f"must be sampled at the controller's rate {fs_c:g} Hz")
+    ctrl = _as_controller(controller, fs_c)
+    if specimen is None:
+        z = np.zeros((n, n))
+        specimen = Partition(np.eye(n), z, np.eye(n), z, z, z, label="no specimen")
+    gm = GroundMotion(t, np.zeros_like(t), "none")
+    limit = divergence_factor * max(np.max(np.abs(X)), 1e-12)
+    _, xc, xm, fm, _ = _tick(specimen, plant, ctrl, gm, "cr", delay_samples, noise_xm, 0.0, seed, quantization,
+                             saturation, None, 0.0, limit, prescribed=X)
+    suffix = [""] if n == 1 else [str(i + 1) for i in range(n)]
+    cols = {"t": t}
+    for i, sfx in enumerate(suffix):
+        cols.update({f"x_d{sfx}": X[i], f"x_c{sfx}": xc[i], f"x_m{sfx}": xm[i], f"f_m{sfx}": fm[i]})
+    met = {f"dof{i + 1}": {"E_T": _nrms(X[i] - xm[i], X[i]), "J1": _delay_ms(X[i], xm[i], t[1] - t[0]),
+                           "J3": _npeak(X[i] - xm[i], X[i])} for i in range(n)}
+    return RthsResult(frame=pd.DataFrame(cols), metrics=met, backend="tick")
 
 
 def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, tail_s: float = 20.0,
