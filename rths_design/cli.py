@@ -21,9 +21,7 @@ from .exceptions import InputError, NotYetAvailable, NumericalError, RthsDesignE
 __all__ = ["main", "run"]
 
 #: Subcommands of interfaces.md section 4 whose issues have not landed yet.
-_PLANNED = {
-    "diagnose": "the model-discrepancy diagnosis workflow",
-}
+_PLANNED: dict = {}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -163,11 +161,16 @@ def _build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--json", metavar="OUT.json", help="metrics (E_T, E_RTHS, J1-J9 per DOF)")
     sm.add_argument("--plot", metavar="FIG.png", help="seed Fig. 7.7/8.12-style time histories and x-y plot")
 
-    dg = sub.add_parser("diagnose", help="find and name a model-measurement gap (not yet available)")
-    dg.add_argument("--model", required=True, metavar="MODEL")
-    dg.add_argument("--data", nargs="+", required=True, metavar="DATA.csv")
+    dg = sub.add_parser("diagnose", help="find where a model and measured records disagree, name the "
+                                         "missing effect, add it and show the gap shrink")
+    dg.add_argument("--model", required=True, metavar="MODEL", help="plant or physical model file (SISO)")
+    dg.add_argument("--data", nargs="+", required=True, metavar="DATA.csv",
+                    help="records t, x_c, x_m (ideally white noise at two or more amplitudes)")
+    dg.add_argument("--noise-rms", type=float, metavar="IN",
+                    help="sensor noise of x_m (default: [effects] sensor_noise of MODEL, or estimated)")
     dg.add_argument("--json", metavar="OUT.json")
-    dg.add_argument("--plot", metavar="FIG.png")
+    dg.add_argument("--plot", metavar="FIG.png", help="measured vs model before and after, time and FRF")
+    dg.add_argument("--out", metavar="MODEL_OUT.toml", help="the model with the effects found ([effects])")
     return p
 
 
@@ -713,6 +716,91 @@ def _simulate(args) -> int:
     return 0
 
 
+def _diagnose(args) -> int:
+    """``rths-design diagnose`` (rths_design.diagnose)."""
+    from pathlib import Path
+
+    from .diagnose import Measured, Model, diagnose
+    from .diagnose.effects import effect_spec
+    from .io import read_system_file
+    from .io.records import read_record
+    from .io._files import atomic_write, json_dumps, read_document
+
+    f = read_system_file(args.model)
+    if f.plant is None and f.actuator is None:
+        raise InputError(f"{args.model}: holds no [plant] or [actuator] to diagnose")
+    G = f.system
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise InputError(f"{args.model}: the diagnosis is SISO (one actuator); the plant is "
+                         f"{G.noutputs}x{G.ninputs}")
+    effects = dict(f.effects or {})
+    noise = args.noise_rms
+    if noise is not None and not (np.isfinite(noise) and noise > 0):
+        raise InputError(f"--noise-rms must be a positive number, got {noise}")
+    if noise is None and "sensor_noise" in effects:
+        noise = effects["sensor_noise"][0]
+    effects.pop("sensor_noise", None)
+    model = Model(G, f.actuator, effects, noise)
+    records = []
+    for path in args.data:
+        rec = read_record(path)
+        if rec.actuators != 1 or "x_m" not in rec.columns:
+            raise InputError(f"{path}: needs the columns t, x_c, x_m (one actuator)")
+        records.append(Measured(rec.columns["x_c"], rec.columns["x_m"], rec.fs, Path(path).name))
+    if len({round(r.fs, 6) for r in records}) != 1:
+        raise InputError("the records must share one sample rate")
+    d = diagnose(model, records)
+    figure = None
+    if args.plot:
+        from .plotting import diagnosis_figure, figure_format
+        figure_format(args.plot)
+        figure = diagnosis_figure(model, d, records)
+    lines = [f"{args.model}: {len(records)} record(s) at {records[0].fs:g} Hz; noise floor "
+             f"{d.noise_rms:.3g} in ({'declared' if d.noise_declared else 'estimated above 0.3 fs'})",
+             f"  gap (held-out halves, NRMS of x_m): {d.gap_before:.3f}% before, {d.gap_after:.3f}% after",
+             f"  verdict: {d.effect}" + (f" (then {', '.join(e['effect'] for e in d.effects[1:])})"
+                                        if len(d.effects) > 1 else "")]
+    for e in d.effects:
+        if "parameters" in e:
+            spec = effect_spec(e["effect"], d.model)
+            ps = ", ".join(f"{k} = {v:.4g} {u} [{e['ci95'][k][0]:.3g}, {e['ci95'][k][1]:.3g}]"
+                           for (k, v), u in zip(e["parameters"].items(), spec.units))
+            lines.append(f"  {e['effect']}: {ps}; evidence {e['evidence']:.1f} (threshold {e['threshold']:.1f}), "
+                         f"explains {100 * e['explained']:.0f}% of the excess")
+    lines.append("  ranking (first round, evidence - threshold): "
+                 + ", ".join(f"{c.effect} {c.dll - c.threshold:.1f}" for c in d.ranking[:5]))
+    w = d.where
+    bands = [b for b in w["band_hz"] if b]
+    lines.append("  where: " + (f"FRF outside 3 standard errors in {bands[0][0]:.3g}-{bands[0][1]:.3g} Hz; "
+                                if bands else "FRF within its uncertainty; ")
+                 + "gap by command RMS " + ", ".join(f"{a['command_rms_in']:.3g} in: {a['gap_pct']:.2f}%"
+                                                    for a in w["amplitude"])
+                 + f"; residual whiteness p = {w['whiteness_p']:.2g}")
+    if args.out:
+        doc = read_document(args.model) if Path(args.model).suffix.lower() in (".toml", ".json") else None
+        if doc is None:
+            raise InputError(f"--out needs a .toml or .json model, got {args.model}")
+        eff = {}
+        for name, params in d.model.effects.items():
+            spec = effect_spec(name, d.model)
+            eff[name] = dict(zip(spec.params, (float(x) for x in params)))
+        eff.setdefault("sensor_noise", {"sigma_in": float(d.noise_rms)})     # the floor, declared or estimated
+        doc["effects"] = eff
+        from .io import _toml
+        text = _toml.dumps(doc, header=f"{args.model} with the effects found by rths-design diagnose")
+        atomic_write(args.out, text)
+        lines.append(f"  wrote {args.out}")
+    if figure is not None:
+        from .plotting import save_figure
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        atomic_write(args.json, json_dumps({"model": str(args.model), "data": list(args.data), **d.as_dict()}))
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0
+
+
 def _info(args) -> int:
     from .io import read_system_file
     from .io._files import atomic_write, json_dumps
@@ -792,6 +880,8 @@ def main(argv: list[str] | None = None) -> int:
             return _identify(args)
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "diagnose":
+            return _diagnose(args)
         raise NotYetAvailable(f"'{args.command}' is not available in rths-design {__version__} yet "
                               f"({_PLANNED[args.command]} is still to be built)")
     except InputError as exc:

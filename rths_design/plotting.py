@@ -22,7 +22,7 @@ from .io._files import atomic_write  # noqa: E402
 from .lti import frequency_response  # noqa: E402
 
 __all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure",
-           "identify_figure", "simulation_figure", "knob_figure"]
+           "identify_figure", "simulation_figure", "knob_figure", "diagnosis_figure"]
 
 
 #: Figure file types, by suffix.
@@ -336,5 +336,42 @@ def knob_figure(sensitivity: dict, labels, parameter: str):
     axes[0, 0].legend(fontsize=7)
     fig.suptitle("RTHS-aware design: predicted stability limit against each knob (dashed: chosen; "
                  "gaps: unstable at the first member)")
+    fig.tight_layout()
+    return fig
+
+
+def diagnosis_figure(model, diagnosis, records):
+    """Measured vs model before and after the diagnosis: time (held-out half of the first
+    record) and FRF magnitude of every record, with the localized band shaded."""
+    from .diagnose import predict
+    from .identify.frf import estimate_frf
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7))
+    r = records[0]
+    t = np.arange(r.x_m.size) / r.fs
+    h = r.x_m.size // 2
+    a1.plot(t[h:], r.x_m[h:], "k", lw=1, label="measured")
+    a1.plot(t[h:], predict(model, r.x_c, r.fs)[h:], "C1--", lw=1, label=f"model ({diagnosis.gap_before:.2f}%)")
+    a1.plot(t[h:], predict(diagnosis.model, r.x_c, r.fs)[h:], "C2:", lw=1.5,
+            label=f"with {', '.join(e['effect'] for e in diagnosis.effects) or 'nothing'} "
+                  f"({diagnosis.gap_after:.2f}%)")
+    a1.set_xlabel("time (s), held-out half")
+    a1.set_ylabel("x_m (in)")
+    a1.set_title(f"Diagnosis: {r.label}")
+    a1.legend(fontsize=8)
+    for k, rec in enumerate(records):
+        frf = estimate_frf(rec.x_c, rec.x_m, rec.fs)
+        ok = (frf.coherence[0, 0] > 0.5) & (frf.f_hz > 0)          # the excited band only
+        a2.loglog(frf.f_hz[ok], np.abs(frf.H[0, 0, ok]), ".", ms=3, color=f"C{k}", alpha=0.7,
+                  label=f"measured (coherence > 0.5), {rec.label}")
+    f = np.logspace(-1, np.log10(0.45 * records[0].fs), 300)
+    a2.loglog(f, np.abs(model.linear_plant()(2j * np.pi * f)), "k--", label="model (linear part)")
+    a2.loglog(f, np.abs(diagnosis.model.linear_plant()(2j * np.pi * f)), "k:", label="fixed model (linear part)")
+    for b in diagnosis.where.get("band_hz", []):
+        if b:
+            a2.axvspan(b[0], b[1], color="r", alpha=0.08)
+    a2.set_xlabel("frequency (Hz)")
+    a2.set_ylabel("|x_m / x_c|")
+    a2.grid(True, which="both", alpha=0.3)
+    a2.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -7,10 +7,11 @@ Available: see :data:`STUDIES`.
 """
 
 from . import (ch4_actuator, ch4_uncertainty, ch6_hinf, ch6_tracking, ch7_prediction, ch7_simulation, ch8_mimo,
-               ch9_mr_damper, robust_design)
+               ch9_mr_damper, diagnosis, robust_design)
 
 #: name -> module with ``run(out_dir, quick=False) -> dict``
 STUDIES = {"ch4_actuator": ch4_actuator, "ch4_uncertainty": ch4_uncertainty, "ch6_hinf": ch6_hinf,
            "ch6_tracking": ch6_tracking, "ch7_prediction": ch7_prediction, "ch7_simulation": ch7_simulation,
            "ch8_mimo": ch8_mimo, "ch9_mr_damper": ch9_mr_damper,
+           "diagnosis": diagnosis,
            "robust_design": robust_design}

@@ -52,10 +52,10 @@ def test_convert_round_trip(examples, tmp_path, capsys):
 @pytest.mark.parametrize("argv", [
     ["diagnose", "--model", "m.toml", "--data", "d.csv"],
 ])
-def test_planned_commands_exit_2_with_a_message(argv, capsys):
+def test_missing_files_exit_2_with_a_message(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
-    assert "not available" in err and "Traceback" not in err and err.count("\n") == 1
+    assert "m.toml" in err and "Traceback" not in err and err.count("\n") == 1
 
 
 def test_bad_file_exits_2_with_one_line_naming_file_and_key(tmp_path, capsys):

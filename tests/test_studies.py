@@ -117,3 +117,13 @@ def test_robust_design_study_meets_the_issue(quick):
     t = r["two_floor"]
     assert t["lowest_kg"] < t["seed_kg"] and t["time_domain_stable"] and not t["seed_at_1500_stable"]
     assert all(v is not None for v in r["eq9_5"]["limits"].values())
+
+
+def test_diagnosis_study_names_the_seed_cases(quick):
+    """Fig. 7.10's missing zero and Sec. 7.4's specimen damping are named, recovered and fixed."""
+    r, _ = quick("diagnosis")
+    assert r["fig7_10"]["effect"] == "unmodeled_zero" and r["sec7_4"]["effect"] == "specimen_damping"
+    assert abs(r["sec7_4"]["parameters"]["dc_lbf_s_in"] - 5.42) < 0.05
+    for case in ("fig7_10", "sec7_4"):
+        before, after = r[case]["gap"]
+        assert after < 0.05 * before

@@ -41,7 +41,7 @@ __all__ = ["SystemFile", "read_system_file", "load_system", "parse_system_docume
 
 #: File types a system can be read from and written to.
 SYSTEM_SUFFIXES = (".toml", ".json", ".mat")
-_TOP_KEYS = {"plant", "target", "actuator", "specimen", "nonlinear", "description", "source", "units"}
+_TOP_KEYS = {"plant", "target", "actuator", "specimen", "nonlinear", "effects", "description", "source", "units"}
 _TEXT_KEYS = ("description", "source", "units")
 _ENTRY = re.compile(r"^G(?:(\d)(\d)|(\d+)_(\d+))$")
 
@@ -62,6 +62,9 @@ class SystemFile:
         The physical model of ``[actuator]`` + ``[specimen]`` (+ ``[nonlinear]``).
     description, source, units : str or None
         Free text carried along.
+    effects : dict
+        The ``[effects]`` table (diagnosis, interfaces.md section 1b): effect name ->
+        ``{parameter: value}``, validated against ``rths_design.diagnose.EFFECTS``.
     """
 
     path: str
@@ -71,6 +74,7 @@ class SystemFile:
     description: str | None = None
     source: str | None = None
     units: str | None = None
+    effects: dict | None = None
 
     @property
     def system(self) -> control.LTI:
@@ -265,7 +269,36 @@ def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:
     actuator = _physical(ctx, doc) if has_physical else None
     target = _lti(ctx, doc["target"], "target", ("u", "y")) if "target" in doc else None
     texts = {k: ctx.text(doc[k], k) for k in _TEXT_KEYS if k in doc}
-    return SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, **texts)
+    effects = _effects(ctx, doc["effects"], actuator is not None) if "effects" in doc else None
+    return SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, effects=effects, **texts)
+
+
+def _effects(ctx: Validator, table, physical: bool) -> dict:
+    """``[effects]``: ``name = {param = value, ..}`` for effects of the diagnosis library."""
+    from ..diagnose.effects import EFFECTS, PHYSICAL_FLOW, PHYSICAL_FRICTION
+    t = ctx.table(table, "effects")
+    out = {}
+    for name, params in t.items():
+        if name not in EFFECTS:
+            raise ctx.fail(f"effects.{name}", f"is not an effect of the library ({', '.join(EFFECTS)})")
+        spec = EFFECTS[name]
+        if physical and name == "coulomb_friction":
+            spec = PHYSICAL_FRICTION
+        if physical and name == "flow_saturation":
+            spec = PHYSICAL_FLOW
+        if spec.physical and not physical:
+            raise ctx.fail(f"effects.{name}", "needs a physical model ([actuator], [specimen])")
+        p = ctx.table(params, f"effects.{name}")
+        if set(p) != set(spec.params):
+            raise ctx.fail(f"effects.{name}", f"takes the parameters {', '.join(spec.params)}")
+        vals = []
+        for k, lo, hi in zip(spec.params, spec.lower, spec.upper):
+            x = ctx.number(p[k], f"effects.{name}.{k}")
+            if not lo <= x <= hi:
+                raise ctx.fail(f"effects.{name}.{k}", f"must be within [{lo:g}, {hi:g}], got {x:g}")
+            vals.append(x)
+        out[name] = tuple(vals)
+    return out
 
 
 def read_system_file(path) -> SystemFile:

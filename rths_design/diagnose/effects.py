@@ -1,0 +1,278 @@
+"""The library of candidate effects: small parameterized augmentations of a plant model.
+
+A model here is the identified linear plant ``x_c -> x_m`` (a transfer-function
+file, or eq. 4.6 of a physical actuator + specimen file) with zero or more
+effects applied, in this order:
+
+1. the specimen (physical models only): ``specimen_mass`` adds ``dm``
+   (lb-s^2/in) and ``specimen_damping`` adds ``dc`` (lb-s/in) to Table 4.1's
+   ``m`` and ``c`` before eq. 4.6 is formed;
+2. linear factors: ``unmodeled_zero`` multiplies by ``(1 + s/w_z)/(1 + s/w_p)``
+   (a zero the model lacks with the pole that keeps it proper; the DC gain is
+   kept), ``unmodeled_mode`` by ``(s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2)``;
+3. ``time_delay``: the command delayed by ``tau`` (s), fractional samples by
+   linear interpolation between whole-sample shifts (**decision**: the error
+   of that against the exact modified-z response is of order
+   ``tau_f (T - tau_f) x''``, below 1e-4 of the response at 1024 Hz for these
+   plants);
+4. nonlinear, in a step loop at the record rate (plain floats):
+   ``stiffness_nonlinearity`` (a cubic load: the command loses ``kappa x_m^3``,
+   in^-2), ``coulomb_friction`` (an equivalent command offset ``delta
+   sign(x_m')``, in: the friction force over the loop's stiffness),
+   ``deadband`` (width ``b`` in of the servo error ``x_c - x_m``),
+   ``flow_saturation`` (the valve's flow limit as a slew-rate limit ``v_max``
+   in/s on the command);
+5. ``sensor_noise`` (``sigma``, in): white noise on ``x_m``; it changes the
+   likelihood, not the prediction.
+
+**Decision**: the nonlinear effects act on the closed-loop plant through its
+command, the form a transfer-function model allows; on the physical model the
+same forms are used (the generator of the tests injects friction, flow
+saturation and delay with the nonlinear actuator model instead, so the
+diagnosis is not tested on its own forms only).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.signal
+
+from ..exceptions import InputError, ParameterError
+
+__all__ = ["Effect", "EFFECTS", "Model", "predict", "effect_spec", "PHYSICAL_FRICTION", "PHYSICAL_FLOW"]
+
+
+@dataclass(frozen=True)
+class Effect:
+    """A candidate effect: parameter names, bounds, nominal values and how it is fitted.
+
+    ``boundary`` marks effects whose parameters must be >= 0 with the nominal model at 0
+    (the likelihood-ratio test then has the chi-bar-square null: half its mass at zero).
+    """
+
+    name: str
+    params: tuple
+    lower: tuple
+    upper: tuple
+    nominal: tuple
+    units: tuple
+    log: tuple
+    boundary: bool = True
+    physical: bool = False
+    nonlinear: bool = False
+
+
+EFFECTS = {e.name: e for e in (
+    Effect("time_delay", ("tau_s",), (0.0,), (0.02,), (0.0,), ("s",), (False,)),
+    Effect("coulomb_friction", ("delta_in",), (0.0,), (0.02,), (0.0,), ("in",), (False,), nonlinear=True),
+    # on a physical model the friction is a force on the piston (lbf): see PHYSICAL_FRICTION
+    Effect("flow_saturation", ("v_max_in_s",), (0.1,), (200.0,), (math.inf,), ("in/s",), (True,), nonlinear=True),
+    Effect("deadband", ("width_in",), (0.0,), (0.02,), (0.0,), ("in",), (False,), nonlinear=True),
+    Effect("unmodeled_zero", ("f_zero_hz", "f_pole_hz"), (0.2, 0.2), (200.0, 400.0), (1.0, 1.0), ("Hz", "Hz"),
+           (True, True), boundary=False),
+    Effect("unmodeled_mode", ("f_hz", "zeta_num", "zeta_den"), (3.0, 0.005, 0.005), (300.0, 1.0, 1.0),
+           (50.0, 0.1, 0.1), ("Hz", "-", "-"), (True, True, True), boundary=False),
+    Effect("specimen_damping", ("dc_lbf_s_in",), (-50.0,), (200.0,), (0.0,), ("lb-s/in",), (False,),
+           boundary=False, physical=True),
+    Effect("specimen_mass", ("dm_lb_s2_in",), (-0.05,), (1.0,), (0.0,), ("lb-s^2/in",), (False,),
+           boundary=False, physical=True),
+    Effect("stiffness_nonlinearity", ("kappa_per_in2",), (-200.0,), (200.0,), (0.0,), ("in^-2",), (False,),
+           boundary=False, nonlinear=True),
+    Effect("sensor_noise", ("sigma_in",), (0.0,), (1.0,), (0.0,), ("in",), (False,)),
+)}
+
+
+#: Coulomb friction on a physical model: ``F_c sign(x_m')`` on the piston (lbf), held per sample.
+PHYSICAL_FRICTION = Effect("coulomb_friction", ("force_lbf",), (0.0,), (200.0,), (0.0,), ("lbf",), (False,),
+                           nonlinear=True)
+
+
+#: Flow saturation on a physical model: the spool stroke ``x_v`` held within ``+/- limit`` (mA).
+PHYSICAL_FLOW = Effect("flow_saturation", ("spool_limit_mA",), (0.005,), (20.0,), (math.inf,), ("mA",), (True,),
+                       nonlinear=True)
+
+
+def effect_spec(name: str, model) -> Effect:
+    """The effect as it applies to ``model`` (friction and flow saturation take their physical
+    forms on a physical model)."""
+    if getattr(model, "actuator", None) is not None:
+        if name == "coulomb_friction":
+            return PHYSICAL_FRICTION
+        if name == "flow_saturation":
+            return PHYSICAL_FLOW
+    return EFFECTS[name]
+
+
+@dataclass(frozen=True)
+class Model:
+    """A base plant and the effects added to it (``{name: parameter tuple}``).
+
+    Attributes
+    ----------
+    G : control.TransferFunction
+        The identified linear plant (continuous, SISO, strictly proper).
+    actuator : ActuatorModel or None
+        The physical model behind ``G`` (needed by the specimen effects).
+    effects : dict
+    noise_rms : float or None
+        The sensor noise of ``x_m`` the model declares (in), if known.
+    """
+
+    G: control.TransferFunction
+    actuator: object = None
+    effects: dict = None
+    noise_rms: float | None = None
+
+    def __post_init__(self):
+        G = control.tf(self.G)
+        if G.ninputs != 1 or G.noutputs != 1 or (G.dt not in (0, None)):
+            raise InputError("the diagnosis needs a continuous SISO plant x_c -> x_m")
+        object.__setattr__(self, "G", G)
+        eff = dict(self.effects or {})
+        for name, p in eff.items():
+            if name not in EFFECTS:
+                raise ParameterError("effects", f"unknown effect {name!r} (library: {', '.join(EFFECTS)})")
+            e = EFFECTS[name]
+            p = tuple(float(x) for x in np.atleast_1d(p))
+            if len(p) != len(e.params):
+                raise ParameterError("effects", f"{name} takes {len(e.params)} parameter(s) {e.params}")
+            if e.physical and self.actuator is None:
+                raise ParameterError("effects", f"{name} needs a physical model ([actuator], [specimen])")
+            eff[name] = p
+        object.__setattr__(self, "effects", eff)
+
+    def with_effect(self, name: str, params) -> "Model":
+        return Model(self.G, self.actuator, {**self.effects, name: tuple(params)}, self.noise_rms)
+
+    def linear_plant(self) -> control.TransferFunction:
+        """``G`` with the specimen changes and the linear factors of the effects."""
+        e = self.effects
+        G = self.G
+        if self.actuator is not None and ("specimen_mass" in e or "specimen_damping" in e):
+            a = self.actuator
+            G = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0],
+                                  c=a.c + e.get("specimen_damping", (0.0,))[0]).transfer_function()
+            G = control.tf(G.num[0][0], G.den[0][0])
+        if "unmodeled_zero" in e:
+            wz, wp = (2 * math.pi * f for f in e["unmodeled_zero"])
+            G = G * control.tf([1.0 / wz, 1.0], [1.0 / wp, 1.0])
+        if "unmodeled_mode" in e:
+            f, zn, zd = e["unmodeled_mode"]
+            w = 2 * math.pi * f
+            G = G * control.tf([1.0, 2 * zn * w, w * w], [1.0, 2 * zd * w, w * w])
+        return G
+
+
+def _discrete(G: control.TransferFunction, fs: float):
+    S = control.ss(G)
+    if np.any(S.D != 0):
+        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
+    Sz = control.sample_system(S, 1.0 / fs, method="zoh")
+    return Sz.A, Sz.B[:, 0], Sz.C[0]
+
+
+def _physical_discrete(model: "Model", fs: float):
+    """The physical model's states ``[x_v, p_L, x_m, v]`` with inputs ``[x_c, F]`` (a force on the
+    piston, lbf), by ZOH: the path of a friction force (specimen changes included)."""
+    a = model.actuator
+    e = model.effects
+    a = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0], c=a.c + e.get("specimen_damping", (0.0,))[0])
+    S = a.state_space()
+    B = np.column_stack([S.B[:, 0], [0.0, 0.0, 0.0, 1.0 / a.m]])
+    Sz = control.sample_system(control.ss(S.A, B, S.C[:1], np.zeros((1, 2))), 1.0 / fs, method="zoh")
+    return Sz.A, Sz.B[:, 0], Sz.B[:, 1], Sz.C[0]
+
+
+def _delayed(u: np.ndarray, tau: float, fs: float) -> np.ndarray:
+    if tau <= 0:
+        return u
+    d = tau * fs
+    i, f = int(math.floor(d)), d - math.floor(d)
+
+    def shift(m):
+        return np.concatenate([np.zeros(min(m, u.size)), u[:max(u.size - m, 0)]])
+    return (1 - f) * shift(i) + f * shift(i + 1) if f > 1e-12 else shift(i)
+
+
+def predict(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
+    """The model's ``x_m`` for the command ``x_c`` at ``fs`` (from rest, command held per sample)."""
+    x_c = np.asarray(x_c, dtype=float)
+    e = model.effects
+    G = model.linear_plant()
+    u = _delayed(x_c, e.get("time_delay", (0.0,))[0], fs)
+    nonlinear = [n for n in ("stiffness_nonlinearity", "coulomb_friction", "deadband", "flow_saturation")
+                 if n in e]
+    if not nonlinear:
+        num, den, _ = scipy.signal.cont2discrete((np.asarray(G.num[0][0], float), np.asarray(G.den[0][0], float)),
+                                                 1.0 / fs, method="zoh")
+        y = scipy.signal.lfilter(np.atleast_1d(np.squeeze(num)), den, u)
+        return y
+    kappa = e.get("stiffness_nonlinearity", (0.0,))[0]
+    band = e.get("deadband", (0.0,))[0]
+    vmax = e.get("flow_saturation", (math.inf,))[0]
+    physical = model.actuator is not None and ("coulomb_friction" in e or "flow_saturation" in e)
+    spool = math.inf
+    if physical:
+        if "unmodeled_zero" in e or "unmodeled_mode" in e:
+            raise InputError("the physical friction / flow forms do not take unmodeled dynamics: diagnose "
+                             "them in turn")
+        A, B, Bf, C = _physical_discrete(model, fs)
+        fc, delta = e.get("coulomb_friction", (0.0,))[0], 0.0
+        spool, vmax = vmax, math.inf                          # the parameter is the spool limit (mA)
+    else:
+        A, B, C = _discrete(G, fs)
+        Bf, fc = np.zeros_like(B), 0.0
+        delta = e.get("coulomb_friction", (0.0,))[0]
+    if not (kappa or band or delta or fc or physical):   # only the slew limit: no output feedback
+        c, up, dumax = np.empty(u.size), 0.0, vmax / fs
+        for k, uk in enumerate(u.tolist()):
+            du = uk - up
+            up += dumax if du > dumax else (-dumax if du < -dumax else du)
+            c[k] = up
+        num, den, _ = scipy.signal.cont2discrete((np.asarray(G.num[0][0], float), np.asarray(G.den[0][0], float)),
+                                                 1.0 / fs, method="zoh")
+        return scipy.signal.lfilter(np.atleast_1d(np.squeeze(num)), den, c)
+    return _step_loop(A, B, Bf, C, u, fs, kappa, delta, fc, band, vmax, 3 if physical else None, spool)
+
+
+def _step_loop(A, B, Bf, C, u, fs, kappa, delta, fc, band, vmax, vi=None, spool=math.inf):
+    """The command-path nonlinearities (and a friction force) sample by sample, in plain floats.
+
+    ``vi``: index of the velocity state (physical models), whose sign the friction takes;
+    ``spool``: the stroke limit of the spool state (index 0 of a physical model)."""
+    dumax = vmax / fs
+    n = A.shape[0]
+    Al, Bl, Fl, Cl = A.tolist(), B.tolist(), Bf.tolist(), C.tolist()
+    rn = range(n)
+    x = [0.0] * n
+    y = np.empty(u.size)
+    xm_prev = u_prev = 0.0
+    for k, c in enumerate(u.tolist()):
+        xm = 0.0
+        for i in rn:
+            xm += Cl[i] * x[i]
+        y[k] = xm
+        dv = x[vi] if vi is not None else xm - xm_prev      # the piston velocity state, or x_m's step
+        sgn = 1.0 if dv > 0 else (-1.0 if dv < 0 else 0.0)
+        if kappa:
+            c -= kappa * xm * xm * xm
+        if delta:
+            c -= delta * sgn
+        if band:
+            err = c - xm
+            c = xm + (err - band if err > band else (err + band if err < -band else 0.0))
+        if dumax < math.inf:
+            du = c - u_prev
+            c = u_prev + (dumax if du > dumax else (-dumax if du < -dumax else du))
+        f = -fc * sgn
+        x = [sum([Al[i][j] * x[j] for j in rn]) + Bl[i] * c + Fl[i] * f for i in rn]
+        if spool < math.inf:
+            x[0] = spool if x[0] > spool else (-spool if x[0] < -spool else x[0])
+        if not (abs(xm) < 1e6):
+            raise InputError("the augmented model diverged on this command")
+        xm_prev, u_prev = xm, c
+    return y

@@ -1,0 +1,400 @@
+"""Compare, localize, name and fix: the diagnosis workflow.
+
+Given a model (:class:`~.effects.Model`) and measured records ``(x_c, x_m)``:
+
+1. **Compare**: the model's ``x_m`` for the recorded command; the gap is the
+   normalized RMS error (percent) on the held-out part (below).
+2. **Localize** (:func:`localize`): the frequency band where the measured FRF
+   departs from the model's by more than 3 standard errors (coherence-based,
+   :func:`~rths_design.identify.estimate_frf`); the amplitude dependence
+   (the gap of each record against its RMS command); the residual's
+   correlation with the sign of the velocity (friction-like) and with
+   ``x_m^3`` (stiffness-like); its whiteness (Ljung-Box) and its largest
+   cross-correlation with the command.
+3. **Name**: every candidate of :data:`~.effects.EFFECTS` not yet in the
+   model is fitted on the **first half of every record** (grid over the
+   first parameter, then bounded least squares) and scored on the **second
+   half** (held out): ``dLL = (N_eff / 2) ln(SSR_0 / SSR_1)``, with
+   ``N_eff = N (1 - rho) / (1 + rho)`` for the lag-1 autocorrelation ``rho``
+   of the residual (a colored residual carries fewer independent samples).
+   A candidate is **significant** when ``2 dLL`` exceeds the chi-square
+   quantile for its number of parameters at ``1 - alpha / m`` (``m``
+   candidates tested: Bonferroni), or at ``1 - 2 alpha / m`` for effects whose
+   null sits on the boundary (parameters >= 0: the chi-bar-square null puts
+   half its mass at zero). It is **named** when it is significant and also
+   explains at least ``min_explained`` of the held-out residual variance in
+   excess of the noise floor: a significant effect that leaves most of the
+   gap is not the answer. ``sensor_noise`` is named when no other candidate
+   is, the residual is white and uncorrelated with the command, and its
+   variance exceeds the declared noise floor (chi-square test).
+4. **Fix and repeat**: the named effect is added, the model refitted, and
+   the search repeated (so two hidden effects are found in turn), until
+   nothing is named. ``none``: nothing named and the residual is consistent
+   with the noise floor; ``unexplained``: a significant gap that no candidate
+   explains.
+
+The noise floor is the model's declared ``noise_rms``; without it, it is
+estimated from the residual's spectrum between 0.3 and 0.45 ``fs`` (where a
+servo-hydraulic plant passes almost nothing, so the residual is the sensor).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.optimize
+import scipy.signal
+import scipy.stats
+
+from ..exceptions import InputError, ParameterError
+from .effects import EFFECTS, Model, effect_spec, predict
+
+__all__ = ["Measured", "Candidate", "Diagnosis", "diagnose", "localize", "gap_percent"]
+
+ALPHA = 0.01
+MIN_EXPLAINED = 0.3
+
+
+@dataclass(frozen=True)
+class Measured:
+    """One record: command, measured displacement (in), rate (Hz), and a label."""
+
+    x_c: np.ndarray
+    x_m: np.ndarray
+    fs: float
+    label: str = ""
+
+    def __post_init__(self):
+        x_c, x_m = (np.asarray(a, dtype=float) for a in (self.x_c, self.x_m))
+        if x_c.ndim != 1 or x_c.shape != x_m.shape or x_c.size < 64:
+            raise InputError(f"record {self.label!r}: x_c and x_m must be 1-D, equal length, >= 64 samples")
+        if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_m))):
+            raise InputError(f"record {self.label!r}: non-finite samples")
+        if np.std(x_c) == 0:
+            raise InputError(f"record {self.label!r}: the command is constant")
+        object.__setattr__(self, "x_c", x_c)
+        object.__setattr__(self, "x_m", x_m)
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A fitted candidate: parameters, held-out evidence and what it explains."""
+
+    effect: str
+    params: tuple
+    ci: tuple
+    dll: float
+    threshold: float
+    explained: float
+    gap_after: float
+
+    @property
+    def significant(self) -> bool:
+        return self.dll > self.threshold
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """Result of :func:`diagnose` (``as_dict`` is the JSON of interfaces.md section 4)."""
+
+    effect: str
+    effects: tuple
+    parameters: dict
+    ranking: tuple
+    gap_before: float
+    gap_after: float
+    where: dict
+    model: Model
+    noise_rms: float
+    noise_declared: bool
+    rounds: tuple = field(default_factory=tuple)
+
+    def as_dict(self) -> dict:
+        return {"effect": self.effect, "parameters": self.parameters,
+                "ranking": [{"effect": c.effect, "score": _finite(c.dll - c.threshold)} for c in self.ranking],
+                "gap_before": self.gap_before, "gap_after": self.gap_after, "where": self.where,
+                "effects": [dict(e) for e in self.effects], "noise_rms": self.noise_rms,
+                "noise_declared": self.noise_declared}
+
+
+def _finite(x):
+    """A JSON-safe number: None for inf/NaN (e.g. a noise candidate whose residual is not white)."""
+    return float(x) if math.isfinite(x) else None
+
+
+def gap_percent(model: Model, records, part: str = "held_out") -> float:
+    """Normalized RMS error (percent) of the model's ``x_m`` on every record's held-out half."""
+    num = den = 0.0
+    for r in records:
+        e = r.x_m - predict(model, r.x_c, r.fs)
+        s = _part(r.x_m.size, part)
+        num += float(np.sum(e[s] ** 2))
+        den += float(np.sum(r.x_m[s] ** 2))
+    return 100.0 * math.sqrt(num / den)
+
+
+def _part(n: int, part: str) -> slice:
+    h = n // 2
+    return slice(0, h) if part == "fit" else slice(h, n)
+
+
+def _residuals(model: Model, records, part: str) -> np.ndarray:
+    return np.concatenate([(r.x_m - predict(model, r.x_c, r.fs))[_part(r.x_m.size, part)] for r in records])
+
+
+def _rho1(e: np.ndarray) -> float:
+    e = e - e.mean()
+    d = float(e @ e)
+    return float(np.clip((e[1:] @ e[:-1]) / d, 0.0, 0.999)) if d > 0 else 0.0
+
+
+def _ljung_box(e: np.ndarray, lags: int = 20) -> float:
+    e = e - e.mean()
+    n = e.size
+    d = float(e @ e)
+    if d == 0:
+        return 1.0
+    r = np.array([(e[k:] @ e[:-k]) / d for k in range(1, lags + 1)])
+    q = n * (n + 2) * np.sum(r ** 2 / (n - np.arange(1, lags + 1)))
+    return float(scipy.stats.chi2.sf(q, lags))
+
+
+def _noise_floor(model: Model, records) -> float:
+    """Sensor noise RMS from the residual's spectrum between 0.3 and 0.45 fs (one-sided PSD x fs/2)."""
+    vals = []
+    for r in records:
+        e = r.x_m - predict(model, r.x_c, r.fs)
+        f, P = scipy.signal.welch(e, r.fs, nperseg=min(256, e.size))
+        band = (f > 0.3 * r.fs) & (f < 0.45 * r.fs)
+        vals.append(float(np.mean(P[band])) * r.fs / 2)
+    return math.sqrt(float(np.mean(vals)))
+
+
+def _fit(model: Model, name: str, records, fit_idx) -> tuple:
+    """Least-squares parameters of ``name`` on the fitting halves."""
+    e = effect_spec(name, model)
+    k = len(e.params)
+    lo, hi = np.array(e.lower, float), np.array(e.upper, float)
+    logs = np.array(e.log)
+
+    def to_x(p):
+        return np.where(logs, np.log10(np.maximum(p, 1e-300)), p)
+
+    def to_p(x):
+        return np.where(logs, 10.0 ** x, x)
+
+    xlo, xhi = to_x(lo), to_x(hi)
+
+    def resid(x):
+        try:
+            m = model.with_effect(name, tuple(to_p(np.clip(x, xlo, xhi))))
+            return np.concatenate([(r.x_m - predict(m, r.x_c, r.fs))[s] for r, s in zip(records, fit_idx)])
+        except InputError:
+            return np.full(sum(s.stop - s.start for s in fit_idx), 1e3)
+
+    def ssr(x):
+        r = resid(x)
+        return float(r @ r)
+
+    grid = np.linspace(xlo[0], xhi[0], 9 if e.nonlinear else 25)
+    best = None
+    for g in grid:
+        x0 = to_x(np.array(e.nominal, float))
+        x0 = np.clip(np.where(np.isfinite(x0), x0, xhi), xlo, xhi)
+        x0[0] = g
+        if k == 1:
+            val = ssr(x0)
+        else:
+            sol = scipy.optimize.least_squares(lambda y, g=g: resid(np.concatenate([[g], y])), x0[1:],
+                                               bounds=(xlo[1:], xhi[1:]), max_nfev=30)
+            x0 = np.concatenate([[g], sol.x])
+            val = ssr(x0)
+        if best is None or val < best[0]:
+            best = (val, x0)
+    x = best[1]
+    if k == 1:
+        i = int(np.argmin([abs(g - x[0]) for g in grid]))
+        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+        sol = scipy.optimize.minimize_scalar(lambda t: ssr(np.array([t])), bounds=(a, b), method="bounded",
+                                             options={"xatol": 1e-7 * (xhi[0] - xlo[0])})
+        if sol.fun < best[0]:
+            x = np.array([sol.x])
+    else:
+        sol = scipy.optimize.least_squares(resid, x, bounds=(xlo, xhi), max_nfev=60)
+        if ssr(sol.x) < best[0]:
+            x = sol.x
+    p = to_p(np.clip(x, xlo, xhi))
+    # confidence intervals from the Jacobian (finite differences), with the effective sample size
+    r0 = resid(x)
+    J = np.empty((r0.size, k))
+    for j in range(k):
+        h = 1e-4 * max(xhi[j] - xlo[j], 1e-12)
+        xp = x.copy()
+        xp[j] = min(x[j] + h, xhi[j]) if x[j] + h <= xhi[j] else x[j] - h
+        J[:, j] = (resid(xp) - r0) / (xp[j] - x[j])
+    n_eff = r0.size * (1 - _rho1(r0)) / (1 + _rho1(r0))
+    s2 = float(r0 @ r0) / max(r0.size - k, 1)
+    try:
+        cov = s2 * np.linalg.pinv(J.T @ J) * (r0.size / max(n_eff, 1.0))
+        half = 1.96 * np.sqrt(np.maximum(np.diag(cov), 0.0))
+    except np.linalg.LinAlgError:
+        half = np.full(k, np.nan)
+    ci = tuple((float(to_p(np.array([x[j] - half[j]]) if logs[j] else x[j] - half[j])[0] if logs[j]
+                      else x[j] - half[j]),
+                float(to_p(np.array([x[j] + half[j]]))[0] if logs[j] else x[j] + half[j])) for j in range(k))
+    return tuple(float(v) for v in p), ci
+
+
+def localize(model: Model, records) -> dict:
+    """Where the model and the records disagree (module docstring, step 2)."""
+    from ..identify.frf import estimate_frf
+    out = {}
+    bands, amps = [], []
+    for r in records:
+        frf = estimate_frf(r.x_c, r.x_m, r.fs)
+        f = frf.f_hz
+        Hm = frf.H[0, 0]
+        Gz = model.linear_plant()(2j * np.pi * f)
+        se = np.maximum(frf.std_error[0, 0], 1e-12) if frf.std_error is not None else np.full(f.size, np.inf)
+        z = np.abs(Hm - Gz) / se
+        coh = frf.coherence[0, 0]
+        ok = (coh > 0.5) & (f > 0)
+        bad = f[ok & (z > 3)]
+        bands.append([float(bad.min()), float(bad.max())] if bad.size else None)
+        e = r.x_m - predict(model, r.x_c, r.fs)
+        amps.append({"record": r.label, "command_rms_in": float(np.std(r.x_c)),
+                     "gap_pct": float(100 * np.sqrt(np.mean(e ** 2) / np.mean(r.x_m ** 2)))})
+    out["band_hz"] = bands
+    out["amplitude"] = amps
+    es = np.concatenate([r.x_m - predict(model, r.x_c, r.fs) for r in records])
+    xm = np.concatenate([r.x_m for r in records])
+    xc = np.concatenate([r.x_c for r in records])
+    v = np.sign(np.gradient(xm))
+    out["residual_vs_velocity_sign"] = float(np.corrcoef(es, v)[0, 1]) if np.std(es) > 0 else 0.0
+    out["residual_vs_x_m_cubed"] = float(np.corrcoef(es, xm ** 3)[0, 1]) if np.std(es) > 0 else 0.0
+    out["whiteness_p"] = _ljung_box(es)
+    cc = scipy.signal.correlate(es - es.mean(), xc - xc.mean(), mode="full", method="fft")
+    out["max_input_residual_correlation"] = float(np.max(np.abs(cc)) / (np.std(es) * np.std(xc) * es.size + 1e-300))
+    return out
+
+
+def _noise_candidate(res: np.ndarray, xc_hold: np.ndarray, sigma0: float, m: int, alpha: float):
+    """Evidence that the residual is white noise louder than the declared floor."""
+    n = res.size
+    s2 = float(res @ res) / n
+    ratio = s2 / sigma0 ** 2
+    dll = 0.5 * n * (ratio - 1.0 - math.log(ratio)) if ratio > 1 else 0.0
+    thr = 0.5 * scipy.stats.chi2.ppf(1 - 2 * alpha / m, 1)
+    white = _ljung_box(res) > alpha
+    cc = scipy.signal.correlate(res - res.mean(), xc_hold - xc_hold.mean(), mode="full", method="fft")
+    uncorrelated = np.max(np.abs(cc)) / (np.std(res) * np.std(xc_hold) * n + 1e-300) < 4 / math.sqrt(n)
+    return Candidate("sensor_noise", (math.sqrt(s2),), ((math.sqrt(s2) * 0.95, math.sqrt(s2) * 1.05),), dll,
+                     thr if (white and uncorrelated) else math.inf, 1.0, float("nan"))
+
+
+def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: float = MIN_EXPLAINED,
+             max_effects: int = 3, candidates=None) -> Diagnosis:
+    """Find, name and fix what the model misses (module docstring).
+
+    Parameters
+    ----------
+    model : Model
+    records : sequence of Measured
+        Ideally white-noise and chirp tests at two or more amplitudes.
+    alpha : float
+        Family-wise false-positive rate per round.
+    min_explained : float
+        Fraction of the excess held-out residual a named effect must explain.
+    max_effects : int
+    candidates : sequence of str, optional
+        Restrict the library (default: every effect the model can take).
+
+    Returns
+    -------
+    Diagnosis
+    """
+    records = list(records)
+    if not records:
+        raise InputError("give at least one record")
+    if not (0 < alpha < 0.5):
+        raise ParameterError("alpha", f"must be in (0, 0.5), got {alpha!r}")
+    names = list(candidates) if candidates is not None else list(EFFECTS)
+    for n in names:
+        if n not in EFFECTS:
+            raise ParameterError("candidates", f"unknown effect {n!r}")
+    if model.actuator is None:
+        names = [n for n in names if not EFFECTS[n].physical]
+    declared = model.noise_rms is not None
+    sigma0 = float(model.noise_rms) if declared else _noise_floor(model, records)
+    fit_idx = [_part(r.x_m.size, "fit") for r in records]
+    hold = [_part(r.x_m.size, "held_out") for r in records]
+    xc_hold = np.concatenate([r.x_c[s] for r, s in zip(records, hold)])
+    n_hold = int(xc_hold.size)
+    gap0 = gap_percent(model, records)
+    where = localize(model, records)
+    current = model
+    found, rounds, first_ranking = [], [], None
+    verdict = None
+    for _ in range(max_effects):
+        res0 = _residuals(current, records, "held_out")
+        ssr0 = float(res0 @ res0)
+        rho = _rho1(res0)
+        n_eff = n_hold * (1 - rho) / (1 + rho)
+        excess = max(ssr0 - n_hold * sigma0 ** 2, 1e-300)
+        loud = n_eff * (ssr0 / n_hold) / sigma0 ** 2 > scipy.stats.chi2.ppf(1 - alpha, max(n_eff, 1.0))
+        if found and not loud:            # what is left is the noise floor: done
+            break
+        pool = [n for n in names if n not in current.effects and n != "sensor_noise"]
+        m = len(pool) + 1
+        ranked = []
+        for n in pool:
+            e = effect_spec(n, current)
+            try:
+                p, ci = _fit(current, n, records, fit_idx)
+                trial = current.with_effect(n, p)
+                res1 = _residuals(trial, records, "held_out")
+            except InputError:          # not combinable with the effects already in the model
+                continue
+            ssr1 = float(res1 @ res1)
+            dll = 0.5 * n_eff * math.log(ssr0 / ssr1) if ssr1 > 0 else math.inf
+            q = 1 - (2 * alpha / m if e.boundary else alpha / m)
+            thr = 0.5 * scipy.stats.chi2.ppf(q, len(e.params))
+            ranked.append(Candidate(n, p, ci, dll, thr, (ssr0 - ssr1) / excess, gap_percent(trial, records)))
+        if declared and "sensor_noise" in names and "sensor_noise" not in current.effects:
+            ranked.append(_noise_candidate(res0, xc_hold, sigma0, m, alpha))
+        ranked.sort(key=lambda c: c.dll - c.threshold, reverse=True)
+        if first_ranking is None:
+            first_ranking = tuple(ranked)
+        rounds.append(tuple(ranked))
+        named = [c for c in ranked if c.significant and c.effect != "sensor_noise"
+                 and c.explained >= min_explained]
+        if named:
+            c = named[0]
+            current = current.with_effect(c.effect, c.params)
+            found.append(c)
+            continue
+        noise = [c for c in ranked if c.effect == "sensor_noise" and c.significant]
+        if noise and all(not c.significant for c in ranked if c.effect != "sensor_noise"):
+            c = noise[0]
+            current = current.with_effect("sensor_noise", c.params)
+            found.append(c)
+            break
+        # nothing named: is what is left just noise?
+        colored = _ljung_box(res0) < alpha
+        if loud and colored:
+            verdict = "unexplained"
+        break
+    effects = tuple({"effect": c.effect, "parameters": dict(zip(effect_spec(c.effect, model).params, c.params)),
+                     "ci95": {k: list(v) for k, v in zip(effect_spec(c.effect, model).params, c.ci)},
+                     "evidence": _finite(c.dll), "threshold": _finite(c.threshold),
+                     "explained": _finite(c.explained)}
+                    for c in found)
+    if verdict == "unexplained":
+        effects = effects + ({"effect": "unexplained"},)
+    first = effects[0]["effect"] if effects else "none"
+    params = effects[0].get("parameters", {}) if effects else {}
+    return Diagnosis(effect=first, effects=effects, parameters=params, ranking=first_ranking or (),
+                     gap_before=gap0, gap_after=gap_percent(current, records), where=where, model=current,
+                     noise_rms=sigma0, noise_declared=declared, rounds=tuple(rounds))

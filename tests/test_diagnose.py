@@ -1,0 +1,138 @@
+"""The diagnosis workflow on records with a hidden effect (tests/diagnosis_generator.py)."""
+
+import json
+
+import control
+import numpy as np
+import pytest
+
+from diagnosis_generator import FS, NOISE, SIZES, make_records, nominal_model
+from rths_design.cli import main
+from rths_design.diagnose import EFFECTS, Model, diagnose, predict
+from rths_design.exceptions import FileFormatError, ParameterError
+from rths_design.io import read_system_file
+from rths_design.io.records import write_record
+from rths_design.plants import TABLE_4_1
+
+
+def test_predict_without_effects_is_the_zoh_plant():
+    """The model's x_m for a held command equals python-control's ZOH response to 1e-9."""
+    G = TABLE_4_1.transfer_function()
+    u = np.random.default_rng(0).standard_normal(500) * 0.01
+    ref = control.forced_response(control.sample_system(G, 1 / FS, method="zoh"), np.arange(500) / FS, u).y[0]
+    got = predict(Model(G, TABLE_4_1), u, FS)
+    assert np.max(np.abs(got - ref)) < 1e-9 * np.max(np.abs(ref))
+    # a whole-sample delay is an exact shift
+    d = predict(Model(G, TABLE_4_1, {"time_delay": (3 / FS,)}), u, FS)
+    assert np.max(np.abs(d[3:] - got[:-3])) < 1e-12
+    # the step loop (a deadband of zero width) equals the linear path
+    z = predict(Model(G, TABLE_4_1, {"stiffness_nonlinearity": (0.0,), "deadband": (1e-300,)}), u, FS)
+    assert np.max(np.abs(z - got)) < 1e-9 * np.max(np.abs(got))
+
+
+def test_model_validation():
+    G = TABLE_4_1.transfer_function()
+    with pytest.raises(ParameterError, match="unknown effect"):
+        Model(G, None, {"gremlins": (1.0,)})
+    with pytest.raises(ParameterError, match="parameter"):
+        Model(G, None, {"time_delay": (1.0, 2.0)})
+    with pytest.raises(ParameterError, match="physical"):
+        Model(G, None, {"specimen_mass": (0.01,)})
+
+
+@pytest.mark.parametrize("seed", [100, 101, 102])
+def test_null_records_give_none(seed):
+    m, recs = make_records(None, seed=seed)
+    d = diagnose(m, recs)
+    assert d.effect == "none" and d.effects == ()
+    assert d.gap_before == pytest.approx(d.gap_after)
+
+
+@pytest.mark.parametrize("effect", sorted(SIZES))
+def test_every_effect_is_named_at_the_larger_size(effect):
+    """Issue figure: each effect named correctly at the larger size, the held-out gap after the
+    fix below half the gap before. Delay, friction and flow saturation are injected with the
+    nonlinear actuator model (tests/diagnosis_generator.py)."""
+    m, recs = make_records(effect, SIZES[effect][1], seed=11)
+    d = diagnose(m, recs)
+    assert d.effect == effect, [e["effect"] for e in d.effects]
+    if effect != "sensor_noise":
+        assert d.gap_after < 0.5 * d.gap_before
+    json.dumps(d.as_dict())
+
+
+def test_two_hidden_effects_are_both_found():
+    m, recs = make_records("time_delay", 2e-3, seed=7, extra=("coulomb_friction", 10.0))
+    d = diagnose(m, recs)
+    names = [e["effect"] for e in d.effects]
+    assert names[:2] in (["time_delay", "coulomb_friction"], ["coulomb_friction", "time_delay"])
+    assert d.gap_after < 0.1 * d.gap_before
+
+
+def test_an_effect_outside_the_library_is_unexplained():
+    """An even (quadratic) sensor distortion is in no candidate's family."""
+    m, recs = make_records("quadratic_sensor", 2.0, seed=8)
+    d = diagnose(m, recs)
+    assert d.effect == "unexplained" or d.effects[-1]["effect"] == "unexplained"
+
+
+@pytest.mark.slow
+def test_confusion_matrix_over_the_library():
+    """Every effect at both sizes and 20 null records: the larger size always named, at most one
+    false positive among the nulls (the issue's figures; the small sizes are reported)."""
+    wrong_large, fp = [], 0
+    for effect, (small, large) in SIZES.items():
+        for i, size in enumerate((small, large)):
+            m, recs = make_records(effect, size, seed=20 + i)
+            d = diagnose(m, recs)
+            if i == 1 and d.effect != effect:
+                wrong_large.append((effect, d.effect))
+    for s in range(20):
+        m, recs = make_records(None, seed=200 + s)
+        fp += diagnose(m, recs).effect != "none"
+    assert not wrong_large and fp <= 1
+
+
+def test_cli_diagnose_writes_json_model_and_plot(tmp_path, capsys, examples):
+    _, recs = make_records("time_delay", 3e-3, seed=3)
+    paths = []
+    for k, r in enumerate(recs):
+        p = tmp_path / f"wn{k}.csv"
+        write_record(p, np.arange(r.x_c.size) / r.fs, {"x_c": r.x_c, "x_m": r.x_m})
+        paths.append(str(p))
+    model = tmp_path / "act.toml"
+    model.write_text((examples / "actuator_table4_1.toml").read_text())
+    out, js, fig = tmp_path / "fixed.toml", tmp_path / "d.json", tmp_path / "d.png"
+    rc = main(["diagnose", "--model", str(model), "--data", *paths, "--noise-rms", str(NOISE),
+               "--json", str(js), "--out", str(out), "--plot", str(fig)])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    rec = json.loads(js.read_text())
+    assert rec["effect"] == "time_delay" and abs(rec["parameters"]["tau_s"] - 3e-3) < 1e-4
+    assert set(rec) >= {"effect", "parameters", "ranking", "gap_before", "gap_after", "where", "effects"}
+    assert rec["gap_after"] < 0.5 * rec["gap_before"] and fig.stat().st_size > 1000
+    f = read_system_file(out)
+    assert set(f.effects) == {"time_delay", "sensor_noise"}
+    rc = main(["diagnose", "--model", str(out), "--data", *paths])         # the fixed model: nothing left
+    assert rc == 0 and "verdict: none" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("table, key", [
+    ('[effects]\ngremlin = {x = 1}\n', "effects.gremlin"),
+    ('[effects]\ntime_delay = {tau = 1}\n', "effects.time_delay"),
+    ('[effects]\ntime_delay = {tau_s = 5.0}\n', "effects.time_delay.tau_s"),
+])
+def test_effects_table_errors_name_the_key(tmp_path, examples, table, key):
+    p = tmp_path / "m.toml"
+    p.write_text((examples / "frame_eq6_17.toml").read_text() + "\n" + table)
+    with pytest.raises(FileFormatError) as exc:
+        read_system_file(p)
+    assert key in str(exc.value) and str(p) in str(exc.value)
+
+
+def test_library_names_are_the_interface_names():
+    """interfaces.md section 4 lists exactly these effect names."""
+    assert set(EFFECTS) == {"time_delay", "coulomb_friction", "flow_saturation", "deadband", "unmodeled_zero",
+                            "unmodeled_mode", "specimen_damping", "specimen_mass", "stiffness_nonlinearity",
+                            "sensor_noise"}
+    assert nominal_model().noise_rms == NOISE
