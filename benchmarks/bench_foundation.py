@@ -9,8 +9,8 @@ import functools
 from pathlib import Path
 
 import numpy as np
-
 from _timing import best_of
+
 from rths_design.io import load_system, parse_rational
 from rths_design.plants import TABLE_4_1, NonlinearOptions, simulate_actuator
 

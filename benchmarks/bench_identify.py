@@ -9,10 +9,9 @@ Bouc-Wen fit of four 1.6 s tests. Best of several runs; figures only.
 from pathlib import Path
 
 import numpy as np
-
 from _timing import best_of
-from rths_design.identify import (BoucWenTest, era, estimate_frf, fit_bouc_wen, fit_rational,
-                                  white_noise_test)
+
+from rths_design.identify import BoucWenTest, era, estimate_frf, fit_bouc_wen, fit_rational, white_noise_test
 from rths_design.io import load_system
 from rths_design.lti import frequency_response
 from rths_design.plants import TABLE_9_1, simulate_damper

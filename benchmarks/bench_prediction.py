@@ -13,8 +13,8 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-
 from _timing import best_of
+
 from rths_design.io import load_system, save_controller
 from rths_design.rths import Partition, continuous_unstable_poles, is_stable, stability_sweep
 from rths_design.synthesis import loopshape

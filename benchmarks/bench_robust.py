@@ -11,12 +11,12 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-
 from _timing import best_of
+
+from rths_design.design import SEED_SETTINGS, DesignConstraints, evaluate, optimize_design, rths_problem
 from rths_design.io import load_system
 from rths_design.rths import Partition, stability_limit, stability_sweep
-from rths_design.synthesis import DesignConstraints, evaluate, loopshape, optimize_design, rths_problem
-from rths_design.synthesis.robust import SEED_SETTINGS
+from rths_design.synthesis import loopshape
 from rths_design.uncertainty.plant_set import PlantSet, kp_set
 
 EX = Path(__file__).resolve().parents[1] / "examples"

@@ -13,10 +13,11 @@ voltage) against the tick loop (plain Python around the compiled damper step).
 from pathlib import Path
 
 from _timing import best_of
-from rths_design.io import load_system
+
+from rths_design.io import el_centro, load_system
 from rths_design.plants import TABLE_9_1
 from rths_design.rths import Partition
-from rths_design.simulate import el_centro, simulate_rths
+from rths_design.simulate import simulate_rths
 from rths_design.synthesis import loopshape
 
 EX = Path(__file__).resolve().parents[1] / "examples"

@@ -9,15 +9,15 @@ synthesis, every check, Tustin), the whole command line
 only, never asserts.
 """
 
+import functools
 import subprocess
 import sys
 import tempfile
-import functools
 from pathlib import Path
 
 import numpy as np
-
 from _timing import best_of
+
 from rths_design.io import load_system
 from rths_design.rths import sampled_stability
 from rths_design.synthesis import inverse_precompensator, loopshape, ncfsyn, seed_target

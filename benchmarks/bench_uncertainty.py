@@ -13,14 +13,19 @@ import tracemalloc
 
 import control
 import numpy as np
-
 from _timing import best_of
-from rths_design.plants import TABLE_4_1
-from rths_design.uncertainty import (Realizations, cover, peaks_and_stability,
-                                     performance_degradation_curve, realize, relative_deviation,
-                                     sample_factors)
-from rths_design.uncertainty.parametric import default_grid
 
+from rths_design.plants import TABLE_4_1
+from rths_design.uncertainty import (
+    Realizations,
+    cover,
+    peaks_and_stability,
+    performance_degradation_curve,
+    realize,
+    relative_deviation,
+    sample_factors,
+)
+from rths_design.uncertainty.parametric import default_grid
 
 
 def main():

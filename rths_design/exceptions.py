@@ -1,4 +1,4 @@
-"""Exception and warning family of rths-design.
+"""Exception family of rths-design.
 
 Every error the toolbox raises on purpose derives from :class:`RthsDesignError`,
 so a script can catch the whole family, and from the matching builtin, so code
@@ -19,8 +19,6 @@ __all__ = [
     "ParameterError",
     "NumericalError",
     "SimulationDiverged",
-    "NotYetAvailable",
-    "RthsDesignWarning",
 ]
 
 
@@ -95,11 +93,3 @@ class SimulationDiverged(NumericalError):
         self.t = float(t)
         self.reason = reason
         super().__init__(f"unstable at t = {self.t:.6g} s: {reason}")
-
-
-class NotYetAvailable(InputError):
-    """A command or feature that is registered but not implemented yet."""
-
-
-class RthsDesignWarning(UserWarning):
-    """Base class of the toolbox's domain warnings."""

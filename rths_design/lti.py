@@ -12,12 +12,13 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+import scipy.linalg
 from numba import njit
 
 from .exceptions import InputError
 
 __all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary",
-           "tracking_loop", "tracking_response", "balance", "dlsim"]
+           "tracking_loop", "tracking_response", "balance", "dlsim", "zoh_matrices"]
 
 
 def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
@@ -126,13 +127,27 @@ def modal_summary(G: control.LTI) -> ModalSummary:
                         stable=bool(np.all(poles.real < 0)), dc_gain=dc, order=order)
 
 
-def tracking_loop(G: control.LTI, K: control.LTI) -> control.StateSpace:
+def tracking_loop(G: control.LTI, K: control.LTI, *, with_command: bool = False) -> control.StateSpace:
     """Closed loop ``x_d -> x_m`` of a plant with a two-input tracking controller.
 
     ``K`` maps ``[x_d; x_m]`` to ``x_c`` (the controller-file convention of
     interfaces.md section 2, feedback sign inside ``K``); ``x_m = G x_c``. Both
     must share the time base (continuous, or the same ``dt``). The result's
     poles are the loop's poles: it is realized without cancellation.
+
+    Parameters
+    ----------
+    G : control.LTI
+        Plant ``x_c -> x_m`` (``p x m``).
+    K : control.LTI
+        Controller ``[x_d; x_m] -> x_c``.
+    with_command : bool
+        Also output the command: outputs ``[x_m; x_c]`` instead of ``x_m``.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``[plant; controller]``, inputs ``x_d``.
 
     Examples
     --------
@@ -164,6 +179,8 @@ def tracking_loop(G: control.LTI, K: control.LTI) -> control.StateSpace:
     Dc = Dd + Dm @ Dmd
     A = np.block([[P.A, np.zeros((n, nk))], [np.zeros((nk, n)), C.A]]) + np.vstack([P.B @ Cc, Bm @ Cm])
     B = np.vstack([P.B @ Dc, Bd + Bm @ Dmd])
+    if with_command:
+        Cm, Dmd = np.vstack([Cm, Cc]), np.vstack([Dmd, Dc])
     return control.ss(A, B, Cm, Dmd, P.dt if P.dt else 0)
 
 
@@ -278,3 +295,41 @@ def _recursion(A, B, C, D, u):
         for i in range(n):
             x[i] = xn[i]
     return y
+
+
+def zoh_matrices(A, B, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold discretization ``(Ad, Bd)`` of ``x' = A x + B u`` over ``dt``.
+
+    The one matrix-exponential discretization of the toolbox, batched: ``A`` may be
+    ``(..., n, n)`` and ``B`` ``(..., n, m)``, and one :func:`scipy.linalg.expm` call of the
+    augmented matrix ``[[A, B], [0, 0]] dt`` handles the whole stack.
+
+    Parameters
+    ----------
+    A : array_like
+        ``(..., n, n)``.
+    B : array_like
+        ``(..., n, m)`` (the same leading axes as ``A``).
+    dt : float
+        Hold interval (s).
+
+    Returns
+    -------
+    Ad, Bd : ndarray
+        ``expm(A dt)`` and ``int_0^dt expm(A s) ds B``, with the leading axes of ``A``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Ad, Bd = zoh_matrices([[-1.0]], [[1.0]], 0.5)
+    >>> round(float(Ad[0, 0]), 6), round(float(Bd[0, 0]), 6)
+    (0.606531, 0.393469)
+    """
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    n, m = A.shape[-1], B.shape[-1]
+    M = np.zeros(A.shape[:-2] + (n + m, n + m))
+    M[..., :n, :n] = A
+    M[..., :n, n:] = B
+    E = scipy.linalg.expm(M * dt)
+    return E[..., :n, :n], E[..., :n, n:]

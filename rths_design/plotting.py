@@ -11,18 +11,41 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .diagnose import predict
+from .exceptions import InputError
+from .identify.frf import estimate_frf
+from .io import atomic_write
+from .lti import frequency_response
+from .rths.analysis import sampled_response
+from .rths.continuous import reference_response, rths_response
+from .rths.sensitivity import max_allowable_delay
+from .uncertainty.parametric import realize
 
-from .exceptions import InputError  # noqa: E402
-from .io._files import atomic_write  # noqa: E402
-from .lti import frequency_response  # noqa: E402
-
-__all__ = ["save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure",
+__all__ = ["pyplot", "save_figure", "figure_format", "design_figure", "analysis_figure", "pdc_figure",
            "identify_figure", "simulation_figure", "knob_figure", "diagnosis_figure"]
+
+
+def pyplot():
+    """``matplotlib.pyplot`` on the non-interactive Agg backend, imported on first use (so that a
+    command that draws nothing does not pay for matplotlib).
+
+    Returns
+    -------
+    module
+        ``matplotlib.pyplot``.
+
+    Examples
+    --------
+    >>> plt = pyplot()
+    >>> plt.get_backend().lower()
+    'agg'
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
 
 
 #: Figure file types, by suffix.
@@ -43,7 +66,7 @@ def save_figure(fig, path) -> None:
     fmt = figure_format(path)
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    pyplot().close(fig)
     atomic_write(path, buf.getvalue())
 
 
@@ -75,6 +98,7 @@ def design_figure(design, f_hz=None, title: str = ""):
     Y = design.closed_loop(f, discrete=False)
     Y0 = design.closed_loop(f, discrete=False, feedback_filter=False)
     Yz = design.closed_loop(f)
+    plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
     (a1, a2), (a3, a4) = axes
     if m == 1:
@@ -140,14 +164,11 @@ def design_figure(design, f_hz=None, title: str = ""):
 def analysis_figure(result, plant, controller, spec, *, integrator: str = "cr",
                     delay_samples: int = 0, title: str = ""):
     """Seed Figs. 7.3-7.5 (SDOF) or 8.10-8.11 (two floors) for an :func:`rths.analyze` result."""
-    from .rths.analysis import sampled_response
-    from .rths.continuous import reference_response, rths_response
-    from .rths.sensitivity import max_allowable_delay
-
     shown = [(lab, p) for lab, p in spec.shown][:3]
     n = shown[0][1].dofs if shown else 1
     fmax = 0.45 / controller.dt if controller.dt else 100.0
     f = np.geomspace(0.1, fmax, 1500)
+    plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
     (a1, a2), (a3, a4) = axes
     mag_axes = [a1, a2] if n == 2 else [a1]
@@ -216,9 +237,8 @@ def analysis_figure(result, plant, controller, spec, *, integrator: str = "cr",
 
 def pdc_figure(result, model, f_hz=None):
     """Seed Fig. 4.7 (the PDC) beside the worst realizations' magnitudes (Figs. 4.4-4.6 style)."""
-    from .uncertainty.parametric import realize
-
     f = np.geomspace(1.0, 200.0, 600) if f_hz is None else np.asarray(f_hz, float)
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
     finite = np.isfinite(result.msg)
     a1.plot(result.bounds[finite], result.msg[finite], "o-", ms=3, label=", ".join(result.names))
@@ -251,6 +271,7 @@ def identify_figure(frf, fit):
     p, m = frf.H.shape[:2]
     f = frf.f_hz
     model = fit.response(f)
+    plt = pyplot()
     fig, axes = plt.subplots(3, p * m, figsize=(5 * p * m, 8), squeeze=False, sharex=True)
     for i in range(p):
         for j in range(m):
@@ -281,6 +302,7 @@ def simulation_figure(result, title: str = ""):
     """Seed Figs. 7.7 / 8.12 style: reference against RTHS, tracking, and the x_d-x_m plot."""
     df = result.frame
     dofs = [c[3:] for c in df.columns if c.startswith("x_d")]
+    plt = pyplot()
     fig, axes = plt.subplots(len(dofs), 2, figsize=(13, 3.6 * len(dofs)), squeeze=False)
     for i, s in enumerate(dofs):
         a, b = axes[i]
@@ -313,10 +335,11 @@ _KNOB_UNITS = {"bandwidth_hz": "target loop gain f_b (Hz)", "low_hz": "target lo
 
 def knob_figure(sensitivity: dict, labels, parameter: str):
     """The predicted RTHS limit of each scenario against each knob, the others at the optimum
-    (:func:`rths_design.synthesis.robust.knob_sensitivity`); the chosen value is marked."""
+    (:func:`rths_design.design.knob_sensitivity`); the chosen value is marked."""
     names = list(sensitivity)
     cols = min(3, len(names))
     rows = -(-len(names) // cols)
+    plt = pyplot()
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     for ax, name in zip(axes.ravel(), names):
         d = sensitivity[name]
@@ -343,8 +366,7 @@ def knob_figure(sensitivity: dict, labels, parameter: str):
 def diagnosis_figure(model, diagnosis, records):
     """Measured vs model before and after the diagnosis: time (held-out half of the first
     record) and FRF magnitude of every record, with the localized band shaded."""
-    from .diagnose import predict
-    from .identify.frf import estimate_frf
+    plt = pyplot()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7))
     r = records[0]
     t = np.arange(r.x_m.size) / r.fs

@@ -6,8 +6,18 @@ Run one with ``python -m studies NAME`` or all with ``python -m studies all``;
 Available: see :data:`STUDIES`.
 """
 
-from . import (ch4_actuator, ch4_uncertainty, ch6_hinf, ch6_tracking, ch7_prediction, ch7_simulation, ch8_mimo,
-               ch9_mr_damper, diagnosis, robust_design)
+from . import (
+               ch4_actuator,
+               ch4_uncertainty,
+               ch6_hinf,
+               ch6_tracking,
+               ch7_prediction,
+               ch7_simulation,
+               ch8_mimo,
+               ch9_mr_damper,
+               diagnosis,
+               robust_design,
+)
 
 #: name -> module with ``run(out_dir, quick=False) -> dict``
 STUDIES = {"ch4_actuator": ch4_actuator, "ch4_uncertainty": ch4_uncertainty, "ch6_hinf": ch6_hinf,

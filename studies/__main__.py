@@ -8,7 +8,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from rths_design.synthesis.robust import limit_blas_threads
+from rths_design.design import limit_blas_threads
 
 from . import STUDIES
 

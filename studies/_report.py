@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rths_design.io._files import atomic_write
+from rths_design.io import atomic_write
 from rths_design.plotting import save_figure as _save_figure
 
 

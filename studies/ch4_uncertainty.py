@@ -17,11 +17,22 @@ import numpy as np
 
 from rths_design.lti import frequency_response
 from rths_design.plants import TABLE_4_1
-from rths_design.plotting import plt
+from rths_design.plotting import pyplot
+
+plt = pyplot()
+from rths_design.design import controller_over_set
 from rths_design.synthesis import loopshape
-from rths_design.uncertainty import (controller_over_set, cover, makeweight, multiplicative_bounds,
-                                     performance_degradation_curve, random_realizations, realize,
-                                     relative_deviation, sample_factors, step_responses)
+from rths_design.uncertainty import (
+    cover,
+    makeweight,
+    multiplicative_bounds,
+    performance_degradation_curve,
+    random_realizations,
+    realize,
+    relative_deviation,
+    sample_factors,
+    step_responses,
+)
 
 from ._report import save_figure, write_page
 

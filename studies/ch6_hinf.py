@@ -17,7 +17,9 @@ import numpy as np
 
 from rths_design.io import load_system
 from rths_design.lti import frequency_response, tracking_loop
-from rths_design.plotting import design_figure, plt
+from rths_design.plotting import design_figure, pyplot
+
+plt = pyplot()
 from rths_design.rths import sampled_stability
 from rths_design.synthesis import loopshape, ncf_factors, ncfsyn, zoh
 

@@ -13,11 +13,16 @@ from pathlib import Path
 
 import numpy as np
 
-from rths_design.compensators import (GeneralizedMRAC, InverseCompensator, LinearController, chirp,
-                                      kp_family, simulate_tracking, tune)
+from rths_design.compensators import GeneralizedMRAC, InverseCompensator, LinearController
+from rths_design.design import tune
 from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_system
-from rths_design.plotting import plt
+from rths_design.plants import kp_family
+from rths_design.plotting import pyplot
+from rths_design.signals import chirp
+from rths_design.simulate import simulate_tracking
+
+plt = pyplot()
 from rths_design.synthesis import loopshape
 from rths_design.synthesis.compensators import model_based_compensator, no_compensation
 

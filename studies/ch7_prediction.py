@@ -17,12 +17,19 @@ from pathlib import Path
 import numpy as np
 
 from rths_design.io import load_system
-from rths_design.plotting import plt
-from rths_design.rths import (Partition, max_allowable_delay, reference_response, rths_response,
-                              stability_sweep, system_error)
+from rths_design.plotting import pyplot
+
+plt = pyplot()
+from rths_design.rths import (
+    Partition,
+    max_allowable_delay,
+    reference_response,
+    rths_response,
+    stability_sweep,
+    system_error,
+)
 from rths_design.synthesis import loopshape
-from rths_design.synthesis.compensators import (inverse_compensator, model_based_compensator,
-                                                no_compensation)
+from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator, no_compensation
 
 from ._report import save_figure, write_page
 

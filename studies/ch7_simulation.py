@@ -15,14 +15,22 @@ from pathlib import Path
 
 import numpy as np
 
-from rths_design.compensators.tracking import kp_family
 from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_system
-from rths_design.plotting import plt
-from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
+from rths_design.plants import kp_family
+from rths_design.plotting import pyplot
+
+plt = pyplot()
+from rths_design.io import el_centro
 from rths_design.plants import TABLE_9_1
-from rths_design.simulate import (el_centro, reference_response_time, ring_down, semi_active_phase_one,
-                                  semi_active_rths, simulate_rths)
+from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
+from rths_design.simulate import (
+    reference_response_time,
+    ring_down,
+    semi_active_phase_one,
+    semi_active_rths,
+    simulate_rths,
+)
 from rths_design.synthesis import loopshape
 from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator
 

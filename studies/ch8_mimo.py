@@ -17,14 +17,16 @@ import control
 import numpy as np
 import scipy.linalg
 
-from rths_design.compensators.tracking import chirp
 from rths_design.identify import condense_static, era, mac, modal_frequencies, update_stiffness
 from rths_design.io import load_system
 from rths_design.lti import dlsim, frequency_response, tracking_loop, tracking_response
-from rths_design.plotting import plt
+from rths_design.plotting import pyplot
+from rths_design.signals import chirp
+
+plt = pyplot()
 from rths_design.rths import Partition, sampled_response
-from rths_design.rths.partition import EQ_8_9_LB_PER_IN, rayleigh
 from rths_design.rths.continuous import reference_response
+from rths_design.rths.partition import EQ_8_9_LB_PER_IN, rayleigh
 from rths_design.synthesis import loopshape, zoh
 
 from ._report import save_figure, write_page

@@ -15,13 +15,15 @@ from pathlib import Path
 import control
 import numpy as np
 
-from rths_design.compensators.tracking import chirp
 from rths_design.identify import fit_bouc_wen, sine_tests
 from rths_design.io import load_system
 from rths_design.lti import dlsim, equivalent_delay, frequency_response, tracking_loop, tracking_response
 from rths_design.plants import TABLE_9_1
 from rths_design.plants.mr_damper import simulate_damper
-from rths_design.plotting import plt
+from rths_design.plotting import pyplot
+from rths_design.signals import chirp
+
+plt = pyplot()
 from rths_design.synthesis import loopshape, zoh
 
 from ._report import save_figure, write_page

@@ -25,15 +25,17 @@ import numpy as np
 from tqdm import tqdm
 
 from rths_design.compensators import LinearController
-from rths_design.compensators.tracking import chirp, simulate_tracking
 from rths_design.io import load_system
 from rths_design.plants import TABLE_9_1
-from rths_design.plotting import knob_figure, plt
-from rths_design.rths import Partition
-from rths_design.rths.partition_file import PartitionFamily
-from rths_design.simulate import el_centro, ring_down, semi_active_rths
-from rths_design.synthesis import DesignConstraints, knob_sensitivity, optimize_design, rths_problem
-from rths_design.synthesis.robust import scenario_limits
+from rths_design.plotting import knob_figure, pyplot
+from rths_design.signals import chirp
+from rths_design.simulate import simulate_tracking
+
+plt = pyplot()
+from rths_design.design import DesignConstraints, knob_sensitivity, optimize_design, rths_problem, scenario_limits
+from rths_design.io import el_centro
+from rths_design.rths import Partition, PartitionFamily
+from rths_design.simulate import ring_down, semi_active_rths
 from rths_design.uncertainty.plant_set import PlantSet, kp_set
 
 from ._report import save_figure, write_page

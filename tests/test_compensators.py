@@ -12,15 +12,27 @@ import numpy as np
 import pytest
 
 from rths_design.cli import main
-from rths_design.compensators import (AdaptiveInverseCompensator, AhmadizadehDelayEstimation,
-                                      DarbyDelayEstimation, DiscreteFeedforward, FirstOrderMRAC,
-                                      GeneralizedMRAC, HoriuchiKonno, InverseCompensator,
-                                      LinearController, MinimalControlSynthesis,
-                                      PolynomialExtrapolation, chirp, ideal_parameters, kp_family,
-                                      simulate_tracking, tune)
+from rths_design.compensators import (
+    AdaptiveInverseCompensator,
+    AhmadizadehDelayEstimation,
+    DarbyDelayEstimation,
+    DiscreteFeedforward,
+    FirstOrderMRAC,
+    GeneralizedMRAC,
+    HoriuchiKonno,
+    InverseCompensator,
+    LinearController,
+    MinimalControlSynthesis,
+    PolynomialExtrapolation,
+    ideal_parameters,
+)
+from rths_design.design import tune
 from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_controller, load_system
 from rths_design.lti import tracking_loop
+from rths_design.plants import kp_family
+from rths_design.signals import chirp
+from rths_design.simulate import simulate_tracking
 from rths_design.synthesis import loopshape, zoh
 from rths_design.synthesis.compensators import model_based_compensator, no_compensation
 
@@ -68,14 +80,17 @@ def test_chirp_tracking_errors_tables_6_1_6_3(plants, chirp1024):
 
 
 def test_step_interface_matches_the_linear_loop(plants, chirp1024):
-    """The tick loop of simulate_tracking equals python-control's forced response of the
-    same closed loop (ZOH plant, discrete controller) to 1e-9."""
+    """Both back ends of simulate_tracking (the assembled loop and the tick loop stepping the
+    controller) equal python-control's forced response of the same closed loop (ZOH plant,
+    discrete controller) to 1e-9."""
     _, frame = plants
     t, xd = chirp1024
     K = model_based_compensator(frame, 17)
-    r = simulate_tracking(frame, LinearController(K), t, xd)
     ref = control.forced_response(tracking_loop(zoh(frame, 1024.0), K), t, xd).outputs
-    assert np.max(np.abs(r.x_m - ref)) <= 1e-9 * np.max(np.abs(xd))
+    for backend in ("linear", "tick"):
+        r = simulate_tracking(frame, LinearController(K), t, xd, backend=backend)
+        assert r.backend == backend
+        assert np.max(np.abs(r.x_m - ref)) <= 1e-9 * np.max(np.abs(xd))
     assert np.allclose(InverseCompensator(15).linear.D, [[15.0, 0.0]])
 
 

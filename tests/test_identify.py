@@ -13,9 +13,21 @@ import scipy.linalg
 
 from rths_design.cli import main
 from rths_design.exceptions import FileFormatError, InputError
-from rths_design.identify import (condense_static, era, estimate_frf, fit_bouc_wen, sine_tests,
-                                  fit_frf, fit_rational, frf_from_experiments, mac, markov_from_frf,
-                                  modal_frequencies, update_stiffness, white_noise_test)
+from rths_design.identify import (
+    condense_static,
+    era,
+    estimate_frf,
+    fit_bouc_wen,
+    fit_frf,
+    fit_rational,
+    frf_from_experiments,
+    mac,
+    markov_from_frf,
+    modal_frequencies,
+    sine_tests,
+    update_stiffness,
+    white_noise_test,
+)
 from rths_design.io import load_system
 from rths_design.io.records import read_record, write_record
 from rths_design.lti import frequency_response
@@ -165,6 +177,7 @@ def test_identify_command(tmp_path, spring, capsys):
 def test_era_from_an_frf_by_inverse_fft(examples):
     """ERA from FRF-derived Markov parameters recovers eq. 6.17's poles (within 0.5%)."""
     import control
+
     from rths_design.lti import modal_summary
     G = load_system(examples / "frame_eq6_17.toml")
     f = np.arange(1, 1025) * 0.5

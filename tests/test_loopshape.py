@@ -13,8 +13,7 @@ import pytest
 from rths_design.exceptions import InputError, ParameterError
 from rths_design.io import load_controller, load_system, save_controller
 from rths_design.lti import frequency_response, tracking_loop
-from rths_design.synthesis import (butterworth, inverse_precompensator, loopshape, seed_target,
-                                   zoh)
+from rths_design.synthesis import butterworth, inverse_precompensator, loopshape, seed_target, zoh
 from rths_design.synthesis.precompensator import rolloff
 
 BAND = np.linspace(0.01, 10.0, 200)

@@ -1,4 +1,4 @@
-"""RTHS-aware robust design (rths_design.synthesis.robust, uncertainty.plant_set, design --optimize)."""
+"""RTHS-aware robust design (rths_design.design, uncertainty.plant_set, design --optimize)."""
 
 import json
 import math
@@ -8,15 +8,33 @@ import numpy as np
 import pytest
 
 from rths_design.cli import main
+from rths_design.design import (
+    KNOBS,
+    SEED_SETTINGS,
+    DesignConstraints,
+    Knob,
+    RobustDesignProblem,
+    Scenario,
+    chirp_tracking_error,
+    evaluate,
+    hf_command_gain,
+    optimize_design,
+    rths_problem,
+)
 from rths_design.exceptions import FileFormatError, ParameterError
-from rths_design.io import load_controller, load_system
-from rths_design.rths import Partition, SampledLoop, sampled_rths_loop, spectral_radius, stability_limit, \
-    stability_sweep
-from rths_design.rths.partition_file import PartitionFamily
-from rths_design.synthesis import (DesignConstraints, RobustDesignProblem, Scenario, butterworth, evaluate,
-                                   loopshape, lowpass2, optimize_design, rths_problem, target_loop)
-from rths_design.synthesis.robust import KNOBS, SEED_SETTINGS, Knob, chirp_tracking_error, hf_command_gain
-from rths_design.uncertainty.plant_set import KpFamily, kp_set, read_uncertainty
+from rths_design.io import load_controller, load_system, read_uncertainty
+from rths_design.plants import KpFamily
+from rths_design.rths import (
+    Partition,
+    PartitionFamily,
+    SampledLoop,
+    sampled_rths_loop,
+    spectral_radius,
+    stability_limit,
+    stability_sweep,
+)
+from rths_design.synthesis import butterworth, loopshape, lowpass2, target_loop
+from rths_design.uncertainty.plant_set import kp_set
 
 FREQS = np.arange(1.0, 51.0, 1.0)
 
@@ -89,14 +107,17 @@ def test_constraints_penalize_and_failures_score_low(G):
 
 
 def test_chirp_error_and_command_gain_helpers(G):
-    """The vectorized E_T equals the step-by-step tracking simulation (eq. 6.15); the command gain
-    at high frequency is the controller's |x_c/x_m| evaluated at one frequency by hand."""
-    from rths_design.compensators import LinearController
-    from rths_design.compensators.tracking import chirp, simulate_tracking
+    """The E_T of the assembled loop equals the tick loop stepping the controller (eq. 6.15); an
+    unstable tracking loop scores inf; the command gain at high frequency is the controller's
+    |x_c/x_m| evaluated at one frequency by hand."""
+    from rths_design.plants import kp_family
+    from rths_design.signals import chirp
+    from rths_design.simulate import simulate_tracking
     K = loopshape(G).discrete
     t, xd = chirp(duration=5.0)
-    assert chirp_tracking_error(G, K, xd) == pytest.approx(simulate_tracking(G, LinearController(K), t, xd).e_t,
+    assert chirp_tracking_error(G, K, xd) == pytest.approx(simulate_tracking(G, K, t, xd, backend="tick").e_t,
                                                            rel=1e-9)
+    assert chirp_tracking_error(kp_family(G, 1.2, 1.0), K, xd) == math.inf     # Kp +20%: unstable loop
     Km = control.ss(K.A, K.B[:, 1:], K.C, K.D[:, 1:], K.dt)
     f = np.linspace(400.0, 0.499 * 1024, 200)
     by_hand = max(abs(complex(Km(np.exp(2j * np.pi * x / 1024)))) for x in f)

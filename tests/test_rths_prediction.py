@@ -8,13 +8,20 @@ import pytest
 
 from rths_design.cli import main
 from rths_design.exceptions import FileFormatError, InputError
-from rths_design.io import load_system
-from rths_design.rths import (Partition, continuous_unstable_poles, linearized_hybrid,
-                              max_allowable_delay, ratios, read_partition, sampled_rths_loop,
-                              spectral_radius, stability_sweep, system_error)
+from rths_design.io import load_system, read_partition
+from rths_design.rths import (
+    Partition,
+    continuous_unstable_poles,
+    linearized_hybrid,
+    max_allowable_delay,
+    ratios,
+    sampled_rths_loop,
+    spectral_radius,
+    stability_sweep,
+    system_error,
+)
 from rths_design.synthesis import loopshape
-from rths_design.synthesis.compensators import (inverse_compensator, model_based_compensator,
-                                                no_compensation)
+from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator, no_compensation
 
 
 @pytest.fixture(scope="module")

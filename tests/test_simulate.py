@@ -10,10 +10,10 @@ import pytest
 from rths_design.cli import main
 from rths_design.compensators import InverseCompensator
 from rths_design.exceptions import FileFormatError, ParameterError, SimulationDiverged
-from rths_design.io import load_system
+from rths_design.io import el_centro, load_system, read_at2, read_ground_csv
 from rths_design.plants import TABLE_9_1
 from rths_design.rths import Partition, sampled_rths_loop, stability_sweep
-from rths_design.simulate import G_IN_S2, el_centro, read_at2, read_ground_csv, ring_down, simulate_rths
+from rths_design.simulate import G_IN_S2, ring_down, simulate_rths
 from rths_design.synthesis import loopshape
 from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator, no_compensation
 
@@ -115,7 +115,7 @@ def test_two_floor_configurations(examples):
     assert ring_down(Partition.table_8_3(4), G, K, gm)[0]
 
 
-def test_simulate_command(examples, tmp_path, capsys):
+def test_simulate_command_writes_json_csv_and_plot(examples, tmp_path, capsys):
     ctrl = tmp_path / "k.json"
     assert main(["design", str(examples / "frame_eq6_17.toml"), "--out", str(ctrl)]) == 0
     out = tmp_path / "m.json"
@@ -212,32 +212,31 @@ def test_hysteretic_story_springs(frame):
 def test_chirp_tracking_through_the_tick_loop(frame, examples):
     """Issue figure: the compensators' chirp tracking numbers (seed Table 6.3 on eq. 6.17: PID
     44.9, inverse alpha 15 7.47, model-based alpha 17 9.39, H-inf 2.54 %) produced by the RTHS
-    tick loop's actuator path equal compensators.simulate_tracking to 1e-9 (same timing); with
-    one sample of extra delay the H-inf loop's own slow instability (spectral radius 1.0007)
-    grows the error past 1000%."""
-    from rths_design.compensators import LinearController
-    from rths_design.compensators.tracking import chirp, simulate_tracking
-    from rths_design.simulate import simulate_command
+    tick loop's actuator path equal the assembled tracking loop (the linear back end) to 1e-9
+    (same timing); with one sample of extra delay the H-inf loop's own slow instability
+    (spectral radius 1.0007) grows the error past 1000%."""
+    from rths_design.signals import chirp
+    from rths_design.simulate import simulate_tracking
     t, xd = chirp()
     ctrls = {"PID": no_compensation(), "inverse": inverse_compensator(15),
              "model-based": model_based_compensator(frame, 17), "H-inf": loopshape(frame).discrete}
     got = {}
     for name, K in ctrls.items():
-        r = simulate_command(frame, K, t, xd)
-        ref = simulate_tracking(frame, LinearController(K), t, xd)
+        r = simulate_tracking(frame, K, t, xd, backend="tick")
+        ref = simulate_tracking(frame, K, t, xd, backend="linear")
         assert np.max(np.abs(r.frame.x_m.to_numpy() - ref.x_m)) < 1e-9 * np.max(np.abs(ref.x_m))
         got[name] = r.metrics["dof1"]["E_T"]
     assert got["PID"] == pytest.approx(44.9, abs=0.1) and got["inverse"] == pytest.approx(7.47, abs=0.02)
     assert got["model-based"] == pytest.approx(9.39, abs=0.02) and got["H-inf"] == pytest.approx(2.54, abs=0.02)
-    noisy = simulate_command(frame, ctrls["H-inf"], t, xd, noise_xm=1e-3, quantization=1e-4, seed=4)
+    noisy = simulate_tracking(frame, ctrls["H-inf"], t, xd, noise_xm=1e-3, quantization=1e-4, seed=4)
     assert got["H-inf"] < noisy.metrics["dof1"]["E_T"] < 3 * got["H-inf"]
-    late = simulate_command(frame, ctrls["H-inf"], t, xd, delay_samples=1)
+    late = simulate_tracking(frame, ctrls["H-inf"], t, xd, delay_samples=1)
     assert late.metrics["dof1"]["E_T"] > 1000
     with pytest.raises(SimulationDiverged):
-        simulate_command(frame, ctrls["H-inf"], t, xd, delay_samples=1, divergence_factor=10.0)
+        simulate_tracking(frame, ctrls["H-inf"], t, xd, delay_samples=1, divergence_factor=10.0)
     G2 = load_system(examples / "two_floor_eq8_4.toml")
     K2 = loopshape(G2, load_system(examples / "target_eq8_5.toml", "target")).discrete
-    two = simulate_command(G2, K2, t, np.vstack([xd, xd]))
+    two = simulate_tracking(G2, K2, t, np.vstack([xd, xd]))
     assert set(two.metrics) == {"dof1", "dof2"} and max(m["E_T"] for m in two.metrics.values()) < 5
 
 

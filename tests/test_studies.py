@@ -94,6 +94,7 @@ def test_ch8_numbers(quick):
     assert max(r["e_t_hinf"]) < 0.1 * min(r["e_t_pid"]) and 40 < min(r["e_t_pid"]) < 55
     assert r["era_hz"] == pytest.approx(r["true_hz"], rel=0.005)
     import numpy as np
+
     from rths_design.rths.partition import EQ_8_9_LB_PER_IN
     assert np.allclose(r["updated_K"], EQ_8_9_LB_PER_IN, rtol=0.005)
     e1, e2 = r["rths_tf_error"][3]

@@ -8,13 +8,22 @@ import numpy as np
 import pytest
 
 from rths_design.cli import main
+from rths_design.design import controller_over_set
 from rths_design.exceptions import ParameterError
 from rths_design.lti import frequency_response, tracking_loop
 from rths_design.plants import TABLE_4_1
 from rths_design.synthesis import loopshape, zoh
-from rths_design.uncertainty import (controller_over_set, cover, makeweight, multiplicative_bounds,
-                                     performance_degradation_curve, random_realizations, realize,
-                                     relative_deviation, sample_factors, step_responses)
+from rths_design.uncertainty import (
+    cover,
+    makeweight,
+    multiplicative_bounds,
+    performance_degradation_curve,
+    random_realizations,
+    realize,
+    relative_deviation,
+    sample_factors,
+    step_responses,
+)
 
 BOUNDS = np.round(np.arange(0.0, 2.01, 0.1), 2)
 
@@ -144,8 +153,8 @@ def test_pdc_command(examples, tmp_path, capsys):
 
 def test_worst_case_rths_limit_over_a_set():
     """The prediction over a set: each realization's sampled RTHS limit equals a direct sweep."""
+    from rths_design.design import rths_limits_over_set
     from rths_design.rths import stability_sweep
-    from rths_design.uncertainty import rths_limits_over_set
     K = loopshape(TABLE_4_1.transfer_function(), filter_cutoff_hz=90.0, bandwidth_hz=100.0).discrete
     r = realize(TABLE_4_1, "Kp", np.array([[0.9], [1.0]]))
     sweep = np.arange(1.0, 30.0, 2.0)

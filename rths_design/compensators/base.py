@@ -16,7 +16,7 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..synthesis.discretize import check_rate
+from ..validation import check_rate
 
 __all__ = ["Controller", "LinearController"]
 

@@ -14,6 +14,7 @@ import math
 import control
 
 from ..exceptions import ParameterError
+from ..synthesis.discretize import zoh
 from .base import Controller
 
 __all__ = ["MinimalControlSynthesis"]
@@ -31,7 +32,7 @@ class MinimalControlSynthesis(Controller):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise ParameterError(name, f"must be a number >= 0, got {v!r}")
         a = 2 * math.pi * float(bandwidth_hz)
-        Rz = control.sample_system(control.ss(control.tf([a], [1.0, a])), self.dt, method="zoh")
+        Rz = zoh(control.tf([a], [1.0, a]), self.fs)
         self.ra, self.rb, self.rc = float(Rz.A[0, 0]), float(Rz.B[0, 0]), float(Rz.C[0, 0])
         self.alpha, self.beta, self.ce = float(alpha), float(beta), float(ce)
         self.km0, self.kd0 = float(km0), float(kd0)

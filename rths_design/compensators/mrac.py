@@ -31,6 +31,7 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
+from ..synthesis.discretize import zoh
 from .base import Controller
 
 __all__ = ["FirstOrderMRAC", "GeneralizedMRAC", "ideal_parameters", "SEED_REFERENCE", "SEED_PLANT",
@@ -65,8 +66,7 @@ def ideal_parameters(plant=SEED_PLANT, reference=SEED_REFERENCE, lambda0: float 
 
 
 def _zoh(num, den, dt):
-    S = control.ss(control.tf(num, den))
-    return control.sample_system(S, dt, method="zoh")
+    return zoh(control.tf(num, den), 1.0 / dt)
 
 
 class _Filter:

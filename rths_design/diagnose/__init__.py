@@ -1,17 +1,19 @@
 """Diagnosis: find where a model and measured records disagree, name the missing effect, fix it.
 
-Effects (``rths_design.diagnose.effects``)
-------------------------------------------
-EFFECTS, Effect, Model, predict     the candidate library and the augmented model's x_m
+The effect registry (names, parameters, bounds) is :data:`rths_design.plants.EFFECTS`.
+
+Effect forms (``rths_design.diagnose.effects``)
+-----------------------------------------------
+Model, predict                      a plant with effects, and its predicted x_m for a command
 
 The workflow (``rths_design.diagnose.workflow``)
 ------------------------------------------------
-diagnose, Diagnosis, Measured       compare, localize, name (held-out evidence), fix, repeat
-localize, gap_percent
+diagnose, Diagnosis                 compare, localize, name (held-out evidence), fix, repeat
+Measured, Candidate                 one record; one candidate effect's fit and evidence
+localize, gap_percent               where the gap lives; NRMS gap of x_m
 """
 
-from .effects import EFFECTS, Effect, Model, predict
+from .effects import Model, predict
 from .workflow import Candidate, Diagnosis, Measured, diagnose, gap_percent, localize
 
-__all__ = ["EFFECTS", "Effect", "Model", "predict", "diagnose", "Diagnosis", "Measured", "Candidate",
-           "localize", "gap_percent"]
+__all__ = ["Model", "predict", "diagnose", "Diagnosis", "Measured", "Candidate", "localize", "gap_percent"]

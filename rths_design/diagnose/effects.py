@@ -45,74 +45,15 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-import scipy.linalg
 import scipy.signal
 from numba import njit
 
 from ..exceptions import InputError, ParameterError
+from ..lti import zoh_matrices
+from ..plants.effects import EFFECTS
+from ..synthesis.discretize import zoh
 
-__all__ = ["Effect", "EFFECTS", "Model", "predict", "effect_spec", "PHYSICAL_FRICTION", "PHYSICAL_FLOW"]
-
-
-@dataclass(frozen=True)
-class Effect:
-    """A candidate effect: parameter names, bounds, nominal values and how it is fitted.
-
-    ``boundary`` marks effects whose parameters must be >= 0 with the nominal model at 0
-    (the likelihood-ratio test then has the chi-bar-square null: half its mass at zero).
-    """
-
-    name: str
-    params: tuple
-    lower: tuple
-    upper: tuple
-    nominal: tuple
-    units: tuple
-    log: tuple
-    boundary: bool = True
-    physical: bool = False
-    nonlinear: bool = False
-
-
-EFFECTS = {e.name: e for e in (
-    Effect("time_delay", ("tau_s",), (0.0,), (0.02,), (0.0,), ("s",), (False,)),
-    Effect("coulomb_friction", ("delta_in",), (0.0,), (0.02,), (0.0,), ("in",), (False,), nonlinear=True),
-    # on a physical model the friction is a force on the piston (lbf): see PHYSICAL_FRICTION
-    Effect("flow_saturation", ("v_max_in_s",), (0.1,), (200.0,), (math.inf,), ("in/s",), (True,), nonlinear=True),
-    Effect("deadband", ("width_in",), (0.0,), (0.02,), (0.0,), ("in",), (False,), nonlinear=True),
-    Effect("unmodeled_zero", ("f_zero_hz", "f_pole_hz"), (0.2, 0.2), (200.0, 400.0), (1.0, 1.0), ("Hz", "Hz"),
-           (True, True), boundary=False),
-    Effect("unmodeled_mode", ("f_hz", "zeta_num", "zeta_den"), (3.0, 0.005, 0.005), (300.0, 1.0, 1.0),
-           (50.0, 0.1, 0.1), ("Hz", "-", "-"), (True, True, True), boundary=False),
-    Effect("specimen_damping", ("dc_lbf_s_in",), (-50.0,), (200.0,), (0.0,), ("lb-s/in",), (False,),
-           boundary=False, physical=True),
-    Effect("specimen_mass", ("dm_lb_s2_in",), (-0.05,), (1.0,), (0.0,), ("lb-s^2/in",), (False,),
-           boundary=False, physical=True),
-    Effect("stiffness_nonlinearity", ("kappa_per_in2",), (-200.0,), (200.0,), (0.0,), ("in^-2",), (False,),
-           boundary=False, nonlinear=True),
-    Effect("sensor_noise", ("sigma_in",), (0.0,), (1.0,), (0.0,), ("in",), (False,)),
-)}
-
-
-#: Coulomb friction on a physical model: ``F_c sign(x_m')`` on the piston (lbf), held per sample.
-PHYSICAL_FRICTION = Effect("coulomb_friction", ("force_lbf",), (0.0,), (200.0,), (0.0,), ("lbf",), (False,),
-                           nonlinear=True)
-
-
-#: Flow saturation on a physical model: the spool stroke ``x_v`` held within ``+/- limit`` (mA).
-PHYSICAL_FLOW = Effect("flow_saturation", ("spool_limit_mA",), (0.005,), (20.0,), (math.inf,), ("mA",), (True,),
-                       nonlinear=True)
-
-
-def effect_spec(name: str, model) -> Effect:
-    """The effect as it applies to ``model`` (friction and flow saturation take their physical
-    forms on a physical model)."""
-    if getattr(model, "actuator", None) is not None:
-        if name == "coulomb_friction":
-            return PHYSICAL_FRICTION
-        if name == "flow_saturation":
-            return PHYSICAL_FLOW
-    return EFFECTS[name]
+__all__ = ["Model", "predict"]
 
 
 @dataclass(frozen=True)
@@ -153,6 +94,11 @@ class Model:
             eff[name] = p
         object.__setattr__(self, "effects", eff)
 
+    @property
+    def physical(self) -> bool:
+        """Whether the model is a physical actuator model (its effects take physical forms)."""
+        return self.actuator is not None
+
     def with_effect(self, name: str, params) -> "Model":
         return Model(self.G, self.actuator, {**self.effects, name: tuple(params)}, self.noise_rms)
 
@@ -179,7 +125,7 @@ def _discrete(G: control.TransferFunction, fs: float):
     S = control.ss(G)
     if np.any(S.D != 0):
         raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
-    Sz = control.sample_system(S, 1.0 / fs, method="zoh")
+    Sz = zoh(S, fs)
     return Sz.A, Sz.B[:, 0], Sz.C[0]
 
 
@@ -191,7 +137,7 @@ def _physical_discrete(model: "Model", fs: float):
     a = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0], c=a.c + e.get("specimen_damping", (0.0,))[0])
     S = a.state_space()
     B = np.column_stack([S.B[:, 0], [0.0, 0.0, 0.0, 1.0 / a.m]])
-    Sz = control.sample_system(control.ss(S.A, B, S.C[:1], np.zeros((1, 2))), 1.0 / fs, method="zoh")
+    Sz = zoh(control.ss(S.A, B, S.C[:1], np.zeros((1, 2))), fs)
     return Sz.A, Sz.B[:, 0], Sz.B[:, 1], Sz.C[0]
 
 
@@ -217,13 +163,8 @@ def _delayed(u: np.ndarray, tau: float, fs: float) -> np.ndarray:
 def _zoh_split(S: control.StateSpace, fs: float, phi: float):
     """ZOH discretization with the held input switching at ``phi`` of the tick: ``x+ = Ad x +
     B_old u_old + B_new u_new`` (the modified z-transform of a delayed hold)."""
-    n = S.nstates
-
-    def hold(h):
-        E = scipy.linalg.expm(np.block([[S.A, S.B], [np.zeros((S.ninputs, n + S.ninputs))]]) * h)
-        return E[:n, :n], E[:n, n:]
-    A1, B1 = hold(phi / fs)
-    A2, B2 = hold((1 - phi) / fs)
+    A1, B1 = zoh_matrices(S.A, S.B, phi / fs)
+    A2, B2 = zoh_matrices(S.A, S.B, (1 - phi) / fs)
     return A2 @ A1, A2 @ B1, B2
 
 

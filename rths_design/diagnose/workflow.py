@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import scipy.optimize
@@ -51,7 +52,9 @@ import scipy.signal
 import scipy.stats
 
 from ..exceptions import InputError, ParameterError
-from .effects import EFFECTS, Model, effect_spec, predict
+from ..plants.effects import EFFECTS, effect_spec
+from ..records import Record
+from .effects import Model, predict
 
 __all__ = ["Measured", "Candidate", "Diagnosis", "diagnose", "localize", "gap_percent"]
 
@@ -81,6 +84,39 @@ class Measured:
             raise InputError(f"record {self.label!r}: the command is constant")
         object.__setattr__(self, "x_c", x_c)
         object.__setattr__(self, "x_m", x_m)
+
+    @classmethod
+    def from_record(cls, record: Record) -> "Measured":
+        """The ``x_c``, ``x_m`` of a one-actuator :class:`~rths_design.records.Record`.
+
+        Parameters
+        ----------
+        record : Record
+            With the columns ``x_c`` and ``x_m``.
+
+        Returns
+        -------
+        Measured
+            Labelled with the record's file name.
+
+        Raises
+        ------
+        InputError
+            If the record is not of one actuator with ``x_c`` and ``x_m``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from rths_design.records import Record
+        >>> t = np.arange(128) / 1024
+        >>> r = Record("runs/wn1.csv", t, {"x_c": np.sin(40 * t), "x_m": np.sin(40 * t)})
+        >>> m = Measured.from_record(r)
+        >>> m.label, m.fs
+        ('wn1.csv', 1024.0)
+        """
+        if record.actuators != 1 or "x_c" not in record.columns or "x_m" not in record.columns:
+            raise InputError(f"{record.path}: needs the columns t, x_c, x_m (one actuator)")
+        return cls(record.columns["x_c"], record.columns["x_m"], record.fs, Path(record.path).name)
 
 
 @dataclass(frozen=True)
@@ -118,6 +154,50 @@ class Diagnosis:
     #: RMS (in) of the final model's held-out residual: the sensor noise once the model explains
     #: the records (what ``diagnose --out`` writes as ``sensor_noise`` when the floor was estimated)
     residual_rms: float = float("nan")
+
+    def effects_table(self) -> dict:
+        """The fixed model's ``[effects]`` (docs/interfaces.md section 1b), noise floor included.
+
+        The floor is the declared one; when it was estimated it is the final model's held-out
+        residual RMS (unless the verdict ends in ``unexplained``), so that the fixed model,
+        diagnosed again on the same records, gives ``none``.
+
+        Returns
+        -------
+        dict
+            ``{effect: {parameter: value}}``, ready for :func:`rths_design.io.save_system`.
+        """
+        table = {name: dict(zip(effect_spec(name, self.model.physical).params, (float(x) for x in params)))
+                 for name, params in self.model.effects.items()}
+        unexplained = self.effects[-1:] == ({"effect": "unexplained"},)
+        sigma = self.noise_rms if self.noise_declared or unexplained else self.residual_rms
+        table.setdefault("sensor_noise", {"sigma_in": float(sigma)})
+        return table
+
+    def report_lines(self, records) -> list:
+        """The lines ``rths-design diagnose`` prints: floor, gap, verdict, effects, ranking, where."""
+        lines = [f"{len(records)} record(s) at {records[0].fs:g} Hz; noise floor {self.noise_rms:.3g} in "
+                 f"({'declared' if self.noise_declared else 'estimated above 0.3 fs'})",
+                 f"  gap (held-out halves, NRMS of x_m): {self.gap_before:.3f}% before, {self.gap_after:.3f}% after",
+                 f"  verdict: {self.effect}" + (f" (then {', '.join(e['effect'] for e in self.effects[1:])})"
+                                               if len(self.effects) > 1 else "")]
+        for e in self.effects:
+            if "parameters" in e:
+                spec = effect_spec(e["effect"], self.model.physical)
+                ps = ", ".join(f"{k} = {v:.4g} {u} [{e['ci95'][k][0]:.3g}, {e['ci95'][k][1]:.3g}]"
+                               for (k, v), u in zip(e["parameters"].items(), spec.units))
+                lines.append(f"  {e['effect']}: {ps}; evidence {e['evidence']:.1f} (threshold {e['threshold']:.1f}), "
+                             f"explains {100 * e['explained']:.0f}% of the excess")
+        lines.append("  ranking (first round, evidence - threshold): "
+                     + ", ".join(f"{c.effect} {c.dll - c.threshold:.1f}" for c in self.ranking[:5]))
+        w = self.where
+        bands = [b for b in w["band_hz"] if b]
+        lines.append("  where: " + (f"FRF outside 3 standard errors in {bands[0][0]:.3g}-{bands[0][1]:.3g} Hz; "
+                                    if bands else "FRF within its uncertainty; ")
+                     + "gap by command RMS " + ", ".join(f"{a['command_rms_in']:.3g} in: {a['gap_pct']:.2f}%"
+                                                        for a in w["amplitude"])
+                     + f"; residual whiteness p = {w['whiteness_p']:.2g}")
+        return lines
 
     def as_dict(self) -> dict:
         return {"effect": self.effect, "parameters": self.parameters,
@@ -215,7 +295,7 @@ def _ci95(resid, x, xlo, xhi, logs) -> tuple:
 
 def _fit(model: Model, name: str, records, fit_idx) -> tuple:
     """Least-squares parameters of ``name`` on the fitting halves."""
-    e = effect_spec(name, model)
+    e = effect_spec(name, model.physical)
     k = len(e.params)
     lo, hi = np.array(e.lower, float), np.array(e.upper, float)
     logs = np.array(e.log)
@@ -271,7 +351,7 @@ def _refit(model: Model, found: list, records, fit_idx):
     """Joint bounded least squares of the parameters of every effect found (on the fitting halves),
     from their one-at-a-time values: an effect fitted before the next was found is biased by it."""
     names = [c.effect for c in found]
-    specs = [effect_spec(n, model) for n in names]
+    specs = [effect_spec(n, model.physical) for n in names]
     x0, lo, hi, logs = [], [], [], []
     for n, e in zip(names, specs):
         for v, a, b, lg in zip(model.effects[n], e.lower, e.upper, e.log):
@@ -418,7 +498,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
         m = len(pool) + 1
         ranked = []
         for n in pool:
-            e = effect_spec(n, current)
+            e = effect_spec(n, current.physical)
             try:
                 p, ci = _fit(current, n, records, fit_idx)
                 trial = current.with_effect(n, p)
@@ -456,8 +536,8 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
         if loud and colored and (not found or excess > UNEXPLAINED_SHARE * excess0):
             verdict = "unexplained"
         break
-    effects = tuple({"effect": c.effect, "parameters": dict(zip(effect_spec(c.effect, model).params, c.params)),
-                     "ci95": {k: list(v) for k, v in zip(effect_spec(c.effect, model).params, c.ci)},
+    effects = tuple({"effect": c.effect, "parameters": dict(zip(effect_spec(c.effect, model.physical).params, c.params)),
+                     "ci95": {k: list(v) for k, v in zip(effect_spec(c.effect, model.physical).params, c.ci)},
                      "evidence": _finite(c.dll), "threshold": _finite(c.threshold),
                      "explained": _finite(c.explained)}
                     for c in found)

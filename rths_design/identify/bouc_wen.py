@@ -25,7 +25,7 @@ import numpy as np
 import scipy.optimize
 
 from ..exceptions import InputError, NumericalError
-from ..plants.mr_damper import TABLE_9_1, BoucWenParameters, _NAMES, simulate_damper
+from ..plants.mr_damper import _NAMES, TABLE_9_1, BoucWenParameters, simulate_damper
 
 __all__ = ["BoucWenTest", "BoucWenFit", "fit_bouc_wen", "sine_tests"]
 

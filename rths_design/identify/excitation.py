@@ -15,8 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..io.records import Record
 from ..lti import frequency_response
+from ..records import Record
 
 __all__ = ["band_limited_noise", "periodic_response", "white_noise_test"]
 

@@ -32,7 +32,7 @@ import scipy.signal
 
 from ..exceptions import InputError, ParameterError
 
-__all__ = ["Frf", "estimate_frf", "frf_from_experiments", "default_segment"]
+__all__ = ["Frf", "estimate_frf", "frf_from_experiments", "frf_from_records", "default_segment"]
 
 #: Largest condition number of the input cross-spectral matrix accepted in a bin.
 MAX_INPUT_CONDITION = 1e6
@@ -200,3 +200,45 @@ def frf_from_experiments(records, *, nperseg: int | None = None, estimator: str 
     err = np.concatenate([cols[j].std_error for j in range(n)], axis=1)
     return Frf(f_hz=f, H=H, coherence=coh, std_error=err, estimator=estimator,
                averages=min(c.averages for c in cols.values()))
+
+
+def frf_from_records(records, *, nperseg: int | None = None, estimator: str = "H1") -> Frf:
+    """The FRF of a test, SISO or MIMO, chosen by the records (what ``rths-design identify`` does).
+
+    Parameters
+    ----------
+    records : sequence of Record
+        One record of one actuator (SISO), or one record per excited actuator (MIMO,
+        :func:`frf_from_experiments`).
+    nperseg : int, optional
+        Welch segment length (default :func:`default_segment`).
+    estimator : {"H1", "H2", "Hv"}
+        For SISO; MIMO entries are ``H1`` or ``H2``.
+
+    Returns
+    -------
+    Frf
+
+    Raises
+    ------
+    InputError
+        Several records of one actuator, or records that do not fit together.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.identify import white_noise_test
+    >>> G = control.tf([2.59e9], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9])      # seed eq. (6.14)
+    >>> frf = frf_from_records([white_noise_test(G, duration=8.0, seed=1)])
+    >>> frf.H.shape[:2], frf.estimator
+    ((1, 1), 'H1')
+    """
+    records = list(records)
+    if not records:
+        raise InputError("give at least one record")
+    if records[0].actuators == 1:
+        if len(records) != 1:
+            raise InputError("a single-actuator fit takes one record")
+        r = records[0]
+        return estimate_frf(r.commands()[0], r.measured(), r.fs, nperseg=nperseg, estimator=estimator)
+    return frf_from_experiments(records, nperseg=nperseg, estimator=estimator)

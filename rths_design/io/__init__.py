@@ -1,32 +1,76 @@
-"""File formats (docs/interfaces.md): system files, controllers, expressions.
+"""Every file format of the toolbox, read and written here (docs/interfaces.md).
 
-System files (section 1)
-------------------------
-load_system            plant or target of a .toml/.json/.mat file, as python-control objects
-read_system_file       everything the file holds (SystemFile)
-parse_system_document  validate an already-parsed document
-save_system            write a plant, physical model and/or target (atomic)
-SystemFile             result of read_system_file
+No other package reads or writes files; they take and return objects. Reading
+is strict: a bad file is a :class:`~rths_design.exceptions.FileFormatError`
+naming the file, the key and the reason. Writing is atomic.
 
-Controllers (section 2)
------------------------
-load_controller        discrete StateSpace of a controller file
-read_controller        with kind, fs and the design record (ControllerFile)
-save_controller        write .json (or .mat), atomically
+System files, section 1 (``rths_design.io.systems``)
+----------------------------------------------------
+load_system                 plant or target of a .toml/.json/.mat file, as python-control objects
+read_system_file, SystemFile   everything the file holds, effects included
+read_plant_file             a file that must hold a plant or a physical model
+parse_system_document       validate an already-parsed document
+save_system                 write a plant, physical model and/or target, with [effects] (atomic)
+system_document             the document save_system writes
+SYSTEM_SUFFIXES             the file types of system files
 
-Expressions
------------
-parse_rational         rational expression in s -> (num, den); never eval
-ExpressionError
+Controllers, section 2 (``rths_design.io.controller``)
+------------------------------------------------------
+load_controller             discrete StateSpace of a controller file
+read_controller, ControllerFile   with kind, fs and the design record
+save_controller             write .json (or .mat), atomically
+CONTROLLER_FORMAT, CONTROLLER_VERSION   the format tag and version written
+
+Records, section 3 (``rths_design.io.records``)
+-----------------------------------------------
+read_record, write_record   measured records (CSV) as :class:`~rths_design.records.Record`
+write_frame                 a table of time histories (a simulation) as CSV
+MIN_ROWS                    the shortest record accepted
+
+Partitions, uncertainty sets, ground motions (``.partitions``, ``.uncertainty``, ``.ground_motion``)
+----------------------------------------------------------------------------------------------------
+read_partition, MAX_SWEEP_POINTS   partition files (section 6a); the longest sweep
+read_uncertainty            uncertainty files (section 7a): the robust design's plant set
+read_ground_motion          el-centro, a PEER .AT2 or a t, a_g CSV, by name or suffix
+el_centro, read_at2, read_ground_csv   the readers it picks from
+
+Expressions (``rths_design.io.expression``)
+-------------------------------------------
+parse_rational, ExpressionError   rational expression in s -> (num, den); never eval
+
+Output files (``rths_design.io``)
+---------------------------------
+write_json, atomic_write    JSON (finite numbers only); any text or bytes, written atomically
 """
 
-from .controller import (ControllerFile, controller_signal_names, load_controller, read_controller,
-                         save_controller)
+from ._files import atomic_write, write_json
+from .controller import (
+                      CONTROLLER_FORMAT,
+                      CONTROLLER_VERSION,
+                      ControllerFile,
+                      load_controller,
+                      read_controller,
+                      save_controller,
+)
 from .expression import ExpressionError, parse_rational
-from .systems import (SYSTEM_SUFFIXES, SystemFile, load_system, parse_system_document,
-                      read_system_file, save_system, system_document)
+from .ground_motion import el_centro, read_at2, read_ground_csv, read_ground_motion
+from .partitions import MAX_SWEEP_POINTS, read_partition
+from .records import MIN_ROWS, read_record, write_frame, write_record
+from .systems import (
+                      SYSTEM_SUFFIXES,
+                      SystemFile,
+                      load_system,
+                      parse_system_document,
+                      read_plant_file,
+                      read_system_file,
+                      save_system,
+                      system_document,
+)
+from .uncertainty import read_uncertainty
 
-__all__ = ["load_system", "read_system_file", "parse_system_document", "save_system",
-           "system_document", "SystemFile", "SYSTEM_SUFFIXES", "load_controller", "read_controller",
-           "save_controller", "ControllerFile", "controller_signal_names", "parse_rational",
-           "ExpressionError"]
+__all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "parse_system_document",
+           "save_system", "system_document", "SYSTEM_SUFFIXES", "load_controller", "read_controller",
+           "ControllerFile", "save_controller", "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "read_record",
+           "write_record", "write_frame", "MIN_ROWS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
+           "read_ground_motion", "el_centro", "read_at2", "read_ground_csv", "parse_rational", "ExpressionError",
+           "write_json", "atomic_write"]

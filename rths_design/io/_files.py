@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..exceptions import FileFormatError
 
-__all__ = ["read_bytes", "read_document", "atomic_write", "json_dumps", "MAX_FILE_BYTES"]
+__all__ = ["read_bytes", "decode", "read_document", "atomic_write", "json_dumps", "write_json", "MAX_FILE_BYTES"]
 
 #: Largest system or controller file accepted (bytes); larger ones are not plant files.
 MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -32,7 +32,7 @@ def read_bytes(path) -> bytes:
         raise FileFormatError(str(path), None, f"cannot be read: {exc.strerror or exc}") from None
 
 
-def _decode(path, data: bytes) -> str:
+def decode(path, data: bytes) -> str:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -61,7 +61,7 @@ def _reject_constant(path):
 def read_document(path, suffix: str | None = None) -> dict:
     """Parse a TOML or JSON file into a dict (JSON: duplicates and NaN/Infinity rejected)."""
     suffix = (suffix or Path(path).suffix).lower()
-    text = _decode(path, read_bytes(path))
+    text = decode(path, read_bytes(path))
     if suffix == ".toml":
         try:
             doc = tomllib.loads(text)
@@ -89,6 +89,30 @@ def atomic_write(path, data: bytes | str) -> None:
 
     A reader never sees a half-written file, and an error leaves any earlier
     file in place.
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination.
+    data : bytes or str
+        The content (text is written as UTF-8).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    FileFormatError
+        If the file cannot be written (naming it and the reason).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "note.txt")
+    >>> atomic_write(p, "x_m in inches\\n")
+    >>> open(p).read()
+    'x_m in inches\\n'
     """
     p = Path(path)
     if isinstance(data, str):
@@ -115,3 +139,29 @@ def atomic_write(path, data: bytes | str) -> None:
 def json_dumps(doc: dict) -> str:
     """JSON text with finite numbers only, two-space indented, newline-terminated."""
     return json.dumps(doc, indent=2, allow_nan=False) + "\n"
+
+
+def write_json(path, doc: dict) -> None:
+    """Write ``doc`` as JSON (finite numbers only), atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination.
+    doc : dict
+        JSON-serializable; NaN and infinity are refused.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import json, os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "out.json")
+    >>> write_json(p, {"limit_hz": 16.4})
+    >>> json.load(open(p))
+    {'limit_hz': 16.4}
+    """
+    atomic_write(path, json_dumps(doc))
+

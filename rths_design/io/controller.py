@@ -18,32 +18,17 @@ import control
 import numpy as np
 
 from ..exceptions import FileFormatError, InputError
+from ..signals import controller_signal_names
 from ._files import atomic_write, json_dumps, read_document
 from ._validate import Validator
 
 __all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller",
-           "controller_signal_names", "CONTROLLER_FORMAT", "CONTROLLER_VERSION"]
+           "CONTROLLER_FORMAT", "CONTROLLER_VERSION"]
 
 CONTROLLER_FORMAT = "rths-design.controller"
 CONTROLLER_VERSION = 1
 _KEYS = {"format", "version", "kind", "fs", "inputs", "outputs", "A", "B", "C", "D", "design",
          "description"}
-
-
-def controller_signal_names(n: int) -> tuple[list[str], list[str]]:
-    """Input and output names for ``n`` actuators (interfaces.md section 2).
-
-    Examples
-    --------
-    >>> controller_signal_names(1)
-    (['x_d', 'x_m'], ['x_c'])
-    >>> controller_signal_names(2)
-    (['x_d1', 'x_d2', 'x_m1', 'x_m2'], ['x_c1', 'x_c2'])
-    """
-    if n == 1:
-        return ["x_d", "x_m"], ["x_c"]
-    return ([f"x_d{i + 1}" for i in range(n)] + [f"x_m{i + 1}" for i in range(n)],
-            [f"x_c{i + 1}" for i in range(n)])
 
 
 @dataclass(frozen=True)
@@ -220,6 +205,7 @@ def save_controller(path, K: control.StateSpace, *, kind: str, fs: float, design
 
 def _write_mat(path, doc):
     import io
+
     import scipy.io
     out = {k: doc[k] for k in ("format", "kind")}
     out["version"] = float(doc["version"])

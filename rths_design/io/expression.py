@@ -48,8 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InputError
-from ..polynomial import (cancel_s_powers, is_zero, rational_add, rational_div,
-                          rational_mul, rational_pow, strip)
+from ..polynomial import cancel_s_powers, is_zero, rational_add, rational_div, rational_mul, rational_pow, strip
 
 __all__ = ["ExpressionError", "parse_rational", "MAX_EXPONENT", "MAX_DEGREE", "MAX_LENGTH"]
 

@@ -13,61 +13,17 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..exceptions import FileFormatError
-from ._files import _decode, atomic_write, read_bytes
+from ..records import Record
+from ._files import atomic_write, decode, read_bytes
 
-__all__ = ["Record", "read_record", "write_record", "MIN_ROWS"]
+__all__ = ["read_record", "write_record", "write_frame", "MIN_ROWS"]
 
 MIN_ROWS = 16
 _JITTER = 1e-6
-
-
-@dataclass(frozen=True)
-class Record:
-    """A measured (or simulated) test record.
-
-    Attributes
-    ----------
-    path : str
-    t : ndarray
-        Time (s), uniformly spaced.
-    columns : dict of str -> ndarray
-        Every column but ``t``.
-    """
-
-    path: str
-    t: np.ndarray
-    columns: dict = field(default_factory=dict)
-
-    @property
-    def fs(self) -> float:
-        """Sample rate (Hz)."""
-        return 1.0 / float(self.t[1] - self.t[0])
-
-    @property
-    def actuators(self) -> int:
-        """Number of actuators (``x_c`` or ``x_c1..x_cn``)."""
-        if "x_c" in self.columns:
-            return 1
-        return sum(1 for k in self.columns if k.startswith("x_c") and k[3:].isdigit())
-
-    def commands(self) -> np.ndarray:
-        """``(n, N)`` array of the commands."""
-        return self._stack("x_c")
-
-    def measured(self) -> np.ndarray:
-        """``(n, N)`` array of the measured displacements."""
-        return self._stack("x_m")
-
-    def _stack(self, prefix):
-        if prefix in self.columns:
-            return self.columns[prefix][None, :]
-        n = self.actuators
-        return np.vstack([self.columns[f"{prefix}{i + 1}"] for i in range(n)])
 
 
 def read_record(path) -> Record:
@@ -85,7 +41,7 @@ def read_record(path) -> Record:
     (1024.0, 1)
     """
     path = str(path)
-    text = _decode(path, read_bytes(path))
+    text = decode(path, read_bytes(path))
     rows = list(csv.reader(io.StringIO(text)))
     rows = [r for r in rows if r and any(c.strip() for c in r)]
     if not rows:
@@ -143,3 +99,30 @@ def write_record(path, t, columns: dict) -> None:
     arr = np.column_stack([t] + [np.asarray(columns[k], dtype=float) for k in columns])
     lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in arr]
     atomic_write(path, "\n".join(lines) + "\n")
+
+
+def write_frame(path, frame) -> None:
+    """Write a table of time histories (a :class:`pandas.DataFrame`, e.g. a simulation's
+    ``frame``) as CSV with a header row, 10 significant digits, atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination.
+    frame : pandas.DataFrame
+        Its columns, ``t`` first (the record format of docs/interfaces.md section 3).
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import pandas as pd
+    >>> p = os.path.join(tempfile.mkdtemp(), "run.csv")
+    >>> write_frame(p, pd.DataFrame({"t": [0.0, 0.5], "x_d": [0.0, 1.0 / 3]}))
+    >>> open(p).read().splitlines()
+    ['t,x_d', '0,0', '0.5,0.3333333333']
+    """
+    atomic_write(path, frame.to_csv(index=False, float_format="%.10g"))

@@ -28,15 +28,15 @@ import control
 import numpy as np
 
 from ..exceptions import FileFormatError, InputError, ParameterError
-from ..plants.actuator import (ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, ActuatorModel,
-                               NonlinearOptions)
+from ..plants.actuator import ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, ActuatorModel, NonlinearOptions
+from ..plants.effects import EFFECTS, effect_spec
 from ..polynomial import degree, is_zero, strip
 from . import _toml
 from ._files import atomic_write, json_dumps, read_document
 from ._validate import Validator, entry_key
 from .expression import ExpressionError, parse_rational
 
-__all__ = ["SystemFile", "read_system_file", "load_system", "parse_system_document",
+__all__ = ["SystemFile", "read_system_file", "read_plant_file", "load_system", "parse_system_document",
            "save_system", "system_document", "SYSTEM_SUFFIXES"]
 
 #: File types a system can be read from and written to.
@@ -63,8 +63,8 @@ class SystemFile:
     description, source, units : str or None
         Free text carried along.
     effects : dict
-        The ``[effects]`` table (diagnosis, interfaces.md section 1b): effect name ->
-        ``{parameter: value}``, validated against ``rths_design.diagnose.EFFECTS``.
+        The ``[effects]`` table (interfaces.md section 1b): effect name -> tuple of its
+        parameter values in the order of :data:`rths_design.plants.EFFECTS` (validated there).
     """
 
     path: str
@@ -275,17 +275,12 @@ def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:
 
 def _effects(ctx: Validator, table, physical: bool) -> dict:
     """``[effects]``: ``name = {param = value, ..}`` for effects of the diagnosis library."""
-    from ..diagnose.effects import EFFECTS, PHYSICAL_FLOW, PHYSICAL_FRICTION
     t = ctx.table(table, "effects")
     out = {}
     for name, params in t.items():
         if name not in EFFECTS:
             raise ctx.fail(f"effects.{name}", f"is not an effect of the library ({', '.join(EFFECTS)})")
-        spec = EFFECTS[name]
-        if physical and name == "coulomb_friction":
-            spec = PHYSICAL_FRICTION
-        if physical and name == "flow_saturation":
-            spec = PHYSICAL_FLOW
+        spec = effect_spec(name, physical)
         if spec.physical and not physical:
             raise ctx.fail(f"effects.{name}", "needs a physical model ([actuator], [specimen])")
         p = ctx.table(params, f"effects.{name}")
@@ -329,6 +324,41 @@ def read_system_file(path) -> SystemFile:
         raise FileFormatError(str(path), None,
                               f"has an unsupported type {suffix or '(none)'!r} (use .toml, .json or .mat)")
     return parse_system_document(doc, str(path))
+
+
+def read_plant_file(path, purpose: str = "") -> SystemFile:
+    """Read a system file that must hold a plant (``[plant]``) or a physical model (``[actuator]``).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml``, ``.json`` or ``.mat`` system file.
+    purpose : str
+        What the plant is for, appended to the message (e.g. ``"to design for"``).
+
+    Returns
+    -------
+    SystemFile
+
+    Raises
+    ------
+    InputError
+        If the file holds only a ``[target]``, or cannot be read.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "target.toml")
+    >>> _ = open(path, "w").write('[target]\\nexpr = "60/s"\\n')
+    >>> read_plant_file(path, "to design for")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.InputError: ...target.toml: holds no [plant] or [actuator] to design for
+    """
+    f = read_system_file(path)
+    if f.plant is None and f.actuator is None:
+        raise InputError(f"{path}: holds no [plant] or [actuator]" + (f" {purpose}" if purpose else ""))
+    return f
 
 
 def load_system(path, which: str = "plant") -> control.LTI:
@@ -402,7 +432,27 @@ def _lti_table(sys: control.LTI, default_io: tuple[str, str]) -> dict:
     return table
 
 
-def system_document(plant=None, *, target=None, description=None, source=None, units=None) -> dict:
+def _effects_table(effects: dict, physical: bool) -> dict:
+    """``{name: parameters}`` (tuples in the registry's order, or dicts) as the ``[effects]`` table."""
+    table = {}
+    for name, params in effects.items():
+        if name not in EFFECTS:
+            raise InputError(f"effects: {name!r} is not an effect of the library ({', '.join(EFFECTS)})")
+        spec = effect_spec(name, physical)
+        if isinstance(params, dict):
+            if set(params) != set(spec.params):
+                raise InputError(f"effects: {name} takes the parameters {', '.join(spec.params)}")
+            values = [params[k] for k in spec.params]
+        else:
+            values = list(np.atleast_1d(np.asarray(params, dtype=float)))
+            if len(values) != len(spec.params):
+                raise InputError(f"effects: {name} takes {len(spec.params)} parameter(s) {spec.params}")
+        table[name] = {k: float(v) for k, v in zip(spec.params, values)}
+    return table
+
+
+def system_document(plant=None, *, target=None, description=None, source=None, units=None,
+                    effects: dict | None = None) -> dict:
     """The document (dict) that :func:`save_system` writes; see it for parameters."""
     doc: dict = {}
     for k, v in (("description", description), ("source", source), ("units", units)):
@@ -424,10 +474,13 @@ def system_document(plant=None, *, target=None, description=None, source=None, u
         doc["target"] = _lti_table(target, ("u", "y"))
     if "plant" not in doc and "actuator" not in doc and "target" not in doc:
         raise InputError("nothing to write: give a plant, an ActuatorModel or a target")
+    if effects:
+        doc["effects"] = _effects_table(effects, isinstance(plant, ActuatorModel))
     return doc
 
 
-def save_system(path, plant=None, *, target=None, description=None, source=None, units=None) -> None:
+def save_system(path, plant=None, *, target=None, description=None, source=None, units=None,
+                effects: dict | None = None, header: str | None = None) -> None:
     """Write a system file; the type follows the suffix (``.toml``, ``.json``, ``.mat``).
 
     Parameters
@@ -440,6 +493,16 @@ def save_system(path, plant=None, *, target=None, description=None, source=None,
         A target loop shape ``Gd``.
     description, source, units : str, optional
         Free text kept in the file (not in ``.mat`` files).
+    effects : dict, optional
+        The ``[effects]`` table (docs/interfaces.md section 1b): effect name -> parameters, as a
+        tuple in the registry's order (:data:`rths_design.plants.EFFECTS`) or a dict. A ``.mat``
+        file cannot hold them (refused).
+    header : str, optional
+        First comment line of a ``.toml`` file (default "written by rths-design").
+
+    Returns
+    -------
+    None
 
     Examples
     --------
@@ -451,10 +514,14 @@ def save_system(path, plant=None, *, target=None, description=None, source=None,
     True
     """
     suffix = Path(path).suffix.lower()
-    doc = system_document(plant, target=target, description=description, source=source, units=units)
+    doc = system_document(plant, target=target, description=description, source=source, units=units,
+                          effects=effects)
+    if suffix == ".mat" and "effects" in doc:
+        raise InputError(f"{path}: a .mat file cannot hold the model's [effects]; write .toml or .json")
     if suffix == ".toml":
-        header = "\n".join(f"{k}: {doc[k]}" for k in _TEXT_KEYS if k in doc and "\n" not in doc[k]) or None
-        atomic_write(path, _toml.dumps(doc, header="written by rths-design" + ("\n" + header if header else "")))
+        text = "\n".join(f"{k}: {doc[k]}" for k in _TEXT_KEYS if k in doc and "\n" not in doc[k]) or None
+        first = header or "written by rths-design"
+        atomic_write(path, _toml.dumps(doc, header=first + ("\n" + text if text else "")))
     elif suffix == ".json":
         atomic_write(path, json_dumps(doc))
     elif suffix == ".mat":

@@ -1,7 +1,7 @@
 """One call that predicts an RTHS test before it runs: what ``rths-design analyze`` prints.
 
 For a plant, a controller (continuous, discrete, or loaded from a controller
-file) and a :class:`~rths_design.rths.partition_file.PartitionSpec`:
+file) and a :class:`~rths_design.rths.PartitionSpec`:
 
 - each shown partition: reference modes and damping, stability by the sampled
   and the continuous analyses, E_SS of eq. (7.1) and ``delta_t_max`` (SDOF);
@@ -22,8 +22,7 @@ from ..exceptions import InputError, NumericalError, ParameterError
 from ..lti import frequency_response
 from .continuous import TIMING as CONTINUOUS_TIMING
 from .continuous import system_error
-from .partition import Partition
-from .partition_file import PartitionSpec
+from .partition import Partition, PartitionSpec
 from .sampled import TIMING as SAMPLED_TIMING
 from .sampled import sampled_rths_loop
 from .sensitivity import max_allowable_delay
@@ -58,6 +57,44 @@ class Analysis:
     def as_dict(self) -> dict:
         return {"shown": self.shown, "sweeps": {k: v.as_dict() for k, v in self.sweeps.items()},
                 "e_ss_sweep": self.e_ss_sweep, "timing": self.timing}
+
+    def report_lines(self) -> list:
+        """The lines ``rths-design analyze`` prints: timing, each shown partition, each limit."""
+        lines = [f"  timing: {text}" for text in self.timing.values()]
+        for rec in self.shown:
+            if "frequencies_hz" not in rec:
+                lines.append(f"  {rec['label']}: {rec['note']}")
+                continue
+            modes = ", ".join(f"{x:.3g}" for x in rec["frequencies_hz"])
+            parts = [f"  {rec['label']}: reference modes {modes} Hz"]
+            for m in self.timing:
+                v = rec.get(m)
+                if v is None:
+                    continue
+                if v["stable"] is None:
+                    parts.append(f"{m}: n/a ({v['note']})")
+                elif m == "sampled":
+                    parts.append(f"sampled {'stable' if v['stable'] else 'UNSTABLE'} "
+                                 f"(spectral radius {v['spectral_radius']:.6f})")
+                else:
+                    parts.append(f"continuous {'stable' if v['stable'] else 'UNSTABLE'}"
+                                 + ("" if v["stable"] else f" ({v['unstable_poles']} RHP poles)"))
+            if "max_allowable_delay_s" in rec:
+                parts.append(f"delta_t_max {rec['max_allowable_delay_s'] * 1e3:.3g} ms")
+            for key, lab in (("e_ss", "E_SS"), ("e_ss_sampled", "E_SS sampled")):
+                if key in rec:
+                    parts.append(f"{lab} {rec[key]:.3g}")
+            lines.append("; ".join(parts))
+        for m, sw in self.sweeps.items():
+            if sw.limit is None:
+                lines.append(f"  {m} limit over {sw.parameter}: unstable already at {sw.values[0]:g}")
+            elif sw.first_unstable is None:
+                lines.append(f"  {m} limit over {sw.parameter}: stable over the whole sweep "
+                             f"({sw.values[0]:g} to {sw.values[-1]:g})")
+            else:
+                lines.append(f"  {m} limit over {sw.parameter}: stable to {sw.limit:.4g}, unstable from "
+                             f"{sw.first_unstable:.4g}")
+        return lines
 
 
 def sampled_response(partition: Partition, plant, controller, f_hz, *, integrator="cr",

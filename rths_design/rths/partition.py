@@ -14,13 +14,15 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 import scipy.linalg
 
 from ..exceptions import ParameterError
 
-__all__ = ["Partition", "TABLE_7_1", "EQ_8_9_LB_PER_IN", "KG_PER_LB_S2_PER_IN", "rayleigh"]
+__all__ = ["Partition", "PartitionFamily", "PartitionSpec", "TABLE_7_1", "TABLE_8_3_KG", "EQ_8_9_LB_PER_IN",
+           "KG_PER_LB_S2_PER_IN", "rayleigh"]
 
 #: 1 lb-s^2/in in kg (4.448222 N / 0.0254 m per s^2).
 KG_PER_LB_S2_PER_IN = 4.4482216152605 / 0.0254
@@ -141,8 +143,8 @@ class Partition:
         return cls(Mn, Cn, Kn, Me, Ce, Ke, label=label)
 
     @classmethod
-    def table_7_1(cls, frequency_hz: float, *, Me: float = 8.55e-2, Ke: float = 8.6e3,
-                  Ce: float = 5.42, stiffness_ratio: float = 0.01, damping_ratio: float = 0.02,
+    def table_7_1(cls, frequency_hz: float, *, Me: float = TABLE_7_1["Me"], Ke: float = TABLE_7_1["Ke"],
+                  Ce: float = TABLE_7_1["Ce"], stiffness_ratio: float = 0.01, damping_ratio: float = 0.02,
                   subtract_experimental: bool = True) -> "Partition":
         """The seed's worst-case test matrix (Table 7.1) at a reference frequency.
 
@@ -203,3 +205,56 @@ def _positive(name, value):
             or value <= 0:
         raise ParameterError(name, f"must be a positive number, got {value!r}")
     return float(value)
+
+
+@dataclass(frozen=True)
+class PartitionSpec:
+    """What a partition file asks for.
+
+    Attributes
+    ----------
+    path : str
+    family : str
+    parameter : str
+        The swept quantity with its unit ("reference frequency (Hz)", "mass per floor (kg)").
+    member : callable or None
+        ``value -> Partition`` for the family (None for an explicit partition).
+    sweep : ndarray
+        Values of the stability-limit search (may be empty).
+    shown : tuple of (str, Partition)
+        Partitions to report in detail.
+    """
+
+    path: str
+    family: str
+    parameter: str
+    member: "Callable[[float], Partition] | None"
+    sweep: np.ndarray
+    shown: tuple
+
+
+class PartitionFamily:
+    """``value -> Partition`` for a named family with fixed options (picklable, for executors).
+
+    Examples
+    --------
+    >>> fam = PartitionFamily("two_floor", {})
+    >>> fam(2000.0).dofs, fam.parameter
+    (2, 'mass per floor (kg)')
+    """
+
+    PARAMETERS = {"table_7_1": "reference frequency (Hz)", "two_floor": "mass per floor (kg)"}
+
+    def __init__(self, name: str, options: dict | None = None):
+        if name not in self.PARAMETERS:
+            raise ParameterError("family", f"must be one of {sorted(self.PARAMETERS)}, got {name!r}")
+        self.name, self.options = name, dict(options or {})
+        self.parameter = self.PARAMETERS[name]
+
+    def __call__(self, value: float) -> Partition:
+        if self.name == "table_7_1":
+            return Partition.table_7_1(value, **self.options)
+        return Partition.two_floor(value, value, **self.options)
+
+    def __repr__(self) -> str:
+        return f"PartitionFamily({self.name!r}, {self.options!r})"

@@ -35,7 +35,8 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..synthesis.discretize import check_rate
+from ..synthesis.discretize import zoh
+from ..validation import check_rate
 from .partition import Partition
 
 __all__ = ["sampled_rths_loop", "SampledLoop", "cr_parameters", "spectral_radius", "TIMING"]
@@ -108,7 +109,7 @@ class SampledLoop:
             raise ParameterError("delay_samples", f"must be an integer 0-1000, got {delay_samples!r}")
         self.n, self.integrator, self.delay = n, integrator, int(delay_samples)
         self.Kc = _as_discrete_controller(controller, self.fs, n)
-        Pz = control.sample_system(P, self.T, method="zoh")
+        Pz = zoh(P, self.fs)
         self.A, self.B, self.Cp = P.A, P.B, P.C
         self.PzA, self.PzB = Pz.A, Pz.B
         # plant output and its first two derivatives at kT- (command held over the last step)

@@ -1,25 +1,33 @@
-"""Time-domain RTHS simulation (seed Ch. 7-9).
+"""Time-domain RTHS simulation and tracking tests (seed Ch. 5-9).
 
-Ground motions (``rths_design.simulate.ground_motion``)
--------------------------------------------------------
-GroundMotion, el_centro, read_at2, read_ground_csv   in/s^2; scaling, resampling
+Ground motions (``rths_design.simulate.ground_motion``; the readers are in ``rths_design.io``)
+---------------------------------------------------------------------------------------------
+GroundMotion, G_IN_S2                 a_g in in/s^2, scaling and resampling; 1 g in in/s^2
 
-The loop (``rths_design.simulate.loop``)
-----------------------------------------
-simulate_rths, RthsResult, metrics                    linear or tick back end; E_T, E_RTHS, J1-J9
-simulate_command                                      a tracking test (chirp) through the same tick loop
-ring_down                                             time-domain stability verdict (free-vibration tail)
+The RTHS loop (``rths_design.simulate.loop``)
+---------------------------------------------
+simulate_rths, RthsResult             linear, linear+damper or tick back end; E_T, E_RTHS, J1-J9
+metrics                               the indices of one degree of freedom
+reference_response_time               the reference structure for a ground motion
+ring_down                             time-domain stability verdict (free-vibration tail)
 
-Semi-active control (``rths_design.simulate.semiactive``)
----------------------------------------------------------
-ClippedOptimalLQG, semi_active_phase_one              eqs. 9.6-9.15; Sec. 9.3 Phase I
-semi_active_rths, PhaseResult                         Sec. 9.3 Phases II and III (Tables 9.3, 9.4)
+Tracking tests (``rths_design.simulate.tracking``)
+--------------------------------------------------
+simulate_tracking, TrackingResult     a prescribed x_d (the seed's chirp) and its E_T (eq. 6.15)
+
+Semi-active control, seed Ch. 9 (``rths_design.simulate.semiactive``, ``.phases``)
+----------------------------------------------------------------------------------
+ClippedOptimalLQG, clipped_optimal    eqs. (9.6)-(9.15)
+semi_active_phase_one, PhaseOneResult Sec. 9.3 Phase I (everything numerical)
+semi_active_rths, PhaseResult         Sec. 9.3 Phases II and III (Tables 9.3, 9.4)
 """
 
-from .ground_motion import G_IN_S2, GroundMotion, el_centro, read_at2, read_ground_csv
-from .loop import RthsResult, metrics, reference_response_time, ring_down, simulate_command, simulate_rths
-from .semiactive import ClippedOptimalLQG, PhaseOneResult, PhaseResult, semi_active_phase_one, semi_active_rths
+from .ground_motion import G_IN_S2, GroundMotion
+from .loop import RthsResult, metrics, reference_response_time, ring_down, simulate_rths
+from .phases import PhaseResult, semi_active_rths
+from .semiactive import ClippedOptimalLQG, PhaseOneResult, clipped_optimal, semi_active_phase_one
+from .tracking import TrackingResult, simulate_tracking
 
-__all__ = ["GroundMotion", "el_centro", "read_at2", "read_ground_csv", "G_IN_S2", "simulate_rths", "simulate_command",
-           "RthsResult", "metrics", "reference_response_time", "ring_down", "ClippedOptimalLQG",
-           "PhaseOneResult", "semi_active_phase_one", "PhaseResult", "semi_active_rths"]
+__all__ = ["GroundMotion", "G_IN_S2", "simulate_rths", "RthsResult", "metrics", "reference_response_time",
+           "ring_down", "simulate_tracking", "TrackingResult", "ClippedOptimalLQG", "clipped_optimal",
+           "semi_active_phase_one", "PhaseOneResult", "semi_active_rths", "PhaseResult"]

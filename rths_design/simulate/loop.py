@@ -38,19 +38,23 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 import pandas as pd
-import scipy.linalg
 import scipy.signal
 from numba import njit
 
 from ..compensators.base import Controller, LinearController
 from ..exceptions import ParameterError, SimulationDiverged
-from ..plants.mr_damper import DamperState, _bw_advance, _bw_force
 from ..lti import dlsim as _dlsim
+from ..lti import zoh_matrices
+from ..plants.actuator import ActuatorModel
+from ..plants.actuator_nonlinear import NonlinearActuator
+from ..plants.mr_damper import DamperState, _bw_advance, _bw_force
 from ..rths.partition import Partition
-from ..rths.sampled import cr_parameters, sampled_rths_loop
+from ..rths.sampled import SampledLoop, cr_parameters, sampled_rths_loop
+from ..synthesis.discretize import zoh
 from .ground_motion import GroundMotion
+from .semiactive import clipped_optimal
 
-__all__ = ["RthsResult", "simulate_rths", "simulate_command", "metrics", "reference_response_time", "ring_down"]
+__all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
 
 
 @dataclass(frozen=True)
@@ -71,9 +75,6 @@ class RthsResult:
     metrics: dict = field(default_factory=dict)
     backend: str = ""
 
-    def to_csv(self, path) -> None:
-        from ..io._files import atomic_write
-        atomic_write(path, self.frame.to_csv(index=False, float_format="%.10g"))
 
 
 def reference_response_time(p: Partition, motion: GroundMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -82,9 +83,7 @@ def reference_response_time(p: Partition, motion: GroundMotion) -> tuple[np.ndar
     Mi = np.linalg.inv(p.Mt)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ p.Kt, -Mi @ p.Ct]])
     B = np.vstack([np.zeros((n, 1)), -np.ones((n, 1))])
-    dt = motion.dt
-    E = scipy.linalg.expm(np.block([[A, B], [np.zeros((1, 2 * n + 1))]]) * dt)
-    Ad, Bd = E[:2 * n, :2 * n], E[:2 * n, 2 * n:]
+    Ad, Bd = zoh_matrices(A, B, motion.dt)
     X = _dlsim(Ad, Bd, np.eye(2 * n), np.zeros((2 * n, 1)), motion.a_g[None, :])
     x, v = X[:n], X[n:]
     acc = -Mi @ (p.Kt @ x + p.Ct @ v) - motion.a_g[None, :]
@@ -193,7 +192,6 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     ctrl = _as_controller(controller, fs)
     gm = motion.resample(fs) if abs(motion.dt - 1.0 / fs) > 1e-9 / fs else motion
     n = partition.dofs
-    from ..plants.actuator import ActuatorModel
     linear_ok = (isinstance(ctrl, LinearController) and noise_xm == 0 and noise_fm == 0 and quantization is None
                  and saturation is None and damper is None and springs is None and actuated is None
                  and semi_active is None and not isinstance(plant, ActuatorModel))
@@ -280,7 +278,7 @@ def _damper_kernel(Phi, forced, g1, cx, cv, pv, volts, T, sub, a_g, Ca, dag, daf
                 y[i] = acc[i] + a_g[k]
             y[acc.size] = f
             f_d = -(Kg @ ze)
-            volts = v_max if (f_d - f) * f > 0 else 0.0              # eq. 9.15
+            volts = clipped_optimal(f_d, f, v_max)                   # eq. 9.15
             ze = Ad @ ze + Bd @ y
         Z[k] = z
         Fd[k] = f
@@ -299,8 +297,6 @@ def _damper_loop(p, plant, ctrl, gm, integrator, delay, damper, volts, limit, se
     the outputs are formed at the end in one product. The whole loop, with the clipped-optimal
     LQG when ``semi_active`` is given, is one compiled kernel (numba).
     """
-    from ..rths.sampled import SampledLoop
-
     n = p.dofs
     T = gm.dt
     Phi, Gam, Cout, Dout = SampledLoop(plant, ctrl.K, 1.0 / T, integrator=integrator, delay_samples=delay,
@@ -342,9 +338,6 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
     ``prescribed`` (``n x N``) replaces the numerical substructure: ``x_d[k]`` is given (a tracking
     test through the same actuator, specimen, noise, quantization, saturation and delay path).
     """
-    from ..plants.actuator import ActuatorModel
-    from ..plants.actuator_nonlinear import NonlinearActuator
-
     nn = p.dofs
     T = gm.dt
     idx = list(range(nn)) if actuated is None else [int(i) for i in actuated]
@@ -370,7 +363,7 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             raise ParameterError("plant", f"must be strictly proper and {n} x {n} (one per actuated DOF)")
     if semi_active is not None and damper is None:
         raise ParameterError("semi_active", "needs a damper")
-    Pz = control.sample_system(P, T, method="zoh")
+    Pz = zoh(P, 1.0 / T)
     A, B, C = P.A, P.B, P.C
     Ad, Bd = Pz.A, Pz.B
     rng = np.random.default_rng(seed)
@@ -473,54 +466,6 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
         u_prev = applied
         x, v = xn, vn
     return out_xd, out_xc, out_xm, out_fm, out_v
-
-
-def simulate_command(plant, controller, t, x_d, *, specimen: Partition | None = None, noise_xm: float = 0.0,
-                     seed: int = 0, quantization: float | None = None, saturation: float | None = None,
-                     delay_samples: int = 0, divergence_factor: float = 1e6) -> RthsResult:
-    """A tracking test through the tick loop: the command ``x_d`` (``t`` at the controller's rate)
-    replaces the numerical substructure; everything else is :func:`simulate_rths`'s path.
-
-    The chirp tracking errors of the compensators (seed Tables 6.1-6.3) come out of this loop
-    identical to :func:`~rths_design.compensators.tracking.simulate_tracking` (same timing:
-    ``x_d[k]`` and ``x_m[k]`` in, ``x_c[k]`` held), and with noise, quantization, saturation,
-    loop delay or the physical actuator model, which that routine does not have.
-
-    Parameters
-    ----------
-    plant, controller
-        As for :func:`simulate_rths` (SISO or MIMO; ``x_d`` is ``n x N`` for ``n`` actuators).
-    specimen : Partition, optional
-        Its experimental part is the specimen whose force ``f_m`` is reported (default none).
-
-    Returns
-    -------
-    RthsResult
-        ``frame`` with ``t, x_d, x_c, x_m, f_m`` (suffixes for MIMO); ``metrics[dofI]["E_T"]``.
-    """
-    t = np.asarray(t, dtype=float)
-    X = np.atleast_2d(np.asarray(x_d, dtype=float))
-    if t.ndim != 1 or t.size < 2 or X.shape[1] != t.size or not np.all(np.isfinite(X)):
-        raise ParameterError("x_d", "must be finite and match the time vector (n x N)")
-    n = X.shape[0]
-    fs_c = controller.fs if isinstance(controller, Controller) else 1.0 / control.ss(controller).dt
-    if not np.allclose(np.diff(t), 1.0 / fs_c, rtol=1e-6):
-        raise ParameterError("t", f"must be sampled at the controller's rate {fs_c:g} Hz")
-    ctrl = _as_controller(controller, fs_c)
-    if specimen is None:
-        z = np.zeros((n, n))
-        specimen = Partition(np.eye(n), z, np.eye(n), z, z, z, label="no specimen")
-    gm = GroundMotion(t, np.zeros_like(t), "none")
-    limit = divergence_factor * max(np.max(np.abs(X)), 1e-12)
-    _, xc, xm, fm, _ = _tick(specimen, plant, ctrl, gm, "cr", delay_samples, noise_xm, 0.0, seed, quantization,
-                             saturation, None, 0.0, limit, prescribed=X)
-    suffix = [""] if n == 1 else [str(i + 1) for i in range(n)]
-    cols = {"t": t}
-    for i, sfx in enumerate(suffix):
-        cols.update({f"x_d{sfx}": X[i], f"x_c{sfx}": xc[i], f"x_m{sfx}": xm[i], f"f_m{sfx}": fm[i]})
-    met = {f"dof{i + 1}": {"E_T": _nrms(X[i] - xm[i], X[i]), "J1": _delay_ms(X[i], xm[i], t[1] - t[0]),
-                           "J3": _npeak(X[i] - xm[i], X[i])} for i in range(n)}
-    return RthsResult(frame=pd.DataFrame(cols), metrics=met, backend="tick")
 
 
 def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, tail_s: float = 20.0,

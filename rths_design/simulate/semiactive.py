@@ -21,15 +21,46 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
 import numpy as np
-import scipy.linalg
+from numba import njit
 
 from ..exceptions import ParameterError, SimulationDiverged
+from ..lti import zoh_matrices
 from ..plants.mr_damper import BoucWenParameters, DamperState
+from ..riccati import care
 from .ground_motion import GroundMotion
 
-__all__ = ["ClippedOptimalLQG", "PhaseOneResult", "semi_active_phase_one", "PhaseResult", "semi_active_rths"]
+__all__ = ["ClippedOptimalLQG", "clipped_optimal", "PhaseOneResult", "semi_active_phase_one"]
+
+
+@njit(cache=True)
+def clipped_optimal(f_d: float, f_m: float, v_max: float) -> float:
+    """The clipped-optimal voltage law of seed eq. (9.15) (Dyke 1996): ``v_max H((f_d - f_m) f_m)``.
+
+    The one implementation of the law: :class:`ClippedOptimalLQG` and the compiled damper loop
+    of :func:`~rths_design.simulate.simulate_rths` both call it (compiled, so callable from
+    Python and from numba kernels).
+
+    Parameters
+    ----------
+    f_d : float
+        Desired damper force (lbf).
+    f_m : float
+        Measured damper force (lbf).
+    v_max : float
+        Saturating voltage (V).
+
+    Returns
+    -------
+    float
+        ``v_max`` when the damper should push harder toward ``f_d``, else 0.
+
+    Examples
+    --------
+    >>> clipped_optimal(100.0, 40.0, 3.0), clipped_optimal(10.0, 40.0, 3.0)
+    (3.0, 0.0)
+    """
+    return v_max if (f_d - f_m) * f_m > 0 else 0.0
 
 
 def _structure(M, C, K):
@@ -83,17 +114,15 @@ class ClippedOptimalLQG:
                 raise ParameterError(name, f"must be a positive number, got {v!r}")
         Qz = np.zeros((2 * n, 2 * n))
         Qz[:n, :n] = self.q * np.eye(n)
-        P = scipy.linalg.solve_continuous_are(A, Bf, Qz, np.array([[self.r]]))
+        P, _ = care(A, Bf, Qz, np.array([[self.r]]), "LQR Riccati equation (eq. 9.10)")
         self.Kgain = (Bf.T @ P) / self.r                       # f = -K z  (eq. 9.10)
         W = np.eye(n)
         U = np.array([[self.gamma]])
-        S = scipy.linalg.solve_continuous_are(A.T, Cy.T, G @ U @ G.T, W)
+        S, _ = care(A.T, Cy.T, G @ U @ G.T, W, "Kalman filter Riccati equation (eq. 9.14)")
         L = S @ Cy.T @ np.linalg.inv(W)                        # eq. 9.13
         Ae = A - L @ Cy
         Be = np.hstack([L, Bf - L @ Dy])                       # inputs [y_m, f_m] (eq. 9.12)
-        est = control.sample_system(control.ss(Ae, Be, np.eye(2 * n), np.zeros((2 * n, n + 1))),
-                                    1.0 / self.fs, method="zoh")
-        self._Ad, self._Bd = est.A, est.B
+        self._Ad, self._Bd = zoh_matrices(Ae, Be, 1.0 / self.fs)
         self.n = n
         self.reset()
 
@@ -103,7 +132,7 @@ class ClippedOptimalLQG:
     def step(self, acc, f_m: float) -> float:
         """Voltage for measured absolute accelerations ``acc`` and damper force ``f_m``."""
         f_d = float(-(self.Kgain @ self.z)[0])
-        volts = self.v_max if (f_d - f_m) * f_m > 0 else 0.0        # eq. 9.15
+        volts = clipped_optimal(f_d, float(f_m), self.v_max)
         self.z = self._Ad @ self.z + self._Bd @ np.concatenate([np.atleast_1d(acc), [f_m]])
         return volts
 
@@ -133,9 +162,7 @@ def semi_active_phase_one(M, C, K, damper: BoucWenParameters, motion: GroundMoti
     A, Bf, G, Cy, Dy, n = _structure(M, C, K)
     gm = motion.resample(fs)
     dt = 1.0 / fs
-    Bfull = np.hstack([G, Bf])
-    E = scipy.linalg.expm(np.block([[A, Bfull], [np.zeros((2, 2 * n + 2))]]) * dt)
-    Ad, Bd = E[:2 * n, :2 * n], E[:2 * n, 2 * n:]
+    Ad, Bd = zoh_matrices(A, np.hstack([G, Bf]), dt)
     ctrl = controller or ClippedOptimalLQG(M, C, K, fs)
     ctrl.reset()
     N = gm.t.size
@@ -160,90 +187,3 @@ def semi_active_phase_one(M, C, K, damper: BoucWenParameters, motion: GroundMoti
         if not np.all(np.isfinite(z)):
             raise SimulationDiverged(float(gm.t[k]), "the controlled structure diverged")
     return PhaseOneResult(t=gm.t, x_controlled=xc, x_uncontrolled=xu, volts=volts_h, force=force_h)
-
-
-@dataclass(frozen=True)
-class PhaseResult:
-    """One hybrid phase of seed Sec. 9.3 against Phase I (the all-numerical reference).
-
-    ``rths`` is the loop's result; ``phase_one`` the Phase I run with the same structure, damper,
-    LQG and ground motion, whose controlled displacements are the reference of the RTHS errors
-    (seed Table 9.3: "Phase I displacement responses are herein used as the reference") and whose
-    uncontrolled displacements are the denominators of the mitigation ratios (Table 9.4).
-    """
-
-    phase: int
-    rths: object
-    phase_one: PhaseOneResult
-    actuated: tuple
-
-    def _x(self) -> np.ndarray:
-        n = self.phase_one.x_controlled.shape[0]
-        f = self.rths.frame
-        return np.vstack([f[f"x_d{'' if n == 1 else i + 1}"].to_numpy() for i in range(n)])
-
-    def rms_ratio(self) -> np.ndarray:
-        """RMS of each floor's hybrid displacement over the uncontrolled one (Table 9.4)."""
-        return np.sqrt(np.mean(self._x() ** 2, axis=1) / np.mean(self.phase_one.x_uncontrolled ** 2, axis=1))
-
-    def peak_ratio(self) -> np.ndarray:
-        return np.max(np.abs(self._x()), axis=1) / np.max(np.abs(self.phase_one.x_uncontrolled), axis=1)
-
-    def e_rths(self) -> np.ndarray:
-        """Normalized RMS of (Phase I - hybrid) floor displacement, percent (Table 9.3)."""
-        ref = self.phase_one.x_controlled
-        return 100 * np.sqrt(np.mean((ref - self._x()) ** 2, axis=1) / np.mean(ref ** 2, axis=1))
-
-    def e_tracking(self) -> np.ndarray:
-        """``E_T`` of each actuator, percent (Table 9.3)."""
-        return np.array([self.rths.metrics[f"dof{i + 1}"]["E_T"] for i in self.actuated])
-
-
-def semi_active_rths(structure, phase: int, plant, controller, damper: BoucWenParameters, motion: GroundMotion,
-                     *, lqg: ClippedOptimalLQG | None = None, **options) -> PhaseResult:
-    """Seed Sec. 9.3, Phase II or III: the MR damper (and in Phase III the frame) tested physically.
-
-    Parameters
-    ----------
-    structure : Partition
-        The reference structure with its Ch. 8 split (e.g. ``Partition.table_8_3(c)``): its
-        totals are the structure of Phases I and II; its split is used as is in Phase III.
-    phase : {2, 3}
-        2: the whole structure numerical, the damper the only physical part, driven by one
-        actuator at floor 1 (``plant`` SISO, e.g. ``G_off`` of eq. 9.5). 3: the frame and the
-        damper physical, one actuator per floor (``plant`` ``n x n``).
-    plant, controller
-        As for :func:`~rths_design.simulate.simulate_rths`.
-    lqg : ClippedOptimalLQG, optional
-        Default: designed on the structure's totals at the controller's rate.
-    **options
-        Passed to :func:`~rths_design.simulate.simulate_rths` (noise, delay, ...).
-
-    Notes
-    -----
-    **Decision** for Phase III: the seed identifies the two-actuator plant with the damper
-    installed (Fig. 9.12) but does not print it; pass the plant you have (the study uses eq. 8.4
-    and says so).
-    """
-    from ..rths.partition import Partition
-    from .loop import simulate_rths
-
-    if not isinstance(structure, Partition):
-        raise ParameterError("structure", "expected a Partition")
-    if phase not in (2, 3):
-        raise ParameterError("phase", f"must be 2 or 3, got {phase!r}")
-    p = structure
-    if phase == 2:
-        z = np.zeros_like(p.Mt)
-        part = Partition(p.Mt, p.Ct, p.Kt, z, z, z, label=f"{p.label} Phase II".strip())
-        actuated = (0,)
-    else:
-        part = p
-        actuated = tuple(range(p.dofs))
-    fs = controller.fs if hasattr(controller, "fs") and not isinstance(controller, control.LTI) \
-        else 1.0 / control.ss(controller).dt
-    ctrl = lqg or ClippedOptimalLQG(p.Mt, p.Ct, p.Kt, fs)
-    one = semi_active_phase_one(p.Mt, p.Ct, p.Kt, damper, motion, fs=fs, controller=ctrl)
-    r = simulate_rths(part, plant, controller, motion, damper=damper, semi_active=ctrl,
-                      actuated=None if phase == 3 else list(actuated), **options)
-    return PhaseResult(phase=phase, rths=r, phase_one=one, actuated=actuated)

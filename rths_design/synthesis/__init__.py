@@ -1,37 +1,54 @@
-"""Controller synthesis: H-infinity loop shaping (SISO and MIMO).
+"""Controller synthesis: H-infinity loop shaping (SISO and MIMO) and the exportable compensators (seed Ch. 1, 6, 8).
 
 Normalized coprime factors (``rths_design.synthesis.ncf``)
 -----------------------------------------------------------
-ncfsyn, NcfResult            McFarlane-Glover controller, seed eqs. (6.3)-(6.11)
-ncf_factors                  normalized LCF, Riccati solutions, gamma_min (eq. 6.7)
-ncf_margin, four_block       achieved NCF stability margin b(G, K)
+ncfsyn, NcfResult                  McFarlane-Glover controller, seed eqs. (6.3)-(6.11)
+ncf_factors                        normalized LCF, Riccati solutions, gamma_min (eq. 6.7)
+NormalizedCoprimeFactors           its result
+ncf_margin, four_block             achieved NCF stability margin b(G, K)
 
 Loop shaping for tracking (``rths_design.synthesis.loopshape``)
 ----------------------------------------------------------------
-loopshape, LoopShapingDesign  the verified Sec. 6.2 design, exported at fs
-seed_target, butterworth      target loop eq. (6.16)/(8.5), feedback filter Fs
-target_loop, lowpass2         the same shapes with every corner free (robust-design knobs)
-inverse_precompensator        W with G W = Gd R (exact inverse with roll-off)
+loopshape, LoopShapingDesign       the verified Sec. 6.2 design, exported at fs
+seed_target, butterworth           target loop eq. (6.16)/(8.5), feedback filter Fs
+target_loop, lowpass2              the same shapes with every corner free (robust-design knobs)
+DEFAULT_ROLLOFF_HZ                 the pre-compensator roll-off default
+DEFAULT_FILTER_CUTOFF_HZ           the feedback filter default
 
-RTHS-aware robust design (``rths_design.synthesis.robust``)
-------------------------------------------------------------
-optimize_design, RobustDesign  search the knobs for the predicted RTHS limit over a plant set
-rths_problem, RobustDesignProblem, Scenario, DesignConstraints, evaluate, knob_sensitivity
+Pre-compensator (``rths_design.synthesis.precompensator``)
+-----------------------------------------------------------
+inverse_precompensator             W with G W = Gd R (exact inverse with roll-off)
+Precompensator, rolloff            its result; the roll-off filter R
+
+Linear compensators of seed Sec. 1.2 (``rths_design.synthesis.compensators``)
+------------------------------------------------------------------------------
+inverse_compensator                eq. (1.7), exportable
+model_based_compensator            eq. (1.10), exportable
+model_based_filter                 its continuous filter
+no_compensation                    x_c = x_d (the inner loop alone)
 
 Discretization (``rths_design.synthesis.discretize``)
 ------------------------------------------------------
-tustin, zoh                   controller (bilinear) and plant (D/A hold) at fs
+tustin, zoh                        controller (bilinear) and plant (D/A hold) at fs
 """
 
+from .compensators import inverse_compensator, model_based_compensator, model_based_filter, no_compensation
 from .discretize import tustin, zoh
-from .loopshape import LoopShapingDesign, butterworth, loopshape, lowpass2, seed_target, target_loop
+from .loopshape import (
+                        DEFAULT_FILTER_CUTOFF_HZ,
+                        DEFAULT_ROLLOFF_HZ,
+                        LoopShapingDesign,
+                        butterworth,
+                        loopshape,
+                        lowpass2,
+                        seed_target,
+                        target_loop,
+)
 from .ncf import NcfResult, NormalizedCoprimeFactors, four_block, ncf_factors, ncf_margin, ncfsyn
-from .precompensator import Precompensator, inverse_precompensator
-from .robust import (DesignConstraints, RobustDesign, RobustDesignProblem, Scenario, evaluate,
-                     knob_sensitivity, optimize_design, rths_problem)
+from .precompensator import Precompensator, inverse_precompensator, rolloff
 
-__all__ = ["ncfsyn", "NcfResult", "NormalizedCoprimeFactors", "ncf_factors", "ncf_margin",
-           "four_block", "loopshape", "LoopShapingDesign", "seed_target", "butterworth", "target_loop", "lowpass2",
-           "optimize_design", "RobustDesign", "rths_problem", "RobustDesignProblem", "Scenario",
-           "DesignConstraints", "evaluate", "knob_sensitivity",
-           "inverse_precompensator", "Precompensator", "tustin", "zoh"]
+__all__ = ["ncfsyn", "NcfResult", "ncf_factors", "NormalizedCoprimeFactors", "ncf_margin", "four_block",
+           "loopshape", "LoopShapingDesign", "seed_target", "butterworth", "target_loop", "lowpass2",
+           "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "inverse_precompensator", "Precompensator",
+           "rolloff", "inverse_compensator", "model_based_compensator", "model_based_filter",
+           "no_compensation", "tustin", "zoh"]

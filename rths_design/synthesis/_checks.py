@@ -1,40 +1,19 @@
-"""Validation of systems entering the synthesis routines, and the assumption checks.
+"""The assumption checks of the synthesis routines.
 
-One validation point per routine: public functions call :func:`as_statespace`
-on every system argument once, and :func:`check_assumptions` before a Riccati
+Public functions coerce every system argument once with
+:func:`rths_design.validation.as_statespace`, and call :func:`check_assumptions` before a Riccati
 equation is solved, so that a failing theorem assumption is reported by name
 (ROC.jl's ``hinfassumptions`` habit) instead of as a solver failure.
 """
 
 from __future__ import annotations
 
-import control
+import control  # noqa: F401 - type annotations
 import numpy as np
 
-from ..exceptions import InputError, ParameterError
+from ..exceptions import InputError
 
-__all__ = ["as_statespace", "check_assumptions", "hidden_modes", "describe_mode"]
-
-
-def as_statespace(G, name: str, *, square: bool = False) -> control.StateSpace:
-    """``G`` as a continuous-time, finite ``StateSpace`` (a copy), or a clear error."""
-    if isinstance(G, (int, float, np.ndarray)) and not isinstance(G, bool):
-        G = control.ss([], [], [], np.atleast_2d(np.asarray(G, dtype=float)))
-    if not isinstance(G, (control.TransferFunction, control.StateSpace)):
-        raise ParameterError(name, f"expected a control.TransferFunction or StateSpace, "
-                                   f"not {type(G).__name__}")
-    if G.dt not in (0, None):
-        raise ParameterError(name, f"must be continuous-time (dt = 0), got dt = {G.dt}")
-    try:
-        S = control.ss(G)
-    except Exception as exc:  # python-control raises several types for improper systems
-        raise ParameterError(name, f"has no state-space realization ({exc})") from None
-    for label, M in (("A", S.A), ("B", S.B), ("C", S.C), ("D", S.D)):
-        if not np.all(np.isfinite(M)):
-            raise ParameterError(name, f"its {label} matrix holds non-finite numbers")
-    if square and S.ninputs != S.noutputs:
-        raise ParameterError(name, f"must be square, got {S.noutputs} outputs x {S.ninputs} inputs")
-    return S
+__all__ = ["check_assumptions", "hidden_modes", "describe_mode"]
 
 
 def describe_mode(lam: complex) -> str:

@@ -21,9 +21,9 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..io.controller import controller_signal_names
-from ._checks import as_statespace
-from .discretize import check_rate, tustin
+from ..signals import controller_signal_names
+from ..validation import as_statespace, check_rate
+from .discretize import tustin
 
 __all__ = ["no_compensation", "inverse_compensator", "model_based_compensator",
            "model_based_filter"]

@@ -12,15 +12,9 @@ import math
 import control
 
 from ..exceptions import ParameterError
+from ..validation import check_rate
 
-__all__ = ["check_rate", "tustin", "zoh"]
-
-
-def check_rate(fs, name: str = "fs") -> float:
-    """``fs`` as a positive finite float (Hz), or a :class:`ParameterError`."""
-    if isinstance(fs, bool) or not isinstance(fs, (int, float)) or not math.isfinite(fs) or fs <= 0:
-        raise ParameterError(name, f"must be a positive sampling rate in Hz, got {fs!r}")
-    return float(fs)
+__all__ = ["tustin", "zoh"]
 
 
 def tustin(sys: control.LTI, fs: float, prewarp_hz: float | None = None) -> control.StateSpace:

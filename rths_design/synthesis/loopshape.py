@@ -29,15 +29,15 @@ import numpy as np
 import scipy.signal
 
 from ..exceptions import NumericalError, ParameterError
-from ..io.controller import controller_signal_names
 from ..lti import balance, frequency_response, tracking_loop, tracking_response
-from ._checks import as_statespace
-from .discretize import check_rate, tustin, zoh
+from ..signals import controller_signal_names
+from ..validation import as_statespace, check_rate
+from .discretize import tustin, zoh
 from .ncf import DEFAULT_GAMMA_FACTOR, NcfResult, four_block, ncf_margin, ncfsyn
 from .precompensator import Precompensator, inverse_precompensator
 
 __all__ = ["LoopShapingDesign", "loopshape", "seed_target", "target_loop", "butterworth", "lowpass2",
-           "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ"]
+           "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "REPORT_HZ"]
 
 #: Seed eq. (6.16): ``Gd = 2.39e5 / (s^2 + 628.32 s + 3.95e3)``.
 SEED_TARGET = (2.39e5, (1.0, 628.32, 3.95e3))
@@ -47,6 +47,8 @@ DEFAULT_ROLLOFF_HZ = 400.0
 ROLLOFF_FRACTION_OF_FS = 0.4
 #: Seed Sec. 6.3: 2nd-order Butterworth at 50 Hz.
 DEFAULT_FILTER_CUTOFF_HZ = 50.0
+#: Frequencies (Hz) at which a design reports its sampled closed loop (seed Fig. 6.10's range).
+REPORT_HZ = (1.0, 5.0, 10.0, 20.0, 25.0)
 
 
 def seed_target(bandwidth_hz: float | None = None, channels: int = 1) -> control.TransferFunction:
@@ -242,6 +244,56 @@ class LoopShapingDesign:
         G = frequency_response(self.plant, f_hz).transpose(2, 0, 1)
         H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
         return (G @ H).transpose(1, 2, 0)
+
+    def closed_loop_table(self, f_hz=REPORT_HZ) -> list:
+        """The sampled closed loop ``x_m / x_d`` at ``f_hz`` as plain numbers (the design JSON).
+
+        Parameters
+        ----------
+        f_hz : sequence of float
+            Frequencies (Hz); default :data:`REPORT_HZ`.
+
+        Returns
+        -------
+        list of dict
+            Per frequency ``{"f_hz", "magnitude", "phase_deg"}``, matrices ``outputs x inputs``.
+        """
+        freqs = [float(f) for f in f_hz]
+        T = self.closed_loop(freqs)
+        m = T.shape[0]
+        return [{"f_hz": fz, "magnitude": [[float(abs(T[i, j, k])) for j in range(m)] for i in range(m)],
+                 "phase_deg": [[float(np.degrees(np.angle(T[i, j, k]))) for j in range(m)] for i in range(m)]}
+                for k, fz in enumerate(freqs)]
+
+    def report_lines(self, target_name: str, table: list | None = None) -> list:
+        """The lines ``rths-design design`` prints about the design and its sampled closed loop."""
+        s = self.summary()
+        m = self.plant.ninputs
+        cutoff, order = s.get("filter_cutoff_hz"), s.get("filter_order")
+        lines = [f"  target loop: {target_name}; pre-compensator roll-off "
+                 f"{s['rolloff_hz']:g} Hz (order {s['rolloff_order']})",
+                 f"  gamma_min {self.gamma_min:.4f} (epsilon_max {self.epsilon_max:.4f}), gamma {self.gamma:.4f}, "
+                 f"achieved NCF margin {self.margin:.4f} of the shaped loop",
+                 "  feedback filter: " + (f"Butterworth order {order} at {cutoff:g} Hz" if cutoff else "none")
+                 + f"; NCF margin of the final loop b(G, H Fs) {self.plant_margin:.4f}",
+                 f"  Riccati residuals {s['riccati_residual_X']:.1e} (X), "
+                 f"{s['riccati_residual_Z']:.1e} (Z); G W = Gd R to {self.shaping_error:.1e}",
+                 f"  controller: {self.order} states, Tustin at {self.fs:g} Hz; sampled loop spectral radius "
+                 f"{self.discrete_spectral_radius:.5f} (stable)"]
+        if "reference_scaling" in s:
+            S = np.asarray(s["reference_scaling"])
+            lines.append(f"  reference scaled by T(0)^-1 for unit DC gain: diagonal {np.round(np.diag(S), 5).tolist()}")
+        lines.append("  sampled closed loop x_m/x_d:   f (Hz)   magnitude   phase (deg)")
+        table = self.closed_loop_table() if table is None else table
+        for row in table:
+            for i in range(m):
+                lab = f"T{i + 1}{i + 1} " if m > 1 else ""
+                lines.append(f"  {lab:>30}{row['f_hz']:8g}   {row['magnitude'][i][i]:9.4f}   "
+                             f"{row['phase_deg'][i][i]:9.2f}")
+        if m > 1:
+            worst = max(row["magnitude"][i][j] for row in table for i in range(m) for j in range(m) if i != j)
+            lines.append(f"  largest coupling |T_ij| (i != j) at those frequencies: {worst:.2e}")
+        return lines
 
     def summary(self) -> dict:
         """Design figures as plain numbers (the controller file's ``design`` record)."""

@@ -24,8 +24,9 @@ import scipy.linalg
 
 from ..exceptions import NumericalError, ParameterError
 from ..lti import balance
-from ._checks import as_statespace, check_assumptions
-from ._riccati import care
+from ..riccati import care
+from ..validation import as_statespace
+from ._checks import check_assumptions
 
 __all__ = ["NcfResult", "NormalizedCoprimeFactors", "ncfsyn", "ncf_factors", "ncf_margin",
            "four_block"]

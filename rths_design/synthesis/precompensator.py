@@ -39,7 +39,8 @@ import numpy as np
 from ..exceptions import InputError, NumericalError, ParameterError
 from ..lti import balance
 from ..polynomial import strip
-from ._checks import as_statespace, describe_mode
+from ..validation import as_statespace
+from ._checks import describe_mode
 
 __all__ = ["Precompensator", "inverse_precompensator", "rolloff"]
 

@@ -35,9 +35,9 @@ from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from ..exceptions import ParameterError
+from ..lti import zoh_matrices
 from ..plants.actuator import ACTUATOR_KEYS, SPECIMEN_KEYS, ActuatorModel, eq_4_6_coefficients
 
 __all__ = ["PARAMETER_NAMES", "scale_interval", "sample_factors", "Realizations", "realize",
@@ -118,6 +118,32 @@ class Realizations:
 
     def __len__(self) -> int:
         return self.factors.shape[0]
+
+    def zoh(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every realization discretized exactly at ``dt`` (zero-order hold), stacked.
+
+        The controllable canonical form of each plant (constant numerator, eq. 4.6) through
+        one batched :func:`~rths_design.lti.zoh_matrices` call.
+
+        Returns
+        -------
+        Ad : ndarray
+            ``N x n x n``.
+        Bd, C : ndarray
+            ``N x n`` (input and output vectors; the plants are strictly proper).
+        """
+        d = self.den / self.den[:, :1]
+        n = d.shape[1] - 1
+        N = len(self)
+        A = np.zeros((N, n, n))
+        A[:, 0, :] = -d[:, 1:]
+        A[:, np.arange(1, n), np.arange(n - 1)] = 1.0
+        B = np.zeros((N, n, 1))
+        B[:, 0, 0] = 1.0
+        Ad, Bd = zoh_matrices(A, B, dt)
+        C = np.zeros((N, n))
+        C[:, n - 1] = self.num[:, 0] / self.den[:, 0]
+        return Ad, Bd[..., 0], C
 
     def frequency_response(self, f_hz) -> np.ndarray:
         """``N x len(f)`` complex responses: one matrix product of the coefficients with the
@@ -370,20 +396,10 @@ def step_responses(r: Realizations, t) -> np.ndarray:
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 2 or t[0] != 0 or not np.allclose(np.diff(t), t[1] - t[0]):
         raise ParameterError("t", "must be uniformly spaced and start at 0")
-    dt = t[1] - t[0]
-    d = r.den
-    n = d.shape[1] - 1
-    N = len(r)
-    # controllable canonical form of each realization, augmented with the constant input
-    M = np.zeros((N, n + 1, n + 1))
-    M[:, 0, :n] = -d[:, 1:]
-    M[:, np.arange(1, n), np.arange(n - 1)] = 1.0
-    M[:, 0, n] = 1.0
-    E = scipy.linalg.expm(M * dt)
-    Ad, Bd = E[:, :n, :n], E[:, :n, n]
-    x = np.zeros((N, n))
-    y = np.empty((N, t.size))
+    Ad, Bd, C = r.zoh(t[1] - t[0])
+    x = np.zeros_like(Bd)
+    y = np.empty((len(r), t.size))
     for i in range(t.size):
-        y[:, i] = r.num[:, 0] * x[:, n - 1]
+        y[:, i] = np.einsum("kj,kj->k", C, x)
         x = np.einsum("kij,kj->ki", Ad, x) + Bd
     return y

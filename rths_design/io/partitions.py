@@ -1,8 +1,9 @@
 """Partition files (``*.toml`` or ``*.json``): the substructuring of an RTHS test.
 
-See docs/interfaces.md section 6a. (The reader lives with the partitions it
-builds, downstream of ``rths_design.io``.) A ``[partition]`` table names a family and
-what to evaluate:
+See docs/interfaces.md section 6a. The partitions, their families and the
+:class:`~rths_design.rths.PartitionSpec` the reader returns live in
+:mod:`rths_design.rths.partition`; this module only reads and validates the
+file. A ``[partition]`` table names a family and what to evaluate:
 
 - ``family = "table_7_1"``: the seed's SDOF worst case over the reference
   frequency (Hz); optional ``Me, Ce, Ke, stiffness_ratio, damping_ratio,
@@ -24,17 +25,14 @@ two_floor).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 
-from ..exceptions import InputError, ParameterError
-from ..io._files import read_document
-from ..io._validate import Validator
-from .partition import TABLE_8_3_KG, Partition
+from ..exceptions import InputError
+from ..rths.partition import TABLE_8_3_KG, Partition, PartitionFamily, PartitionSpec
+from ._files import read_document
+from ._validate import Validator
 
-__all__ = ["PartitionSpec", "PartitionFamily", "read_partition", "MAX_SWEEP_POINTS"]
+__all__ = ["read_partition", "MAX_SWEEP_POINTS"]
 
 #: Longest sweep a file may ask for.
 MAX_SWEEP_POINTS = 2000
@@ -47,59 +45,6 @@ _KEYS = {
                             "configurations_kg"},
     "explicit": {"family", "numerical", "experimental", "description"},
 }
-
-
-@dataclass(frozen=True)
-class PartitionSpec:
-    """What a partition file asks for.
-
-    Attributes
-    ----------
-    path : str
-    family : str
-    parameter : str
-        The swept quantity with its unit ("reference frequency (Hz)", "mass per floor (kg)").
-    member : callable or None
-        ``value -> Partition`` for the family (None for an explicit partition).
-    sweep : ndarray
-        Values of the stability-limit search (may be empty).
-    shown : tuple of (str, Partition)
-        Partitions to report in detail.
-    """
-
-    path: str
-    family: str
-    parameter: str
-    member: Callable[[float], Partition] | None
-    sweep: np.ndarray
-    shown: tuple
-
-
-class PartitionFamily:
-    """``value -> Partition`` for a named family with fixed options (picklable, for executors).
-
-    Examples
-    --------
-    >>> fam = PartitionFamily("two_floor", {})
-    >>> fam(2000.0).dofs, fam.parameter
-    (2, 'mass per floor (kg)')
-    """
-
-    PARAMETERS = {"table_7_1": "reference frequency (Hz)", "two_floor": "mass per floor (kg)"}
-
-    def __init__(self, name: str, options: dict | None = None):
-        if name not in self.PARAMETERS:
-            raise ParameterError("family", f"must be one of {sorted(self.PARAMETERS)}, got {name!r}")
-        self.name, self.options = name, dict(options or {})
-        self.parameter = self.PARAMETERS[name]
-
-    def __call__(self, value: float) -> Partition:
-        if self.name == "table_7_1":
-            return Partition.table_7_1(value, **self.options)
-        return Partition.two_floor(value, value, **self.options)
-
-    def __repr__(self) -> str:
-        return f"PartitionFamily({self.name!r}, {self.options!r})"
 
 
 def _values(v: Validator, value, key) -> np.ndarray:

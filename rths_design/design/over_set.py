@@ -1,6 +1,6 @@
 """How a controller holds up over a set of plants (stability, tracking, RTHS limit).
 
-For stacked realizations of eq. (4.6) (:class:`~.parametric.Realizations`) and
+For stacked realizations of eq. (4.6) (:class:`~rths_design.uncertainty.Realizations`) and
 one discrete two-input controller (interfaces.md section 2), all evaluated
 together: every plant is discretized exactly (ZOH, one batched matrix
 exponential), the sampled tracking loop's poles come from one batched
@@ -17,12 +17,11 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-import scipy.linalg
 
 from ..exceptions import ParameterError
 from ..rths.partition import Partition
 from ..rths.sweep import stability_sweep
-from .parametric import Realizations
+from ..uncertainty.parametric import Realizations
 
 __all__ = ["SetRobustness", "controller_over_set", "rths_limits_over_set"]
 
@@ -56,20 +55,6 @@ class SetRobustness:
     worst_index: int
 
 
-def _zoh_batch(r: Realizations, T: float):
-    d = r.den / r.den[:, :1]
-    n = d.shape[1] - 1
-    N = len(r)
-    M = np.zeros((N, n + 1, n + 1))
-    M[:, 0, :n] = -d[:, 1:]
-    M[:, np.arange(1, n), np.arange(n - 1)] = 1.0
-    M[:, 0, n] = 1.0
-    E = scipy.linalg.expm(M * T)
-    C = np.zeros((N, n))
-    C[:, n - 1] = r.num[:, 0]
-    return E[:, :n, :n], E[:, :n, n], C
-
-
 def controller_over_set(r: Realizations, controller, band_hz=(0.1, 10.0), points: int = 100) -> SetRobustness:
     """Stability fraction and worst tracking gain/phase of one controller over a set.
 
@@ -92,7 +77,7 @@ def controller_over_set(r: Realizations, controller, band_hz=(0.1, 10.0), points
     if not 0 < lo < hi < 0.5 / K.dt:
         raise ParameterError("band_hz", f"must satisfy 0 < lo < hi < Nyquist, got {band_hz}")
     T = K.dt
-    Ad, Bd, C = _zoh_batch(r, T)
+    Ad, Bd, C = r.zoh(T)
     N, n = C.shape
     nk = K.nstates
     Bmk = K.B[:, 1]

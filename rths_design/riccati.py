@@ -1,6 +1,7 @@
-"""The one continuous-time Riccati helper of the synthesis package.
+"""The one continuous-time Riccati solver path of the toolbox.
 
-Every Riccati equation the toolbox solves goes through :func:`care`, which
+Every Riccati equation the toolbox solves (the NCF synthesis of Ch. 6, the
+LQG of Ch. 9) goes through :func:`care`, which
 solves with scipy, checks that the solution is symmetric, finite and
 stabilizing, and returns its relative residual so that callers can report it.
 """
@@ -10,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ..exceptions import NumericalError
+from .exceptions import NumericalError
 
 __all__ = ["care", "RESIDUAL_LIMIT"]
 

@@ -1,0 +1,56 @@
+"""What the command modules share: the one-line-error parser and small argument types."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from ..exceptions import InputError
+
+__all__ = ["Parser", "band", "cutoff", "fmt", "finite", "default_output"]
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that reports usage errors in one line with exit status 2."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def band(text: str) -> tuple[float, float]:
+    """``LO:HI`` in Hz with ``0 < LO < HI``."""
+    try:
+        lo, hi = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise InputError(f"--band must be LO:HI in Hz, got {text!r}") from None
+    if not (0 < lo < hi < float("inf")):
+        raise InputError(f"--band needs 0 < LO < HI, got {text!r}")
+    return lo, hi
+
+
+def cutoff(text: str):
+    """A frequency in Hz, or ``none``."""
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a frequency in Hz or 'none', got {text!r}") from None
+
+
+def fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def finite(args, *names) -> None:
+    """Refuse a non-finite value of any of the named options."""
+    for name in names:
+        v = getattr(args, name)
+        if v is not None and not math.isfinite(v):
+            raise InputError(f"--{name.replace('_', '-')} must be a finite number, got {v}")
+
+
+def default_output(args) -> Path:
+    """``--out``, or ``<PLANT stem>_controller.json`` in the working directory."""
+    return Path(args.out) if args.out else Path(f"{Path(args.plant).stem}_controller.json")

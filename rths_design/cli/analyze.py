@@ -1,0 +1,58 @@
+"""``rths-design analyze PLANT --controller CTRL --partition FILE``: predict the RTHS test (seed Ch. 3, 7, 8)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..exceptions import InputError
+from ..io import read_controller, read_partition, read_plant_file, write_json
+from ..plotting import analysis_figure, figure_format, save_figure
+from ..rths import analyze
+
+
+def add_arguments(p) -> None:
+    p.add_argument("plant", metavar="PLANT", help="plant file")
+    p.add_argument("--controller", required=True, metavar="CTRL.json", help="controller file (interfaces.md section 2)")
+    p.add_argument("--partition", required=True, metavar="FILE", help="partition file (.toml, .json)")
+    p.add_argument("--method", choices=["both", "sampled", "continuous"], default="both")
+    p.add_argument("--integrator", choices=["cr", "newmark"], default="cr",
+                   help="numerical integrator of the sampled loop (default cr)")
+    p.add_argument("--delay", type=int, default=0, metavar="N", help="extra loop delay in samples (sampled analysis)")
+    p.add_argument("--json", metavar="OUT.json")
+    p.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 7.3-7.5 (8.10-8.11 for two floors)")
+
+
+def run(args) -> int:
+    f = read_plant_file(args.plant, "to analyze")
+    G = f.system
+    ctrl = read_controller(args.controller)
+    K = ctrl.system
+    if K.ninputs != 2 * G.ninputs:
+        raise InputError(f"{args.controller}: has {K.ninputs // 2} actuator(s), the plant "
+                         f"{args.plant} has {G.ninputs}")
+    spec = read_partition(args.partition)
+    dofs = spec.shown[0][1].dofs if spec.shown else spec.member(float(spec.sweep[0])).dofs
+    if dofs != G.ninputs:
+        raise InputError(f"{args.partition}: has {dofs} degree(s) of freedom, the plant "
+                         f"{args.plant} drives {G.ninputs}")
+    if args.delay < 0:
+        raise InputError(f"--delay must be >= 0 samples, got {args.delay}")
+    methods = ("sampled", "continuous") if args.method == "both" else (args.method,)
+    res = analyze(G, K, spec, methods=methods, integrator=args.integrator, delay_samples=args.delay)
+    figure = None
+    if args.plot:
+        figure_format(args.plot)
+        figure = analysis_figure(res, G, K, spec, integrator=args.integrator,
+                                 delay_samples=args.delay, title=f"{Path(args.plant).name}: ")
+    lines = [f"{args.plant} with {args.controller} ({ctrl.kind}, {K.nstates} states at {ctrl.fs:g} Hz); "
+             f"partition {args.partition} ({spec.family})", *res.report_lines()]
+    if figure is not None:
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        write_json(args.json, {"plant": str(args.plant), "controller": str(args.controller),
+                               "partition": str(args.partition), "family": spec.family,
+                               "integrator": args.integrator, "delay_samples": args.delay, **res.as_dict()})
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0

@@ -1,0 +1,20 @@
+"""``rths-design convert IN OUT``: a system file in another format, its [effects] kept."""
+
+from __future__ import annotations
+
+from ..io import read_system_file, save_system
+
+HELP = "convert a system file between .toml, .json and .mat"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("source", metavar="IN")
+    p.add_argument("dest", metavar="OUT")
+
+
+def run(args) -> int:
+    f = read_system_file(args.source)
+    save_system(args.dest, f.actuator if f.actuator is not None else f.plant, target=f.target,
+                description=f.description, source=f.source, units=f.units, effects=f.effects)
+    print(f"wrote {args.dest}")
+    return 0

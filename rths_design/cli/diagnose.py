@@ -1,0 +1,60 @@
+"""``rths-design diagnose --model MODEL --data DATA.csv ...``: name the effect the model misses, fix it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..diagnose import Measured, Model, diagnose
+from ..exceptions import InputError
+from ..io import read_plant_file, read_record, save_system, write_json
+from ..plotting import diagnosis_figure, figure_format, save_figure
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--model", required=True, metavar="MODEL", help="plant or physical model file (SISO)")
+    p.add_argument("--data", nargs="+", required=True, metavar="DATA.csv",
+                   help="records t, x_c, x_m (ideally white noise at two or more amplitudes)")
+    p.add_argument("--noise-rms", type=float, metavar="IN",
+                   help="sensor noise of x_m (default: [effects] sensor_noise of MODEL, or estimated)")
+    p.add_argument("--json", metavar="OUT.json")
+    p.add_argument("--plot", metavar="FIG.png", help="measured vs model before and after, time and FRF")
+    p.add_argument("--out", metavar="MODEL_OUT.toml", help="the model with the effects found ([effects])")
+
+
+def run(args) -> int:
+    f = read_plant_file(args.model, "to diagnose")
+    G = f.system
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise InputError(f"{args.model}: the diagnosis is SISO (one actuator); the plant is "
+                         f"{G.noutputs}x{G.ninputs}")
+    effects = dict(f.effects or {})
+    noise = args.noise_rms
+    if noise is not None and not (np.isfinite(noise) and noise > 0):
+        raise InputError(f"--noise-rms must be a positive number, got {noise}")
+    if noise is None and "sensor_noise" in effects:
+        noise = effects["sensor_noise"][0]
+    effects.pop("sensor_noise", None)
+    model = Model(G, f.actuator, effects, noise)
+    records = [Measured.from_record(read_record(path)) for path in args.data]
+    if len({round(r.fs, 6) for r in records}) != 1:
+        raise InputError("the records must share one sample rate")
+    d = diagnose(model, records)
+    figure = None
+    if args.plot:
+        figure_format(args.plot)
+        figure = diagnosis_figure(model, d, records)
+    lines = d.report_lines(records)
+    lines[0] = f"{args.model}: {lines[0]}"
+    if args.out:
+        save_system(args.out, f.actuator if f.actuator is not None else f.plant, target=f.target,
+                    description=f.description, source=f.source, units=f.units, effects=d.effects_table(),
+                    header=f"{args.model} with the effects found by rths-design diagnose")
+        lines.append(f"  wrote {args.out}")
+    if figure is not None:
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        write_json(args.json, {"model": str(args.model), "data": list(args.data), **d.as_dict()})
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0

@@ -1,0 +1,60 @@
+"""``rths-design info MODEL``: order, poles, stability, DC gain, equivalent delay."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..io import read_system_file, write_json
+from ..lti import equivalent_delay, modal_summary
+from ._common import band, fmt
+
+HELP = "summarize a plant file"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("model", metavar="MODEL", help="system file (.toml, .json, .mat)")
+    p.add_argument("--band", default="1:10", metavar="LO:HI",
+                   help="band (Hz) for the equivalent delay (default 1:10)")
+    p.add_argument("--json", metavar="OUT.json", help="also write the summary as JSON")
+
+
+def run(args) -> int:
+    lo_hi = band(args.band)
+    f = read_system_file(args.model)
+    G = f.system if (f.plant is not None or f.actuator is not None) else f.target
+    summ = modal_summary(G)
+    what = "physical actuator model (eq. 4.6)" if f.actuator else ("plant" if f.plant is not None
+                                                                   else "target loop shape")
+    lines = [f"{args.model}: {what}, {G.noutputs} output(s) x {G.ninputs} input(s), order {summ.order}, "
+             f"{'stable' if summ.stable else 'UNSTABLE'}"]
+    if f.description:
+        lines.append(f"  {f.description}")
+    lines.append("  poles (rad/s)                     f_n (Hz)   damping")
+    for p, fn, z in zip(summ.poles, summ.natural_frequencies_hz, summ.damping_ratios):
+        if p.imag < 0:
+            continue
+        txt = f"{p.real:.6g} {'+/-' if p.imag > 0 else '   '} {abs(p.imag):.6g}j" if p.imag else f"{p.real:.6g}"
+        lines.append(f"  {txt:<32}  {fn:8.4g}   {z:7.4f}")
+    record = {"file": str(args.model), "outputs": list(G.output_labels), "inputs": list(G.input_labels),
+              "order": summ.order, "stable": summ.stable,
+              "poles": [[float(p.real), float(p.imag)] for p in summ.poles],
+              "natural_frequencies_hz": [float(x) for x in summ.natural_frequencies_hz],
+              "damping_ratios": [float(x) for x in summ.damping_ratios],
+              "dc_gain": [[float(x) if np.isfinite(x) else None for x in row] for row in summ.dc_gain],
+              "delay_band_hz": list(lo_hi)}
+    lines.append("  DC gain: " + "; ".join(" ".join(fmt(x) for x in row) for row in summ.dc_gain))
+    if G.ninputs == 1 and G.noutputs == 1:
+        tau = equivalent_delay(G, lo_hi)
+        record["equivalent_delay_s"] = tau
+        lines.append(f"  equivalent delay over {lo_hi[0]:g}-{lo_hi[1]:g} Hz: {tau * 1e3:.3g} ms")
+    if f.actuator is not None:
+        a = f.actuator
+        lines.append(f"  total flow-pressure coefficient Kc + Cl = {fmt(a.Kc_total)} in^3/s/psi")
+        if a.nonlinear.any:
+            lines.append(f"  nonlinear options (simulation only): {a.nonlinear}")
+    if f.target is not None and G is not f.target:
+        lines.append(f"  target loop shape: {f.target.noutputs} x {f.target.ninputs}")
+    print("\n".join(lines))
+    if args.json:
+        write_json(args.json, record)
+    return 0

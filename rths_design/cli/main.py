@@ -1,0 +1,109 @@
+"""The ``rths-design`` entry point: the parser, dispatch to one command module, exit codes.
+
+Only the chosen command's module is imported (``rths_design.cli.<command>``),
+so ``rths-design --help`` and a command's ``--help`` do not load the numerical
+libraries of the others. Each command module holds ``HELP``, ``add_arguments``
+and ``run(args) -> int``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+import traceback
+
+from .. import __version__
+from ..exceptions import InputError, NumericalError
+from ._common import Parser
+
+__all__ = ["main", "run", "COMMANDS"]
+
+#: Command -> one-line help (the module is ``rths_design.cli.<command>``).
+COMMANDS = {
+    "info": "summarize a plant file: poles, natural frequencies, DC gain, equivalent delay",
+    "convert": "convert a system file between .toml, .json and .mat",
+    "design": "design, verify and export an outer-loop tracking controller for PLANT "
+              "(H-infinity loop shaping, seed Ch. 6 and 8)",
+    "identify": "fit a plant with fixed numbers of poles and zeros to measured records "
+                "(FRF, SK + stable NLS, optional delay)",
+    "pdc": "performance degradation curve of physical parameter(s) (seed Sec. 4.2, Fig. 4.7)",
+    "analyze": "predict RTHS stability limits and errors of a partition before the test (seed Ch. 3, 7, 8)",
+    "simulate": "run the RTHS loop in the time domain for a ground motion (seed Ch. 7-8)",
+    "diagnose": "find where a model and measured records disagree, name the missing effect, add it and "
+                "show the gap shrink",
+}
+
+
+def _module(command: str):
+    return importlib.import_module(f".{command}", __package__)
+
+
+def _parser(command: str | None) -> Parser:
+    p = Parser(prog="rths-design",
+               description="Design, verify and debug actuator tracking controllers for real-time hybrid "
+                           "simulation (units: as in your files; the seed uses in, lbf, s).")
+    p.add_argument("--version", action="version", version=f"rths-design {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    for name, text in COMMANDS.items():
+        sp = sub.add_parser(name, help=text, description=text)
+        if name == command:
+            _module(name).add_arguments(sp)
+    return p
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split())
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status instead of exiting.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 success, 2 bad input, 1 internal or numerical failure, 130 interrupted.
+
+    Examples
+    --------
+    >>> main(["--version"])
+    rths-design 0.1.0
+    0
+    """
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = _parser(command if command in COMMANDS else None)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version and usage errors
+        return int(exc.code or 0)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return _module(args.command).run(args)
+    except InputError as exc:
+        print(f"rths-design {args.command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except NumericalError as exc:
+        print(f"rths-design {args.command}: numerical failure: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"rths-design {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the last line of defence
+        if os.environ.get("RTHS_DESIGN_DEBUG"):
+            traceback.print_exc()
+        print(f"rths-design {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(set RTHS_DESIGN_DEBUG=1 for the traceback)", file=sys.stderr)
+        return 1
+
+
+def run() -> None:  # pragma: no cover - console-script entry point
+    """Console-script entry point."""
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""``rths-design design PLANT --optimize``: the RTHS-aware robust design (:mod:`rths_design.design`)."""
+
+from __future__ import annotations
+
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ..design import KNOBS, DesignConstraints, knob_sensitivity, limit_blas_threads, optimize_design, rths_problem
+from ..exceptions import InputError
+from ..io import read_partition, read_uncertainty, save_controller, write_json
+from ..plotting import design_figure, figure_format, knob_figure, save_figure
+from ._common import default_output
+
+#: The options that only the robust design takes (and --fix).
+_FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
+
+
+def add_arguments(d) -> None:
+    d.add_argument("--uncertainty", metavar="FILE", help="uncertainty file: the plant set, required "
+                                                         "limits and constraints (interfaces.md 7a)")
+    d.add_argument("--optimize", action="store_true",
+                   help="search the loop-shaping knobs for the largest predicted limit over the set")
+    d.add_argument("--budget", type=int, default=600, metavar="N", help="candidates to evaluate (default 600)")
+    d.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the search (default 0)")
+    d.add_argument("--workers", type=int, default=1, metavar="N", help="parallel processes (default 1)")
+    d.add_argument("--fix", action="append", default=[], metavar="KNOB=VALUE",
+                   help="hold a knob fixed during --optimize (repeatable)")
+    d.add_argument("--max-tracking-error", type=float, metavar="PCT",
+                   help="constraint: chirp tracking error (eq. 6.15) on the nominal plant")
+    d.add_argument("--min-margin", type=float, metavar="B", help="constraint: NCF margin b(G, H Fs)")
+    d.add_argument("--max-hf-gain", type=float, metavar="G",
+                   help="constraint: largest |x_c/x_m| of the controller from 100 Hz to Nyquist")
+    d.add_argument("--knob-plot", metavar="FIG.png",
+                   help="with --optimize: the predicted limit against each knob around the optimum")
+
+
+def flags_given(args) -> list:
+    """The robust-design options given on the command line."""
+    return [n for n in _FLAGS if getattr(args, n) is not None] + (["fix"] if args.fix else [])
+
+
+def partition_family(path):
+    """A partition file whose family has a sweep of at least two values."""
+    spec = read_partition(path)
+    if spec.member is None or spec.sweep.size < 2:
+        raise InputError(f"{path}: the design needs a partition family with a sweep of at least two values")
+    return spec
+
+
+def _constraints(args, pset) -> DesignConstraints:
+    """The file's [constraints], overridden by the command line's."""
+    cons = dict(pset.constraints) if pset is not None else {}
+    for flag, key in (("max_tracking_error", "max_tracking_error_pct"), ("min_margin", "min_margin"),
+                      ("max_hf_gain", "max_hf_gain")):
+        val = getattr(args, flag)
+        if val is not None:
+            if not (np.isfinite(val) and val > 0):
+                raise InputError(f"--{flag.replace('_', '-')} must be a positive number, got {val}")
+            cons[key] = val
+    return DesignConstraints(**cons)
+
+
+def _fixed(args) -> dict:
+    fixed = {}
+    for item in args.fix:
+        name, _, val = item.partition("=")
+        if name not in KNOBS:
+            raise InputError(f"--fix {item}: unknown knob {name!r} (knobs: {', '.join(KNOBS)})")
+        try:
+            fixed[name] = float(val)
+        except ValueError:
+            raise InputError(f"--fix {item}: the value must be a number") from None
+    if args.order is not None:
+        fixed["order"] = args.order
+    if args.prewarp is not None:
+        fixed["prewarp_hz"] = args.prewarp
+    return fixed
+
+
+def _progress(gen, total, best):
+    print(f"  generation {gen}/{total}: best score {best:.4f}", file=sys.stderr, flush=True)
+
+
+def run(args, f, G) -> int:
+    if not args.partition:
+        raise InputError("--optimize needs --partition FILE (the family whose stability limit is maximized)")
+    if args.target:
+        raise InputError("--optimize searches the target loop: --target cannot be combined with it")
+    if not 1 <= args.budget <= 100000:
+        raise InputError(f"--budget must be 1-100000, got {args.budget}")
+    if not 1 <= args.workers <= 64:
+        raise InputError(f"--workers must be 1-64, got {args.workers}")
+    spec = partition_family(args.partition)
+    pset = read_uncertainty(args.uncertainty, G) if args.uncertainty else None
+    fixed = _fixed(args)
+    problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=_constraints(args, pset),
+                           parameter=spec.parameter, fs=args.fs,
+                           knobs={k: v for k, v in KNOBS.items() if k not in fixed}, fixed=fixed)
+    if args.workers > 1:
+        with ProcessPoolExecutor(args.workers, initializer=limit_blas_threads, initargs=(1,)) as pool:
+            r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=_progress)
+    else:
+        r = optimize_design(problem, budget=args.budget, seed=args.seed, progress=_progress)
+    sens = figure = None
+    if args.knob_plot:
+        figure_format(args.knob_plot)
+        sens = knob_sensitivity(problem, r.evaluation.settings, points=7)
+    if args.plot:
+        figure_format(args.plot)
+        figure = design_figure(r.design, title=f"{Path(args.plant).name} (optimized): ")
+    out = default_output(args)
+    summary = r.summary()
+    design_record = {**r.design.summary(), "robust": {k: v for k, v in summary.items() if k != "design"}}
+    save_controller(out, r.design.discrete, kind="hinf-loopshaping", fs=r.design.fs, design=design_record,
+                    description=f"RTHS-aware H-infinity loop shaping for {args.plant} ({args.partition})")
+    lines = [f"{args.plant}: RTHS-aware design for {args.partition} ({spec.parameter}), {r.evaluations} "
+             f"candidates, seed {args.seed}", *r.report_lines(problem), f"  wrote {out}"]
+    if sens is not None:
+        save_figure(knob_figure(sens, [s.label for s in problem.scenarios], spec.parameter), args.knob_plot)
+        lines.append(f"  wrote {args.knob_plot}")
+    if figure is not None:
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
+                  "partition": str(args.partition), "uncertainty": args.uncertainty,
+                  "parameter": spec.parameter, **summary}
+        if sens is not None:
+            record["knob_sensitivity"] = sens
+        write_json(args.json, record)
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0

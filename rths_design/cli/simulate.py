@@ -1,0 +1,87 @@
+"""``rths-design simulate PLANT --controller CTRL --partition FILE``: the RTHS loop in the time domain."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..exceptions import InputError, SimulationDiverged
+from ..io import read_controller, read_ground_motion, read_partition, read_plant_file, write_frame, write_json
+from ..plotting import figure_format, save_figure, simulation_figure
+from ..simulate import simulate_rths
+
+
+def add_arguments(p) -> None:
+    p.add_argument("plant", metavar="PLANT")
+    p.add_argument("--controller", required=True, metavar="CTRL.json")
+    p.add_argument("--partition", required=True, metavar="FILE")
+    p.add_argument("--member", type=float, metavar="V",
+                   help="family member: reference frequency (Hz, table_7_1) or mass per floor (kg, two_floor)")
+    p.add_argument("--shown", type=int, metavar="I", help="use the I-th shown partition of the file (1-based)")
+    p.add_argument("--motion", default="el-centro", metavar="el-centro|FILE",
+                   help="ground motion: el-centro (default), a two-column CSV t,a_g (in/s^2) or a PEER .AT2")
+    p.add_argument("--scale", type=float, default=1.0, metavar="S", help="intensity factor (default 1)")
+    p.add_argument("--integrator", choices=["cr", "newmark"], default="cr")
+    p.add_argument("--delay", type=int, default=0, metavar="N", help="extra loop delay (samples)")
+    p.add_argument("--noise-xm", type=float, default=0.0, metavar="RMS", help="sensor noise on x_m (in)")
+    p.add_argument("--noise-fm", type=float, default=0.0, metavar="RMS", help="sensor noise on f_m (lbf)")
+    p.add_argument("--seed", type=int, default=0, metavar="N")
+    p.add_argument("--csv", metavar="OUT.csv", help="time histories t, a_g, x_d, x_c, x_m, f_m, x_ref")
+    p.add_argument("--json", metavar="OUT.json", help="metrics (E_T, E_RTHS, J1-J9 per DOF)")
+    p.add_argument("--plot", metavar="FIG.png", help="seed Fig. 7.7/8.12-style time histories and x-y plot")
+
+
+def _partition(args, spec):
+    if args.member is not None and args.shown is not None:
+        raise InputError("give --member or --shown, not both")
+    if args.member is not None:
+        if spec.member is None:
+            raise InputError(f"{args.partition}: an explicit partition has no family members")
+        return f"{spec.parameter.split(' (')[0]} {args.member:g}", spec.member(args.member)
+    i = 1 if args.shown is None else args.shown
+    if not 1 <= i <= len(spec.shown):
+        raise InputError(f"--shown must be 1-{len(spec.shown)} for {args.partition}")
+    return spec.shown[i - 1]
+
+
+def run(args) -> int:
+    G = read_plant_file(args.plant).system
+    ctrl = read_controller(args.controller)
+    label, p = _partition(args, read_partition(args.partition))
+    if p.dofs != G.ninputs or ctrl.system.ninputs != 2 * G.ninputs:
+        raise InputError("plant, controller and partition disagree on the number of actuators")
+    gm = read_ground_motion(args.motion)
+    if not np.isfinite(args.scale):
+        raise InputError(f"--scale must be finite, got {args.scale}")
+    if args.delay < 0 or args.noise_xm < 0 or args.noise_fm < 0 or args.seed < 0:
+        raise InputError("--delay, --noise-xm, --noise-fm and --seed must be >= 0")
+    gm = gm.scaled(args.scale)
+    head = (f"{args.plant} with {args.controller} ({ctrl.kind}); {label} (reference modes "
+            f"{', '.join(f'{x:.3g}' for x in p.frequencies_hz)} Hz); {gm.name}, {gm.t[-1]:.1f} s")
+    base = {"plant": str(args.plant), "controller": str(args.controller), "partition": label}
+    try:
+        res = simulate_rths(p, G, ctrl.system, gm, integrator=args.integrator, delay_samples=args.delay,
+                            noise_xm=args.noise_xm, noise_fm=args.noise_fm, seed=args.seed)
+    except SimulationDiverged as exc:
+        print(head + f"\n  {exc}")
+        if args.json:
+            write_json(args.json, {**base, "diverged": True, "unstable_at_s": exc.t, "reason": str(exc)})
+        return 0
+    lines = [head, f"  back end: {res.backend}; timing: CR next-step x_d, ZOH command, f_m at kT-"]
+    for dof, m in res.metrics.items():
+        lines.append(f"  {dof}: E_T {m['E_T']:.2f}%, E_RTHS {m['E_RTHS']:.2f}%, tracking delay J1 "
+                     f"{m['J1']:.2f} ms, peak errors J3 {m['J3']:.1f}% J5 {m['J5']:.1f}%")
+    figure = None
+    if args.plot:
+        figure_format(args.plot)
+        figure = simulation_figure(res, title=f"{label}: ")
+    if args.csv:
+        write_frame(args.csv, res.frame)
+        lines.append(f"  wrote {args.csv}")
+    if figure is not None:
+        save_figure(figure, args.plot)
+        lines.append(f"  wrote {args.plot}")
+    if args.json:
+        write_json(args.json, {**base, "diverged": False, "backend": res.backend, "metrics": res.metrics})
+        lines.append(f"  wrote {args.json}")
+    print("\n".join(lines))
+    return 0

@@ -1,0 +1,56 @@
+"""Designs that need the prediction: the RTHS-aware robust design, a controller over a plant set,
+and tuning by simulated tracking error (seed Ch. 6-7).
+
+The problem (``rths_design.design.problem``)
+--------------------------------------------
+rths_problem, RobustDesignProblem       the nominal plant, a plant set, extra delays, requirements
+Scenario, DesignConstraints             one plant and loop timing; tracking, margin, noise-gain bounds
+Knob, KNOBS, SEED_SETTINGS              the searched settings, their ranges, the seed's hand design
+
+One candidate (``rths_design.design.evaluation``)
+-------------------------------------------------
+evaluate, Evaluation                    design a candidate, predict its limits, measure constraints
+scenario_limits                         the predicted sampled limit of every scenario
+chirp_tracking_error, hf_command_gain   chirp E_T (eq. 6.15) and |x_c/x_m| above a frequency
+PENALTY, FAILED_SCORE, UNSTABLE_SCORE   the score's constants
+
+The search (``rths_design.design.search``)
+------------------------------------------
+optimize_design, RobustDesign           seeded differential evolution, verified result
+knob_sensitivity                        predicted limits against each knob around a design
+limit_blas_threads                      one BLAS thread for the many small matrices
+
+A controller over a set (``rths_design.design.over_set``)
+---------------------------------------------------------
+controller_over_set, SetRobustness      stability and worst tracking over stacked realizations
+rths_limits_over_set                    sampled RTHS limit of every realization
+
+Linear compensators (``rths_design.design.compensators``, ``.tuning``)
+----------------------------------------------------------------------
+compensator_design, CompensatorDesign   Sec. 1.2's inverse / model-based export with its chirp E_T
+COMPENSATOR_METHODS                     the exportable methods
+tune, TuningCurve                       a compensator parameter by chirp E_T (Figs. 6.4, 6.8)
+"""
+
+from .compensators import COMPENSATOR_METHODS, CompensatorDesign, compensator_design
+from .evaluation import (
+                         FAILED_SCORE,
+                         PENALTY,
+                         UNSTABLE_SCORE,
+                         Evaluation,
+                         chirp_tracking_error,
+                         evaluate,
+                         hf_command_gain,
+                         scenario_limits,
+)
+from .over_set import SetRobustness, controller_over_set, rths_limits_over_set
+from .problem import KNOBS, SEED_SETTINGS, DesignConstraints, Knob, RobustDesignProblem, Scenario, rths_problem
+from .search import RobustDesign, knob_sensitivity, limit_blas_threads, optimize_design
+from .tuning import TuningCurve, tune
+
+__all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints", "Knob", "KNOBS",
+           "SEED_SETTINGS", "evaluate", "Evaluation", "scenario_limits", "chirp_tracking_error",
+           "hf_command_gain", "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE", "optimize_design", "RobustDesign",
+           "knob_sensitivity", "limit_blas_threads", "controller_over_set", "SetRobustness",
+           "rths_limits_over_set", "compensator_design", "CompensatorDesign", "COMPENSATOR_METHODS", "tune",
+           "TuningCurve"]

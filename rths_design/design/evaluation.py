@@ -1,0 +1,186 @@
+"""RTHS-aware robust design, one candidate: design it, predict its limits, measure its constraints.
+
+The score and the constraints are defined in :mod:`rths_design.design.problem`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..exceptions import InputError, NumericalError, SimulationDiverged
+from ..lti import tracking_loop
+from ..rths.sweep import stability_limit
+from ..signals import chirp
+from ..simulate.tracking import simulate_tracking
+from ..synthesis.discretize import zoh
+from ..synthesis.loopshape import LoopShapingDesign, loopshape, target_loop
+from .problem import SEED_SETTINGS, RobustDesignProblem
+
+__all__ = ["Evaluation", "evaluate", "scenario_limits", "chirp_tracking_error", "hf_command_gain",
+           "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE"]
+
+PENALTY = 10.0
+FAILED_SCORE = -10.0
+UNSTABLE_SCORE = -1.0
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One candidate: its settings, per-scenario limits and scores, constraint values.
+
+    ``limits[i]`` is None when scenario ``i`` is unstable at the first member; ``failure`` the
+    synthesis's message when the candidate could not be designed (then ``score`` is
+    ``FAILED_SCORE`` and the other figures are empty).
+    """
+
+    settings: dict
+    limits: tuple
+    scores: tuple
+    score: float
+    objective: float
+    constraints: dict
+    violations: dict
+    failure: str | None = None
+
+    @property
+    def feasible(self) -> bool:
+        return self.failure is None and not self.violations
+
+    def as_dict(self, labels=None) -> dict:
+        d = {"settings": self.settings, "score": self.score, "objective": self.objective,
+             "constraints": self.constraints, "violations": self.violations, "failure": self.failure}
+        labels = labels or [f"scenario {i}" for i in range(len(self.limits))]
+        d["limits"] = {lab: lim for lab, lim in zip(labels, self.limits)}
+        return d
+
+
+def _design(problem: RobustDesignProblem, s: dict) -> LoopShapingDesign:
+    m = control.ss(problem.plant).ninputs
+    G = problem.plant if "design_point" not in s or problem.design_family is None \
+        else problem.design_family(s["design_point"])
+    Gd = target_loop(s["bandwidth_hz"], s["low_hz"], s["high_hz"], channels=m)
+    return loopshape(G, Gd, rolloff_hz=s["rolloff_hz"], filter_cutoff_hz=s["filter_cutoff_hz"],
+                     filter_order=2, filter_damping=s["filter_damping"], gamma_factor=s["gamma_factor"],
+                     fs=problem.fs, order=s.get("order"), prewarp_hz=s.get("prewarp_hz"))
+
+
+def _chirp(problem: RobustDesignProblem) -> np.ndarray:
+    return chirp(duration=problem.constraints.chirp_s, fs=problem.fs)[1]
+
+
+def chirp_tracking_error(plant, controller, x_d) -> float:
+    """E_T (eq. 6.15, percent, worst channel) of the sampled loop for the command ``x_d`` applied
+    to every channel at once (:func:`~rths_design.simulate.simulate_tracking`, linear back end);
+    ``inf`` if the tracking loop is unstable.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m`` (behind a zero-order hold at the controller's rate).
+    controller : control.StateSpace
+        Discrete two-input controller.
+    x_d : ndarray
+        The command, ``(N,)``, at the controller's rate.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.synthesis.compensators import inverse_compensator
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])       # seed eq. (6.17)
+    >>> round(chirp_tracking_error(G, inverse_compensator(15), chirp()[1]), 2)   # seed Table 6.3
+    7.47
+    """
+    K = control.ss(controller)
+    L = tracking_loop(zoh(plant, 1.0 / K.dt), K)
+    if L.nstates and np.max(np.abs(np.linalg.eigvals(L.A))) >= 1.0:
+        return math.inf
+    x_d = np.asarray(x_d, dtype=float)
+    t = np.arange(x_d.size) * K.dt
+    X = np.tile(x_d, (L.ninputs, 1)) if L.ninputs > 1 else x_d
+    try:
+        return simulate_tracking(plant, K, t, X, backend="linear").e_t
+    except SimulationDiverged:
+        return math.inf
+
+
+def hf_command_gain(controller, band_lo_hz: float, points: int = 200) -> float:
+    """Largest ``|x_c / x_m|`` (largest singular value for MIMO) of a discrete two-input
+    controller from ``band_lo_hz`` to just below Nyquist."""
+    K = control.ss(controller)
+    fs = 1.0 / K.dt
+    m = K.noutputs
+    Km = control.ss(K.A, K.B[:, m:], K.C, K.D[:, m:], K.dt)
+    f = np.linspace(min(band_lo_hz, 0.49 * fs), 0.499 * fs, points)
+    H = Km(np.exp(2j * np.pi * f / fs))
+    H = np.asarray(H).reshape(m, m, f.size) if m > 1 else np.asarray(H).reshape(1, 1, f.size)
+    return float(max(np.linalg.svd(H[:, :, k], compute_uv=False)[0] for k in range(f.size)))
+
+
+def _score(limit, v0: float, target: float) -> float:
+    if limit is None:
+        return UNSTABLE_SCORE
+    return float((limit - v0) / (target - v0))
+
+
+def scenario_limits(problem: RobustDesignProblem, controller, *, tolerance: float | None = None) -> tuple:
+    """The predicted limit of each scenario for a discrete two-input ``controller`` (None where the
+    loop is unstable at the first member of the family)."""
+    v = problem.values
+    tol = tolerance or problem.tolerance or float(np.min(np.abs(np.diff(v)))) / 4
+    return tuple(stability_limit(sc.plant, controller, v, problem.family, integrator=problem.integrator,
+                                 delay_samples=sc.delay_samples, tolerance=tol)[0]
+                 for sc in problem.scenarios)
+
+
+def evaluate(problem: RobustDesignProblem, settings: dict, *, tolerance: float | None = None,
+             x_d: np.ndarray | None = None, measure_all: bool = False) -> Evaluation:
+    """Design one candidate and measure it (module docstring: score, constraints).
+
+    ``measure_all`` also computes the figures no constraint asks for (tracking error, command
+    gain at high frequency), for the report.
+    """
+    s = {**SEED_SETTINGS, **problem.fixed, **settings}
+    try:
+        d = _design(problem, s)
+    except (NumericalError, InputError) as exc:
+        return Evaluation(settings=s, limits=(), scores=(), score=FAILED_SCORE, objective=FAILED_SCORE,
+                          constraints={}, violations={}, failure=str(exc))
+    v = problem.values
+    limits = scenario_limits(problem, d.discrete, tolerance=tolerance)
+    scores = [_score(lim, v[0], v[-1] if sc.required is None else sc.required)
+              for lim, sc in zip(limits, problem.scenarios)]
+    c = problem.constraints
+    values, viol = {"ncf_margin": d.plant_margin, "order": d.order}, {}
+    Kz = d.discrete
+    rho_k = float(np.max(np.abs(np.linalg.eigvals(Kz.A)))) if Kz.nstates else 0.0
+    values["controller_spectral_radius"] = rho_k
+    if c.stable_controller and rho_k >= 1.0:
+        viol["controller_spectral_radius"] = rho_k - 1.0 + 1e-3
+    if c.max_tracking_error_pct is not None or measure_all:
+        e_t = chirp_tracking_error(problem.plant, Kz, _chirp(problem) if x_d is None else x_d)
+        values["tracking_error_pct"] = e_t
+        if c.max_tracking_error_pct is not None and e_t > c.max_tracking_error_pct:
+            viol["tracking_error_pct"] = min(e_t / c.max_tracking_error_pct - 1.0, 10.0)
+    if c.min_margin is not None and d.plant_margin < c.min_margin:
+        viol["ncf_margin"] = 1.0 - d.plant_margin / c.min_margin
+    if c.max_hf_gain is not None or measure_all:
+        g = hf_command_gain(Kz, c.hf_band_hz)
+        values["hf_command_gain"] = g
+        if c.max_hf_gain is not None and g > c.max_hf_gain:
+            viol["hf_command_gain"] = min(g / c.max_hf_gain - 1.0, 10.0)
+    # a scenario stable over the whole sweep has its limit at or beyond the sweep's end: its score
+    # is a lower bound, so it only counts when every scenario is there
+    open_scores = [x for x, lim in zip(scores, limits) if lim != v[-1]]
+    score = float(min(open_scores or scores))
+    objective = score - PENALTY * sum(viol.values())
+    return Evaluation(settings=s, limits=limits, scores=tuple(scores), score=score,
+                      objective=float(objective), constraints=values, violations=viol)

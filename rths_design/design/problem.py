@@ -1,0 +1,291 @@
+"""RTHS-aware robust design, the problem: knobs, scenarios, constraints (the whole method here).
+
+The seed hand-picks the target loop ``Gd``, the feedback filter ``Fs`` and
+``gamma`` (Sec. 6.2-6.3); this module searches them to maximize what the lab
+cares about, the **predicted sampled-data RTHS stability limit** of a given
+partition family (seed Table 7.1 over the reference frequency, the two-floor
+frame over the mass per floor, ...), over a set of plants and loop timings,
+subject to the constraints the user states.
+
+Problem
+-------
+- **Knobs** (:data:`KNOBS`): the target loop of :func:`~.loopshape.target_loop`
+  (``bandwidth_hz`` = loop gain, ``low_hz`` and ``high_hz`` = its poles), the
+  pre-compensator roll-off ``rolloff_hz``, the feedback filter's cutoff and
+  damping (``filter_cutoff_hz``, ``filter_damping``), ``gamma_factor`` =
+  ``gamma / gamma_min``, and, when the uncertainty set is a one-parameter
+  family of plants (e.g. the inner-loop gain ``Kp``), ``design_point``: the
+  member of the family the controller is designed on (**decision**: designing
+  on a member other than the nominal biases the closed loop's phase across
+  the set, the cheapest robustness a loop-shaping design has). The order
+  after balanced reduction is a fixed setting (``order``), not a knob.
+- **Scenarios** (:class:`Scenario`): a plant and an extra loop delay in
+  samples, each with an optional required limit. Every candidate is designed
+  and, for each scenario, the limit of the family is found by
+  :func:`~rths_design.rths.sweep.stability_limit` (the run of stable members
+  from the first sweep value, refined by bisection).
+- **Score** of a scenario: ``(limit - v0) / (required - v0)`` with ``v0`` the
+  first sweep value (``(limit - v0) / (v_end - v0)`` without a requirement):
+  1 means the requirement is met exactly, and the same formula serves a
+  family swept upwards (frequency) or downwards (mass). A scenario unstable
+  at the first member scores -1. The design's score is the **smallest**
+  scenario score (max-min: the worst case over the set, each scenario
+  measured against what it must reach); a scenario stable over the whole
+  sweep only knows its limit is at least the sweep's end, so it is left out
+  of the minimum unless every scenario is.
+- **Constraints** (:class:`DesignConstraints`): chirp tracking error (seed
+  eq. 6.15, 0.3 in, 0-10 Hz) on the nominal plant, minimum NCF margin
+  ``b(G, H Fs)`` of the nominal loop, stable controller, largest command gain
+  ``|x_c / x_m|`` of the discrete controller from ``hf_band_hz`` to Nyquist
+  (noise amplification, seed Fig. 6.3). A violated constraint subtracts
+  ``PENALTY`` times its relative violation from the score; a candidate
+  that the synthesis rejects (its own verification fails) scores
+  ``FAILED_SCORE``.
+- **Search**: :func:`scipy.optimize.differential_evolution` over the knobs
+  (log scale for frequencies), seeded, with the budget in evaluations,
+  ``progress`` called per generation and an optional executor (its ``map``
+  evaluates a generation in parallel). The best candidate is re-evaluated
+  with a finer bisection before it is returned.
+
+The result says what limits the design: the binding scenario (the one with
+the smallest score), the active constraints (violated or within 2% of the
+bound) and the timing convention of the prediction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import control
+import numpy as np
+
+from ..exceptions import ParameterError
+from ..validation import as_statespace
+
+__all__ = ["Knob", "KNOBS", "SEED_SETTINGS", "Scenario", "DesignConstraints", "RobustDesignProblem",
+           "rths_problem"]
+
+#: The seed's hand design (Sec. 6.3) in these knobs: eq. 6.16 is ``target_loop(60.5, 1.01, 99.0)``.
+SEED_SETTINGS = {"bandwidth_hz": 60.51, "low_hz": 1.0101, "high_hz": 98.99, "rolloff_hz": 400.0,
+                 "filter_cutoff_hz": 50.0, "filter_damping": 2 ** -0.5, "gamma_factor": 1.1}
+
+
+@dataclass(frozen=True)
+class Knob:
+    """A searched setting: bounds and whether it is searched on a log scale."""
+
+    low: float
+    high: float
+    log: bool = False
+
+    def to_unit(self, value: float) -> float:
+        return math.log10(value) if self.log else value
+
+    def from_unit(self, u: float) -> float:
+        return 10 ** u if self.log else u
+
+    @property
+    def bounds(self) -> tuple[float, float]:
+        return (self.to_unit(self.low), self.to_unit(self.high))
+
+
+#: Default search ranges at 1024 Hz (frequencies above ``0.45 fs`` are clipped to it).
+KNOBS = {
+    "bandwidth_hz": Knob(20.0, 250.0, True),
+    "low_hz": Knob(0.1, 10.0, True),
+    "high_hz": Knob(40.0, 450.0, True),
+    "rolloff_hz": Knob(100.0, 450.0, True),
+    "filter_cutoff_hz": Knob(20.0, 450.0, True),
+    "filter_damping": Knob(0.3, 1.2),
+    "gamma_factor": Knob(1.05, 3.0),
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One plant and loop timing the design must hold up in.
+
+    Attributes
+    ----------
+    label : str
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m``.
+    delay_samples : int
+        Extra loop delay (ticks) on top of the sampled timing.
+    required : float or None
+        The limit this scenario must reach (same unit as the family's parameter).
+    """
+
+    label: str
+    plant: control.LTI
+    delay_samples: int = 0
+    required: float | None = None
+
+
+@dataclass(frozen=True)
+class DesignConstraints:
+    """Constraints the design must satisfy (None: not imposed).
+
+    Attributes
+    ----------
+    max_tracking_error_pct : float or None
+        Chirp E_T (eq. 6.15) on the nominal plant, percent.
+    min_margin : float or None
+        NCF margin ``b(G, H Fs)`` of the nominal loop.
+    max_hf_gain : float or None
+        Largest ``|x_c / x_m|`` of the discrete controller from ``hf_band_hz`` to ``fs/2``.
+    hf_band_hz : float
+    stable_controller : bool
+        Require the discrete controller's own poles inside the unit circle.
+    chirp_s : float
+        Duration of the tracking chirp (seed: 0.3 in, 0-10 Hz; 20 s by default).
+    """
+
+    max_tracking_error_pct: float | None = None
+    min_margin: float | None = None
+    max_hf_gain: float | None = None
+    hf_band_hz: float = 100.0
+    stable_controller: bool = True
+    chirp_s: float = 20.0
+
+
+@dataclass(frozen=True)
+class RobustDesignProblem:
+    """What to design for (module docstring).
+
+    Attributes
+    ----------
+    plant : control.LTI
+        Nominal plant (square; the design model unless ``design_point`` is searched).
+    family : callable
+        ``value -> Partition`` (e.g. ``Partition.table_7_1``); picklable for process executors.
+    values : ndarray
+        The family's sweep, in order of increasing difficulty (frequencies upward, masses
+        downward).
+    scenarios : tuple of Scenario
+    constraints : DesignConstraints
+    knobs : dict
+        Name -> :class:`Knob` of the searched settings (default :data:`KNOBS`).
+    fixed : dict
+        Settings held fixed (any knob name, plus ``order`` and ``prewarp_hz``).
+    design_family : callable or None
+        ``value -> plant`` for the ``design_point`` knob, with ``design_range``.
+    design_range : tuple or None
+    parameter : str
+        The family's parameter with its unit.
+    fs : float
+    integrator : {"cr", "newmark"}
+    tolerance : float or None
+        Bisection tolerance of the limits (default: a quarter of the sweep step).
+    """
+
+    plant: control.LTI
+    family: Callable
+    values: np.ndarray
+    scenarios: tuple
+    constraints: DesignConstraints = field(default_factory=DesignConstraints)
+    knobs: dict = field(default_factory=lambda: dict(KNOBS))
+    fixed: dict = field(default_factory=dict)
+    design_family: Callable | None = None
+    design_range: tuple | None = None
+    parameter: str = "reference frequency (Hz)"
+    fs: float = 1024.0
+    integrator: str = "cr"
+    tolerance: float | None = None
+
+    def __post_init__(self):
+        P = as_statespace(self.plant, "plant", square=True)
+        v = np.atleast_1d(np.asarray(self.values, dtype=float))
+        if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)):
+            raise ParameterError("values", "the family's sweep needs at least two finite values")
+        object.__setattr__(self, "values", v)
+        if not self.scenarios:
+            raise ParameterError("scenarios", "give at least one scenario (the nominal plant)")
+        for s in self.scenarios:
+            if not isinstance(s, Scenario):
+                raise ParameterError("scenarios", f"expected Scenario objects, got {type(s).__name__}")
+            S = control.ss(s.plant)
+            if (S.ninputs, S.noutputs) != (P.ninputs, P.noutputs):
+                raise ParameterError("scenarios", f"{s.label}: the plant must be {P.noutputs}x{P.ninputs} "
+                                                  "like the nominal")
+            if s.required is not None and (s.required - v[0]) * (v[-1] - v[0]) <= 0:
+                raise ParameterError("scenarios", f"{s.label}: the required limit {s.required:g} must lie "
+                                                  f"past the first sweep value {v[0]:g}")
+        nyq = 0.45 * self.fs
+        knobs = {}
+        for name, k in self.knobs.items():
+            if name not in KNOBS and name != "design_point":
+                raise ParameterError("knobs", f"unknown knob {name!r} (expected {sorted(KNOBS)} or "
+                                              "'design_point')")
+            if name.endswith("_hz"):
+                k = Knob(min(k.low, nyq), min(k.high, nyq), k.log)
+            if not k.low < k.high:
+                raise ParameterError("knobs", f"{name}: empty range [{k.low:g}, {k.high:g}]")
+            knobs[name] = k
+        if self.design_family is not None:
+            if self.design_range is None or not self.design_range[0] < self.design_range[1]:
+                raise ParameterError("design_range", "a design family needs a range (lo < hi)")
+            knobs.setdefault("design_point", Knob(*map(float, self.design_range)))
+        elif "design_point" in knobs:
+            raise ParameterError("knobs", "design_point needs a design_family")
+        object.__setattr__(self, "knobs", knobs)
+        unknown = set(self.fixed) - set(KNOBS) - {"order", "prewarp_hz", "design_point"}
+        if unknown:
+            raise ParameterError("fixed", f"unknown setting {sorted(unknown)[0]!r}")
+
+    @property
+    def names(self) -> tuple:
+        return tuple(self.knobs)
+
+    def settings(self, x) -> dict:
+        """Knob vector (unit scale) -> settings, merged over the fixed ones and the seed's."""
+        out = {**SEED_SETTINGS, **self.fixed}
+        out.update({n: self.knobs[n].from_unit(float(u)) for n, u in zip(self.names, x)})
+        return out
+
+    def vector(self, settings: dict) -> np.ndarray:
+        """Settings -> knob vector (clipped into the bounds)."""
+        x = []
+        for n in self.names:
+            k = self.knobs[n]
+            default = 0.5 * (k.low + k.high) if n == "design_point" else SEED_SETTINGS.get(n)
+            v = settings.get(n, default)
+            x.append(float(np.clip(k.to_unit(v), *k.bounds)))
+        return np.array(x)
+
+
+def rths_problem(plant, family, values, *, plant_set=None, requirements: dict | None = None,
+                 constraints: DesignConstraints | None = None, parameter: str = "reference frequency (Hz)",
+                 fs: float = 1024.0, integrator: str = "cr", **options) -> RobustDesignProblem:
+    """Assemble the problem: the nominal plant, every member of ``plant_set`` and the nominal with
+    each of the set's extra loop delays, with the required limits ``requirements`` (keys
+    ``nominal``, ``set``, ``delay``; default: the set's own) and the design family of the set.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.uncertainty.plant_set import kp_set
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])        # seed eq. 6.17
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 2.0, 3.0], plant_set=kp_set(G, points=3),
+    ...                  requirements={"nominal": 3.0, "set": 2.0})
+    >>> [(s.label, s.required) for s in p.scenarios]
+    [('nominal', 3.0), ('Kp x 0.830', 2.0), ('Kp x 1.170', 2.0)]
+    """
+    req = dict(getattr(plant_set, "requirements", {}) or {})
+    req.update(requirements or {})
+    sc = [Scenario("nominal", plant, 0, req.get("nominal"))]
+    fam = rng = None
+    if plant_set is not None:
+        sc += [Scenario(lab, G, 0, req.get("set")) for lab, G in zip(plant_set.labels, plant_set.plants)]
+        sc += [Scenario(f"nominal, +{d} sample{'s' if d > 1 else ''}", plant, int(d), req.get("delay"))
+               for d in plant_set.extra_delay_samples]
+        fam, rng = plant_set.design_family, plant_set.design_range
+        if constraints is None and plant_set.constraints:
+            constraints = DesignConstraints(**plant_set.constraints)
+    return RobustDesignProblem(plant=plant, family=family, values=np.asarray(values, dtype=float),
+                               scenarios=tuple(sc), constraints=constraints or DesignConstraints(),
+                               design_family=fam, design_range=rng, parameter=parameter, fs=fs,
+                               integrator=integrator, **options)

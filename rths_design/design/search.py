@@ -1,0 +1,237 @@
+"""RTHS-aware robust design, the search: differential evolution over the knobs, and the result.
+
+The problem, the score and the constraints are defined in :mod:`rths_design.design.problem`.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import scipy.optimize
+import scipy.stats
+from threadpoolctl import threadpool_limits
+
+from ..exceptions import NumericalError, ParameterError
+from ..rths.sampled import TIMING
+from ..synthesis.loopshape import LoopShapingDesign
+from .evaluation import Evaluation, _chirp, _design, evaluate
+from .problem import SEED_SETTINGS, RobustDesignProblem
+
+__all__ = ["RobustDesign", "optimize_design", "knob_sensitivity", "limit_blas_threads"]
+
+
+class _Objective:
+    """Picklable ``x -> -objective`` for differential evolution (and executors)."""
+
+    def __init__(self, problem: RobustDesignProblem):
+        self.problem = problem
+        self.x_d = _chirp(problem) if problem.constraints.max_tracking_error_pct is not None else None
+
+    def __call__(self, x) -> float:
+        return -evaluate(self.problem, self.problem.settings(x), x_d=self.x_d).objective
+
+
+@dataclass(frozen=True)
+class RobustDesign:
+    """Result of :func:`optimize_design`.
+
+    Attributes
+    ----------
+    design : LoopShapingDesign
+        The chosen controller, verified by :func:`~.loopshape.loopshape`.
+    evaluation : Evaluation
+        Its figures (limits refined to the final tolerance).
+    baseline : Evaluation
+        The seed's hand design (:data:`SEED_SETTINGS`) measured the same way.
+    labels : tuple of str
+        Scenario labels (order of ``evaluation.limits``).
+    binding : str
+        The scenario with the smallest score: what limits the design.
+    active : tuple of str
+        Constraints violated or within 2% of their bound.
+    timing : str
+        Timing convention of the predicted limits.
+    evaluations : int
+        Candidates evaluated.
+    history : tuple of float
+        Best objective after each generation.
+    """
+
+    design: LoopShapingDesign
+    evaluation: Evaluation
+    baseline: Evaluation
+    labels: tuple
+    binding: str
+    active: tuple
+    timing: str
+    evaluations: int
+    history: tuple
+
+    def report_lines(self, problem: RobustDesignProblem) -> list:
+        """The lines ``rths-design design --optimize`` prints: the settings, each scenario's predicted
+        limit beside the seed hand design's, the constraints, what binds."""
+        ev, last = self.evaluation, problem.values[-1]
+        lines = ["  chosen settings: " + ", ".join(f"{k} {v:.4g}" for k, v in ev.settings.items()
+                                                   if isinstance(v, float)),
+                 f"  predicted limits ({self.timing}); required in brackets; seed hand design:"]
+        for i, sc in enumerate(problem.scenarios):
+            lim = ev.limits[i]
+            base = self.baseline.limits[i] if self.baseline.limits else None
+            shown = "unstable" if lim is None else f"{lim:9.4g}" + (" (whole sweep)" if lim == last else "")
+            lines.append(f"    {sc.label:<28} " + shown + (f" [{sc.required:g}]" if sc.required is not None else "")
+                         + "   seed: " + (f"{base:.4g}" if base is not None else "unstable"))
+        c = ev.constraints
+        lines.append(f"  tracking error {c.get('tracking_error_pct', float('nan')):.3f}% (chirp 0.3 in, 0-10 Hz); "
+                     f"NCF margin {c['ncf_margin']:.4f}; command gain above {problem.constraints.hf_band_hz:g} Hz "
+                     f"{c.get('hf_command_gain', float('nan')):.4g}; controller {c['order']} states")
+        lines.append(f"  limited by: {self.binding}" + (f"; active constraints: {', '.join(self.active)}"
+                                                         if self.active else "; no constraint active"))
+        if ev.violations:
+            lines.append("  WARNING: constraints not met: " + ", ".join(f"{k} ({v:.3g} over)"
+                                                                        for k, v in ev.violations.items()))
+        return lines
+
+    def summary(self) -> dict:
+        """Plain numbers for JSON."""
+        return {"settings": self.evaluation.settings, "score": self.evaluation.score,
+                "limits": dict(zip(self.labels, self.evaluation.limits)),
+                "baseline_limits": dict(zip(self.labels, self.baseline.limits)) if self.baseline.limits
+                else None,
+                "constraints": self.evaluation.constraints, "violations": self.evaluation.violations,
+                "binding": self.binding, "active_constraints": list(self.active), "timing": self.timing,
+                "evaluations": self.evaluations, "history": list(self.history),
+                "design": self.design.summary()}
+
+
+def _active(problem: RobustDesignProblem, ev: Evaluation) -> tuple:
+    c, out = problem.constraints, list(ev.violations)
+    pairs = (("tracking_error_pct", c.max_tracking_error_pct, 1), ("hf_command_gain", c.max_hf_gain, 1),
+             ("ncf_margin", c.min_margin, -1))
+    for name, bound, sign in pairs:
+        if bound is not None and name not in out and name in ev.constraints:
+            if sign * (ev.constraints[name] - bound) > -0.02 * abs(bound):
+                out.append(name)
+    return tuple(out)
+
+
+def limit_blas_threads(threads: int | None = 1):
+    """Context (and pool initializer) holding BLAS to ``threads`` threads (None: no limit).
+
+    The candidates' matrices are small (tens of states), where a multithreaded BLAS spends more
+    on synchronization than it gains: measured on 2 cores (benchmarks/bench_robust.py), 192
+    candidates of the eq. 6.17 problem take 16.2 s with OpenBLAS's default threads and 9.6 s
+    with one, and 5.3 s on two single-threaded worker processes.
+    """
+    return threadpool_limits(limits=threads, user_api="blas")
+
+
+def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: int = 0,
+                    popsize: int | None = None, executor: Executor | None = None,
+                    progress: Callable | None = None, start: dict | None = None,
+                    blas_threads: int | None = 1) -> RobustDesign:
+    """Search the knobs by differential evolution (module docstring); verify and return the best.
+
+    Parameters
+    ----------
+    problem : RobustDesignProblem
+    budget : int
+        Approximate number of candidates evaluated (population x generations).
+    seed : int
+        Seed of the search (same seed, same design).
+    popsize : int or None
+        Population per generation (default ``max(8, 2 * knobs)``).
+    executor : concurrent.futures.Executor or None
+        Evaluates each generation in parallel (``executor.map``).
+    progress : callable or None
+        ``progress(generation, generations, best_objective)`` after each generation.
+    start : dict or None
+        Settings placed in the initial population (default the seed's hand design).
+    blas_threads : int or None
+        BLAS threads during the search (:func:`limit_blas_threads`; worker processes forked
+        by ``executor`` inherit it, or use it as their initializer).
+
+    Raises
+    ------
+    NumericalError
+        No candidate could be designed, or the best one fails the final verification.
+    """
+    if not (isinstance(budget, int) and budget >= 1):
+        raise ParameterError("budget", f"must be a positive integer, got {budget!r}")
+    nk = len(problem.names)
+    if nk == 0:
+        raise ParameterError("knobs", "nothing to search: every setting is fixed")
+    pop = popsize or max(8, 2 * nk)
+    generations = max(1, budget // pop - 1)
+    bounds = [problem.knobs[n].bounds for n in problem.names]
+    lo, hi = np.array(bounds).T
+    init = lo + (hi - lo) * scipy.stats.qmc.LatinHypercube(d=nk, seed=seed).random(pop)
+    init[0] = problem.vector(start or SEED_SETTINGS)
+    objective = _Objective(problem)
+    history: list[float] = []
+
+    def callback(intermediate_result):
+        history.append(-float(intermediate_result.fun))
+        if progress is not None:
+            progress(len(history), generations, history[-1])
+
+    def parallel(func, xs):                # chunks: the objective is pickled once per chunk
+        xs = list(xs)
+        return list(executor.map(func, xs, chunksize=max(1, len(xs) // 8)))
+
+    workers = 1 if executor is None else parallel
+    with limit_blas_threads(blas_threads):
+        res = scipy.optimize.differential_evolution(
+            objective, bounds, maxiter=generations, popsize=1, init=init, seed=seed, polish=False,
+            tol=0.0, atol=0.0, mutation=(0.5, 1.0), recombination=0.7, updating="deferred",
+            workers=workers, callback=callback)
+    x_d = objective.x_d
+    fine = (problem.tolerance or float(np.min(np.abs(np.diff(problem.values))))) / 16
+    if x_d is None:
+        x_d = _chirp(problem)
+    best = evaluate(problem, problem.settings(res.x), tolerance=fine, x_d=x_d, measure_all=True)
+    if best.failure is not None:
+        raise NumericalError(f"no candidate could be designed: {best.failure}")
+    baseline = evaluate(problem, {**SEED_SETTINGS, **({"design_point": _nominal_point(problem)}
+                                                       if problem.design_family else {})},
+                        tolerance=fine, x_d=x_d, measure_all=True)
+    design = _design(problem, best.settings)
+    labels = tuple(s.label for s in problem.scenarios)
+    capped = [lim == problem.values[-1] for lim in best.limits]
+    if all(capped):
+        binding = "none: every scenario is stable over the whole sweep"
+    else:
+        binding = labels[min((i for i in range(len(labels)) if not capped[i]), key=lambda i: best.scores[i])]
+    return RobustDesign(design=design, evaluation=best, baseline=baseline, labels=labels, binding=binding,
+                        active=_active(problem, best), timing=TIMING[problem.integrator],
+                        evaluations=int(res.nfev), history=tuple(history))
+
+
+def _nominal_point(problem: RobustDesignProblem) -> float:
+    lo, hi = problem.design_range
+    return float(np.clip(1.0, lo, hi)) if lo <= 1.0 <= hi else 0.5 * (lo + hi)
+
+
+def knob_sensitivity(problem: RobustDesignProblem, settings: dict, points: int = 9) -> dict:
+    """The predicted limits against each knob, the others held at ``settings``.
+
+    Returns ``{knob: {"values": [...], "limits": [[per scenario] per value]}}`` (None where the
+    candidate is unstable at the first member or cannot be designed): the data of the plot of
+    predicted stability limit against each knob.
+    """
+    if not (isinstance(points, int) and points >= 2):
+        raise ParameterError("points", f"must be an integer >= 2, got {points!r}")
+    out = {}
+    x_d = _chirp(problem) if problem.constraints.max_tracking_error_pct is not None else None
+    for n in problem.names:
+        k = problem.knobs[n]
+        grid = np.linspace(*k.bounds, points)
+        vals = [k.from_unit(u) for u in grid]
+        lims = []
+        for val in vals:
+            ev = evaluate(problem, {**settings, n: val}, x_d=x_d)
+            lims.append(list(ev.limits) if ev.failure is None else [None] * len(problem.scenarios))
+        out[n] = {"values": vals, "limits": lims, "chosen": settings.get(n)}
+    return out

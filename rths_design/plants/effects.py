@@ -1,0 +1,96 @@
+"""The registry of model effects: what a system file's ``[effects]`` table may hold.
+
+An effect is a small parameterized augmentation of a plant model (a delay,
+friction, a missing zero or mode, a specimen change, ...). This module names
+them, with their parameters, units, bounds and nominal values, so that the
+file readers (docs/interfaces.md section 1b) and every stage that applies a
+model's effects agree on one list. Their forms (how each changes the
+predicted ``x_m``) and how each is fitted are in :mod:`rths_design.diagnose.effects`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["Effect", "EFFECTS", "PHYSICAL_FRICTION", "PHYSICAL_FLOW", "effect_spec"]
+
+
+@dataclass(frozen=True)
+class Effect:
+    """A candidate effect: parameter names, bounds, nominal values and how it is fitted.
+
+    ``boundary`` marks effects whose parameters must be >= 0 with the nominal model at 0
+    (the likelihood-ratio test then has the chi-bar-square null: half its mass at zero).
+    """
+
+    name: str
+    params: tuple
+    lower: tuple
+    upper: tuple
+    nominal: tuple
+    units: tuple
+    log: tuple
+    boundary: bool = True
+    physical: bool = False
+    nonlinear: bool = False
+
+
+EFFECTS = {e.name: e for e in (
+    Effect("time_delay", ("tau_s",), (0.0,), (0.02,), (0.0,), ("s",), (False,)),
+    Effect("coulomb_friction", ("delta_in",), (0.0,), (0.02,), (0.0,), ("in",), (False,), nonlinear=True),
+    # on a physical model the friction is a force on the piston (lbf): see PHYSICAL_FRICTION
+    Effect("flow_saturation", ("v_max_in_s",), (0.1,), (200.0,), (math.inf,), ("in/s",), (True,), nonlinear=True),
+    Effect("deadband", ("width_in",), (0.0,), (0.02,), (0.0,), ("in",), (False,), nonlinear=True),
+    Effect("unmodeled_zero", ("f_zero_hz", "f_pole_hz"), (0.2, 0.2), (200.0, 400.0), (1.0, 1.0), ("Hz", "Hz"),
+           (True, True), boundary=False),
+    Effect("unmodeled_mode", ("f_hz", "zeta_num", "zeta_den"), (3.0, 0.005, 0.005), (300.0, 1.0, 1.0),
+           (50.0, 0.1, 0.1), ("Hz", "-", "-"), (True, True, True), boundary=False),
+    Effect("specimen_damping", ("dc_lbf_s_in",), (-50.0,), (200.0,), (0.0,), ("lb-s/in",), (False,),
+           boundary=False, physical=True),
+    Effect("specimen_mass", ("dm_lb_s2_in",), (-0.05,), (1.0,), (0.0,), ("lb-s^2/in",), (False,),
+           boundary=False, physical=True),
+    Effect("stiffness_nonlinearity", ("kappa_per_in2",), (-200.0,), (200.0,), (0.0,), ("in^-2",), (False,),
+           boundary=False, nonlinear=True),
+    Effect("sensor_noise", ("sigma_in",), (0.0,), (1.0,), (0.0,), ("in",), (False,)),
+)}
+
+
+#: Coulomb friction on a physical model: ``F_c sign(x_m')`` on the piston (lbf), held per sample.
+PHYSICAL_FRICTION = Effect("coulomb_friction", ("force_lbf",), (0.0,), (200.0,), (0.0,), ("lbf",), (False,),
+                           nonlinear=True)
+
+
+#: Flow saturation on a physical model: the spool stroke ``x_v`` held within ``+/- limit`` (mA).
+PHYSICAL_FLOW = Effect("flow_saturation", ("spool_limit_mA",), (0.005,), (20.0,), (math.inf,), ("mA",), (True,),
+                       nonlinear=True)
+
+
+def effect_spec(name: str, physical: bool) -> Effect:
+    """The effect as it applies to a model: friction and flow saturation take their physical
+    forms (:data:`PHYSICAL_FRICTION`, :data:`PHYSICAL_FLOW`) on a physical model.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`EFFECTS`.
+    physical : bool
+        Whether the model is a physical actuator model (``[actuator]``, ``[specimen]``).
+
+    Returns
+    -------
+    Effect
+
+    Examples
+    --------
+    >>> effect_spec("coulomb_friction", physical=True).params
+    ('force_lbf',)
+    >>> effect_spec("coulomb_friction", physical=False).params
+    ('delta_in',)
+    """
+    if physical:
+        if name == "coulomb_friction":
+            return PHYSICAL_FRICTION
+        if name == "flow_saturation":
+            return PHYSICAL_FLOW
+    return EFFECTS[name]

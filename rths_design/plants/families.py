@@ -1,0 +1,51 @@
+"""Plant families: the identified plant moved along one physical parameter.
+
+- :func:`kp_family` / :class:`KpFamily`: an eq. (4.6)-form plant at another
+  inner-loop proportional gain ``Kp`` (seed Sec. 4.2, Table 7.2): only the
+  numerator and the constant denominator term of eq. (4.6) move with ``Kp``.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from ..exceptions import ParameterError
+
+__all__ = ["kp_family", "KpFamily"]
+
+
+def kp_family(G, kp: float, kp_nominal: float) -> control.TransferFunction:
+    """The plant at inner-loop gain ``kp`` from an identified eq. (4.6)-form plant at ``kp_nominal``.
+
+    Eq. (4.6): only the numerator and the constant denominator term depend on
+    ``Kp`` (both by ``Kp Kq A``), so ``num -> num kp/kp0`` and
+    ``den[-1] -> den[-1] + num (kp/kp0 - 1)``.
+    """
+    T = control.tf(G)
+    num = np.asarray(T.num[0][0], dtype=float)
+    den = np.asarray(T.den[0][0], dtype=float).copy()
+    if num.size != 1:
+        raise ParameterError("G", "needs the eq. 4.6 form (constant numerator)")
+    ratio = kp / kp_nominal
+    den[-1] = den[-1] + num[0] * (ratio - 1.0)
+    return control.tf(num * ratio, den)
+
+
+class KpFamily:
+    """``ratio -> plant``: an eq. (4.6)-form plant at ``Kp = ratio Kp_nominal`` (picklable).
+
+    Examples
+    --------
+    >>> import control
+    >>> fam = KpFamily(control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9]))     # eq. 6.17
+    >>> round(float(fam(0.83).dcgain()), 4)
+    0.9015
+    """
+
+    def __init__(self, plant):
+        kp_family(plant, 1.0, 1.0)                     # refuses a plant not of eq. 4.6 form
+        self.plant = control.tf(plant)
+
+    def __call__(self, ratio: float):
+        return kp_family(self.plant, float(ratio), 1.0)

@@ -1,0 +1,104 @@
+"""Seed Sec. 9.3, Phases II and III: the MR damper (and in Phase III the frame) tested physically
+in the RTHS loop with the clipped-optimal LQG, against Phase I (everything numerical,
+:func:`~rths_design.simulate.semi_active_phase_one`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..exceptions import ParameterError
+from ..plants.mr_damper import BoucWenParameters
+from ..rths.partition import Partition
+from .ground_motion import GroundMotion
+from .loop import simulate_rths
+from .semiactive import ClippedOptimalLQG, PhaseOneResult, semi_active_phase_one
+
+__all__ = ["PhaseResult", "semi_active_rths"]
+
+
+@dataclass(frozen=True)
+class PhaseResult:
+    """One hybrid phase of seed Sec. 9.3 against Phase I (the all-numerical reference).
+
+    ``rths`` is the loop's result; ``phase_one`` the Phase I run with the same structure, damper,
+    LQG and ground motion, whose controlled displacements are the reference of the RTHS errors
+    (seed Table 9.3: "Phase I displacement responses are herein used as the reference") and whose
+    uncontrolled displacements are the denominators of the mitigation ratios (Table 9.4).
+    """
+
+    phase: int
+    rths: object
+    phase_one: PhaseOneResult
+    actuated: tuple
+
+    def _x(self) -> np.ndarray:
+        n = self.phase_one.x_controlled.shape[0]
+        f = self.rths.frame
+        return np.vstack([f[f"x_d{'' if n == 1 else i + 1}"].to_numpy() for i in range(n)])
+
+    def rms_ratio(self) -> np.ndarray:
+        """RMS of each floor's hybrid displacement over the uncontrolled one (Table 9.4)."""
+        return np.sqrt(np.mean(self._x() ** 2, axis=1) / np.mean(self.phase_one.x_uncontrolled ** 2, axis=1))
+
+    def peak_ratio(self) -> np.ndarray:
+        return np.max(np.abs(self._x()), axis=1) / np.max(np.abs(self.phase_one.x_uncontrolled), axis=1)
+
+    def e_rths(self) -> np.ndarray:
+        """Normalized RMS of (Phase I - hybrid) floor displacement, percent (Table 9.3)."""
+        ref = self.phase_one.x_controlled
+        return 100 * np.sqrt(np.mean((ref - self._x()) ** 2, axis=1) / np.mean(ref ** 2, axis=1))
+
+    def e_tracking(self) -> np.ndarray:
+        """``E_T`` of each actuator, percent (Table 9.3)."""
+        return np.array([self.rths.metrics[f"dof{i + 1}"]["E_T"] for i in self.actuated])
+
+
+def semi_active_rths(structure, phase: int, plant, controller, damper: BoucWenParameters, motion: GroundMotion,
+                     *, lqg: ClippedOptimalLQG | None = None, **options) -> PhaseResult:
+    """Seed Sec. 9.3, Phase II or III: the MR damper (and in Phase III the frame) tested physically.
+
+    Parameters
+    ----------
+    structure : Partition
+        The reference structure with its Ch. 8 split (e.g. ``Partition.table_8_3(c)``): its
+        totals are the structure of Phases I and II; its split is used as is in Phase III.
+    phase : {2, 3}
+        2: the whole structure numerical, the damper the only physical part, driven by one
+        actuator at floor 1 (``plant`` SISO, e.g. ``G_off`` of eq. 9.5). 3: the frame and the
+        damper physical, one actuator per floor (``plant`` ``n x n``).
+    plant, controller
+        As for :func:`~rths_design.simulate.simulate_rths`.
+    lqg : ClippedOptimalLQG, optional
+        Default: designed on the structure's totals at the controller's rate.
+    **options
+        Passed to :func:`~rths_design.simulate.simulate_rths` (noise, delay, ...).
+
+    Notes
+    -----
+    **Decision** for Phase III: the seed identifies the two-actuator plant with the damper
+    installed (Fig. 9.12) but does not print it; pass the plant you have (the study uses eq. 8.4
+    and says so).
+    """
+    if not isinstance(structure, Partition):
+        raise ParameterError("structure", "expected a Partition")
+    if phase not in (2, 3):
+        raise ParameterError("phase", f"must be 2 or 3, got {phase!r}")
+    p = structure
+    if phase == 2:
+        z = np.zeros_like(p.Mt)
+        part = Partition(p.Mt, p.Ct, p.Kt, z, z, z, label=f"{p.label} Phase II".strip())
+        actuated = (0,)
+    else:
+        part = p
+        actuated = tuple(range(p.dofs))
+    fs = controller.fs if hasattr(controller, "fs") and not isinstance(controller, control.LTI) \
+        else 1.0 / control.ss(controller).dt
+    ctrl = lqg or ClippedOptimalLQG(p.Mt, p.Ct, p.Kt, fs)
+    one = semi_active_phase_one(p.Mt, p.Ct, p.Kt, damper, motion, fs=fs, controller=ctrl)
+    r = simulate_rths(part, plant, controller, motion, damper=damper, semi_active=ctrl,
+                      actuated=None if phase == 3 else list(actuated), **options)
+    return PhaseResult(phase=phase, rths=r, phase_one=one, actuated=actuated)
