@@ -270,30 +270,30 @@ def dlsim(A, B, C, D, u):
 
 
 @njit(cache=True)
+def _affine(P, Q, x, u, k, out):
+    """``out = P x + Q u[:, k]`` as plain loops (the arithmetic order of python-control's)."""
+    for i in range(out.size):
+        acc = 0.0
+        for j in range(x.size):
+            acc += P[i, j] * x[j]
+        for j in range(Q.shape[1]):
+            acc += Q[i, j] * u[j, k]
+        out[i] = acc
+
+
+@njit(cache=True)
 def _recursion(A, B, C, D, u):
-    n, m = B.shape
-    p = C.shape[0]
+    n = A.shape[0]
     N = u.shape[1]
     x = np.zeros(n)
     xn = np.zeros(n)
-    y = np.empty((p, N))
+    yk = np.zeros(C.shape[0])
+    y = np.empty((C.shape[0], N))
     for k in range(N):
-        for i in range(p):
-            acc = 0.0
-            for j in range(n):
-                acc += C[i, j] * x[j]
-            for j in range(m):
-                acc += D[i, j] * u[j, k]
-            y[i, k] = acc
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += A[i, j] * x[j]
-            for j in range(m):
-                acc += B[i, j] * u[j, k]
-            xn[i] = acc
-        for i in range(n):
-            x[i] = xn[i]
+        _affine(C, D, x, u, k, yk)
+        y[:, k] = yk
+        _affine(A, B, x, u, k, xn)
+        x[:] = xn
     return y
 
 

@@ -7,8 +7,10 @@ import math
 from pathlib import Path
 
 from ..exceptions import InputError
+from ..io import write_json
+from ..plotting import save_figure
 
-__all__ = ["Parser", "band", "cutoff", "fmt", "finite", "default_output"]
+__all__ = ["Parser", "band", "cutoff", "fmt", "finite", "default_output", "finish"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -54,3 +56,18 @@ def finite(args, *names) -> None:
 def default_output(args) -> Path:
     """``--out``, or ``<PLANT stem>_controller.json`` in the working directory."""
     return Path(args.out) if args.out else Path(f"{Path(args.plant).stem}_controller.json")
+
+
+def finish(lines: list, figures=(), json_path=None, record=None) -> int:
+    """Write the figures (``(figure or None, path)`` pairs) and the JSON ``record``, say so in
+    ``lines``, print them; exit status 0. Figures are drawn before anything is written, so a
+    failure while drawing leaves no partial set of outputs."""
+    for fig, path in figures:
+        if fig is not None:
+            save_figure(fig, path)
+            lines.append(f"  wrote {path}")
+    if json_path:
+        write_json(json_path, record)
+        lines.append(f"  wrote {json_path}")
+    print("\n".join(lines))
+    return 0

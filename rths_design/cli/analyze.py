@@ -5,9 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..exceptions import InputError
-from ..io import read_controller, read_partition, read_plant_file, write_json
-from ..plotting import analysis_figure, figure_format, save_figure
+from ..io import read_controller, read_partition, read_plant_file
+from ..plotting import analysis_figure, figure_format
 from ..rths import analyze
+from ._common import finish
 
 
 def add_arguments(p) -> None:
@@ -46,13 +47,6 @@ def run(args) -> int:
                                  delay_samples=args.delay, title=f"{Path(args.plant).name}: ")
     lines = [f"{args.plant} with {args.controller} ({ctrl.kind}, {K.nstates} states at {ctrl.fs:g} Hz); "
              f"partition {args.partition} ({spec.family})", *res.report_lines()]
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    if args.json:
-        write_json(args.json, {"plant": str(args.plant), "controller": str(args.controller),
-                               "partition": str(args.partition), "family": spec.family,
-                               "integrator": args.integrator, "delay_samples": args.delay, **res.as_dict()})
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    record = {"plant": str(args.plant), "controller": str(args.controller), "partition": str(args.partition),
+              "family": spec.family, "integrator": args.integrator, "delay_samples": args.delay, **res.as_dict()}
+    return finish(lines, [(figure, args.plot)], args.json, record)

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from ..io import read_system_file, save_system
 
-HELP = "convert a system file between .toml, .json and .mat"
-
 
 def add_arguments(p) -> None:
     p.add_argument("source", metavar="IN")

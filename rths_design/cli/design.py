@@ -9,11 +9,11 @@ from pathlib import Path
 
 from ..design import COMPENSATOR_METHODS, compensator_design, rths_problem, scenario_limits
 from ..exceptions import InputError
-from ..io import load_system, read_plant_file, save_controller, write_json
-from ..plotting import design_figure, figure_format, save_figure
+from ..io import load_system, read_plant_file, save_controller
+from ..plotting import design_figure, figure_format
 from ..synthesis import loopshape
 from . import optimize
-from ._common import cutoff, default_output, finite
+from ._common import cutoff, default_output, finish, finite
 
 
 def add_arguments(d) -> None:
@@ -70,11 +70,8 @@ def _compensator(args, G) -> int:
              + f", {d.K.nstates} states at {args.fs:g} Hz",
              f"  chirp 0.3 in, 0-10 Hz, 20 s (plant by ZOH): tracking error E_T {d.e_t:.2f}% (eq. 6.15)",
              f"  wrote {out}"]
-    if args.json:
-        write_json(args.json, {"plant": str(args.plant), "controller": str(out), "kind": args.method, **d.design})
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    record = {"plant": str(args.plant), "controller": str(out), "kind": args.method, **d.design}
+    return finish(lines, (), args.json, record)
 
 
 def run(args) -> int:
@@ -119,15 +116,6 @@ def run(args) -> int:
                      + (f"stable from {spec.sweep[0]:g} to {lim:.4g}" if lim is not None
                         else f"unstable at {spec.sweep[0]:g}"))
     lines.append(f"  wrote {out}")
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    if args.json:
-        record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
-                  **summary, "closed_loop": table}
-        if prediction is not None:
-            record["prediction"] = prediction
-        write_json(args.json, record)
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping", **summary,
+              "closed_loop": table, **({"prediction": prediction} if prediction is not None else {})}
+    return finish(lines, [(figure, args.plot)], args.json, record)

@@ -6,8 +6,9 @@ import numpy as np
 
 from ..diagnose import Measured, Model, diagnose
 from ..exceptions import InputError
-from ..io import read_plant_file, read_record, save_system, write_json
-from ..plotting import diagnosis_figure, figure_format, save_figure
+from ..io import read_plant_file, read_record, save_system
+from ..plotting import diagnosis_figure, figure_format
+from ._common import finish
 
 
 def add_arguments(p) -> None:
@@ -50,11 +51,5 @@ def run(args) -> int:
                     description=f.description, source=f.source, units=f.units, effects=d.effects_table(),
                     header=f"{args.model} with the effects found by rths-design diagnose")
         lines.append(f"  wrote {args.out}")
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    if args.json:
-        write_json(args.json, {"model": str(args.model), "data": list(args.data), **d.as_dict()})
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    record = {"model": str(args.model), "data": list(args.data), **d.as_dict()}
+    return finish(lines, [(figure, args.plot)], args.json, record)

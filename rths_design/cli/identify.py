@@ -7,8 +7,8 @@ import numpy as np
 from ..exceptions import InputError
 from ..identify import fit_frf, frf_from_records
 from ..io import read_record, save_system
-from ..plotting import figure_format, identify_figure, save_figure
-from ._common import band
+from ..plotting import figure_format, identify_figure
+from ._common import band, finish
 
 
 def add_arguments(p) -> None:
@@ -59,8 +59,4 @@ def run(args) -> int:
         save_system(args.out, G, description=desc, source="rths-design identify",
                     units="x_c, x_m in the records' units")
         lines.append(f"  wrote {args.out}")
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    print("\n".join(lines))
-    return 0
+    return finish(lines, [(figure, args.plot)])

@@ -8,8 +8,6 @@ from ..io import read_system_file, write_json
 from ..lti import equivalent_delay, modal_summary
 from ._common import band, fmt
 
-HELP = "summarize a plant file"
-
 
 def add_arguments(p) -> None:
     p.add_argument("model", metavar="MODEL", help="system file (.toml, .json, .mat)")

@@ -10,9 +10,9 @@ import numpy as np
 
 from ..design import KNOBS, DesignConstraints, knob_sensitivity, limit_blas_threads, optimize_design, rths_problem
 from ..exceptions import InputError
-from ..io import read_partition, read_uncertainty, save_controller, write_json
-from ..plotting import design_figure, figure_format, knob_figure, save_figure
-from ._common import default_output
+from ..io import read_partition, read_uncertainty, save_controller
+from ..plotting import design_figure, figure_format, knob_figure
+from ._common import default_output, finish
 
 #: The options that only the robust design takes (and --fix).
 _FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
@@ -118,19 +118,8 @@ def run(args, f, G) -> int:
                     description=f"RTHS-aware H-infinity loop shaping for {args.plant} ({args.partition})")
     lines = [f"{args.plant}: RTHS-aware design for {args.partition} ({spec.parameter}), {r.evaluations} "
              f"candidates, seed {args.seed}", *r.report_lines(problem), f"  wrote {out}"]
-    if sens is not None:
-        save_figure(knob_figure(sens, [s.label for s in problem.scenarios], spec.parameter), args.knob_plot)
-        lines.append(f"  wrote {args.knob_plot}")
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    if args.json:
-        record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
-                  "partition": str(args.partition), "uncertainty": args.uncertainty,
-                  "parameter": spec.parameter, **summary}
-        if sens is not None:
-            record["knob_sensitivity"] = sens
-        write_json(args.json, record)
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    knobs = None if sens is None else knob_figure(sens, [s.label for s in problem.scenarios], spec.parameter)
+    record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
+              "partition": str(args.partition), "uncertainty": args.uncertainty, "parameter": spec.parameter,
+              **summary, **({"knob_sensitivity": sens} if sens is not None else {})}
+    return finish(lines, [(knobs, args.knob_plot), (figure, args.plot)], args.json, record)

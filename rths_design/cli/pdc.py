@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..exceptions import InputError
-from ..io import read_system_file, write_json
-from ..plotting import figure_format, pdc_figure, save_figure
+from ..io import read_system_file
+from ..plotting import figure_format, pdc_figure
 from ..uncertainty import performance_degradation_curve
+from ._common import finish
 
 
 def add_arguments(p) -> None:
@@ -51,11 +52,4 @@ def run(args) -> int:
         lines.append(f"  {b:10.3g}    {m:.4g}" if np.isfinite(m) else f"  {b:10.3g}    unstable")
     lines.append("  unstable from bound " + (f"{res.unstable_from:g}" if res.unstable_from is not None
                                              else "-- (stable over every bound)"))
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    if args.json:
-        write_json(args.json, res.as_dict())
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    return finish(lines, [(figure, args.plot)], args.json, res.as_dict())

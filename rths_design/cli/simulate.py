@@ -6,8 +6,9 @@ import numpy as np
 
 from ..exceptions import InputError, SimulationDiverged
 from ..io import read_controller, read_ground_motion, read_partition, read_plant_file, write_frame, write_json
-from ..plotting import figure_format, save_figure, simulation_figure
+from ..plotting import figure_format, simulation_figure
 from ..simulate import simulate_rths
+from ._common import finish
 
 
 def add_arguments(p) -> None:
@@ -77,11 +78,5 @@ def run(args) -> int:
     if args.csv:
         write_frame(args.csv, res.frame)
         lines.append(f"  wrote {args.csv}")
-    if figure is not None:
-        save_figure(figure, args.plot)
-        lines.append(f"  wrote {args.plot}")
-    if args.json:
-        write_json(args.json, {**base, "diverged": False, "backend": res.backend, "metrics": res.metrics})
-        lines.append(f"  wrote {args.json}")
-    print("\n".join(lines))
-    return 0
+    return finish(lines, [(figure, args.plot)], args.json,
+                  {**base, "diverged": False, "backend": res.backend, "metrics": res.metrics})

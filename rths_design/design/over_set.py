@@ -19,7 +19,7 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
-from ..rths.partition import Partition
+from ..rths.partition import PartitionFamily
 from ..rths.sweep import stability_sweep
 from ..uncertainty.parametric import Realizations
 
@@ -117,8 +117,7 @@ def controller_over_set(r: Realizations, controller, band_hz=(0.1, 10.0), points
 def _limit_job(args):
     num, den, controller, values, family_kwargs = args
     G = control.tf(num, den)
-    fam = (lambda f: Partition.table_7_1(f, **family_kwargs))
-    return stability_sweep(G, controller, values, fam).limit
+    return stability_sweep(G, controller, values, PartitionFamily("table_7_1", family_kwargs)).limit
 
 
 def rths_limits_over_set(r: Realizations, controller, frequencies_hz, *,

@@ -52,6 +52,7 @@ import scipy.signal
 import scipy.stats
 
 from ..exceptions import InputError, ParameterError
+from ..identify.frf import estimate_frf
 from ..plants.effects import EFFECTS, effect_spec
 from ..records import Record
 from .effects import Model, predict
@@ -391,7 +392,6 @@ def _refit(model: Model, found: list, records, fit_idx):
 
 def localize(model: Model, records) -> dict:
     """Where the model and the records disagree (module docstring, step 2)."""
-    from ..identify.frf import estimate_frf
     out = {}
     bands, amps = [], []
     for r in records:

@@ -33,6 +33,7 @@ import numpy as np
 import scipy.optimize
 
 from ..exceptions import InputError, NumericalError, ParameterError
+from ..lti import frequency_response
 from .frf import Frf
 
 __all__ = ["FitResult", "fit_rational", "fit_frf"]
@@ -67,7 +68,6 @@ class FitResult:
 
     def response(self, f_hz) -> np.ndarray:
         """``G(j w) exp(-j w tau)``, shape ``(p, m, len(f))``."""
-        from ..lti import frequency_response
         return frequency_response(self.G, f_hz) * np.exp(-2j * np.pi * np.asarray(f_hz) * self.delay_s)
 
 

@@ -21,6 +21,7 @@ from ..exceptions import FileFormatError, InputError
 from ..signals import controller_signal_names
 from ._files import atomic_write, json_dumps, read_document
 from ._validate import Validator
+from .matlab import read_mat_variables
 
 __all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller",
            "CONTROLLER_FORMAT", "CONTROLLER_VERSION"]
@@ -223,7 +224,6 @@ def _write_mat(path, doc):
 
 
 def _mat_to_document(path) -> dict:
-    from .matlab import read_mat_variables
     v = read_mat_variables(path)
     doc: dict = {}
     for k in ("format", "kind"):

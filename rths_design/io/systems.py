@@ -35,6 +35,7 @@ from . import _toml
 from ._files import atomic_write, json_dumps, read_document
 from ._validate import Validator, entry_key
 from .expression import ExpressionError, parse_rational
+from .matlab import read_mat_document, write_mat_document
 
 __all__ = ["SystemFile", "read_system_file", "read_plant_file", "load_system", "parse_system_document",
            "save_system", "system_document", "SYSTEM_SUFFIXES"]
@@ -316,7 +317,6 @@ def read_system_file(path) -> SystemFile:
     """
     suffix = Path(path).suffix.lower()
     if suffix == ".mat":
-        from .matlab import read_mat_document
         doc = read_mat_document(path)
     elif suffix in (".toml", ".json"):
         doc = read_document(path, suffix)
@@ -525,7 +525,6 @@ def save_system(path, plant=None, *, target=None, description=None, source=None,
     elif suffix == ".json":
         atomic_write(path, json_dumps(doc))
     elif suffix == ".mat":
-        from .matlab import write_mat_document
         write_mat_document(path, doc)
     else:
         raise InputError(f"{path}: unsupported type {suffix or '(none)'!r} (use .toml, .json or .mat)")

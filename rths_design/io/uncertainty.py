@@ -1,17 +1,11 @@
 """Uncertainty files (docs/interfaces.md section 7a): the plant set of the robust design.
 
-Three kinds of set, built by :mod:`rths_design.uncertainty.plant_set`:
-
-- ``kp_family``: the identified plant at other inner-loop gains, ``points``
-  members evenly spaced over ``kp_ratio`` (the seed's Table 7.2 spans 0.83-1.17);
-  the robust design may also choose the member the controller is designed on.
-- ``plants``: other system files (e.g. the MR damper plant at 0 V and at 3 V of
-  eq. 9.5), relative to the uncertainty file.
-- ``parametric``: Monte Carlo realizations of a physical model (Table 4.1
-  parameters scaled uniformly within ``bound``, seeded; seed Sec. 4.3).
-
-The file also holds the required limits (``[requirements]``: ``nominal``,
-``set``, ``delay``) and the constraints (``[constraints]``) of the design.
+An ``[uncertainty]`` table of ``kind`` ``kp_family``, ``plants`` (system files
+relative to the uncertainty file) or ``parametric`` (a physical model file and
+its Table 4.1 parameters); the kinds are described in
+:mod:`rths_design.uncertainty.plant_set`, which builds them. Optional
+``[requirements]`` (``nominal``, ``set``, ``delay``) and ``[constraints]``
+(:class:`~rths_design.design.DesignConstraints`' keywords).
 """
 
 from __future__ import annotations
@@ -36,6 +30,31 @@ KINDS = {"kp_family": {"kp_ratio", "points", "design_point"},
 COMMON = {"kind", "extra_delay_samples"}
 CONSTRAINT_KEYS = {"max_tracking_error_pct", "min_margin", "max_hf_gain", "hf_band_hz", "stable_controller"}
 REQUIREMENT_KEYS = {"nominal", "set", "delay"}
+
+
+def _keyed(v: Validator, doc: dict, table: str, keys: set, value) -> dict:
+    """``{key: value(key, raw, dotted key)}`` of an optional table whose keys must be in ``keys``."""
+    out = {}
+    if table in doc:
+        t = v.table(doc[table], table)
+        for k in t:
+            if k not in keys:
+                raise v.fail(f"{table}.{k}", f"unknown key (expected {sorted(keys)})")
+            out[k] = value(k, t[k], f"{table}.{k}")
+    return out
+
+
+def _constraint(v: Validator):
+    def value(k, x, key):
+        if k == "stable_controller":
+            if not isinstance(x, bool):
+                raise v.fail(key, "must be true or false")
+            return x
+        x = v.number(x, key)
+        if x <= 0:
+            raise v.fail(key, "must be positive")
+        return x
+    return value
 
 
 def read_uncertainty(path, nominal) -> PlantSet:
@@ -119,28 +138,8 @@ def read_uncertainty(path, nominal) -> PlantSet:
     if not isinstance(delays, list) or not all(isinstance(d, int) and not isinstance(d, bool) and 1 <= d <= 100
                                                for d in delays):
         raise v.fail("uncertainty.extra_delay_samples", "must be a list of integers 1-100")
-    req = {}
-    if "requirements" in doc:
-        rt = v.table(doc["requirements"], "requirements")
-        for k in rt:
-            if k not in REQUIREMENT_KEYS:
-                raise v.fail(f"requirements.{k}", f"unknown key (expected {sorted(REQUIREMENT_KEYS)})")
-            req[k] = v.number(rt[k], f"requirements.{k}")
-    cons = {}
-    if "constraints" in doc:
-        ct = v.table(doc["constraints"], "constraints")
-        for k in ct:
-            if k not in CONSTRAINT_KEYS:
-                raise v.fail(f"constraints.{k}", f"unknown key (expected {sorted(CONSTRAINT_KEYS)})")
-            if k == "stable_controller":
-                if not isinstance(ct[k], bool):
-                    raise v.fail("constraints.stable_controller", "must be true or false")
-                cons[k] = ct[k]
-            else:
-                x = v.number(ct[k], f"constraints.{k}")
-                if x <= 0:
-                    raise v.fail(f"constraints.{k}", "must be positive")
-                cons[k] = x
+    req = _keyed(v, doc, "requirements", REQUIREMENT_KEYS, lambda k, x, key: v.number(x, key))
+    cons = _keyed(v, doc, "constraints", CONSTRAINT_KEYS, _constraint(v))
     desc = doc.get("description", "")
     return PlantSet(labels=tuple(labels), plants=tuple(plants), design_family=fam, design_range=rng,
                     extra_delay_samples=tuple(delays), requirements=req, constraints=cons,

@@ -17,9 +17,9 @@ simulate_tracking, TrackingResult     a prescribed x_d (the seed's chirp) and it
 
 Semi-active control, seed Ch. 9 (``rths_design.simulate.semiactive``, ``.phases``)
 ----------------------------------------------------------------------------------
-ClippedOptimalLQG, clipped_optimal    eqs. (9.6)-(9.15)
-semi_active_phase_one, PhaseOneResult Sec. 9.3 Phase I (everything numerical)
-semi_active_rths, PhaseResult         Sec. 9.3 Phases II and III (Tables 9.3, 9.4)
+ClippedOptimalLQG, clipped_optimal      eqs. (9.6)-(9.15)
+semi_active_phase_one, PhaseOneResult   Sec. 9.3 Phase I (everything numerical)
+semi_active_rths, PhaseResult           Sec. 9.3 Phases II and III (Tables 9.3, 9.4)
 """
 
 from .ground_motion import G_IN_S2, GroundMotion

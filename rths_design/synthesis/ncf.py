@@ -245,6 +245,15 @@ def hinf_norm(sys: control.StateSpace) -> float:
     return float(value)
 
 
+def _weight(W, name: str, size: int, side: str) -> control.StateSpace:
+    """A square ``size x size`` shaping weight, or a clear error naming it."""
+    w = as_statespace(W, name, square=True)
+    if w.noutputs != size:
+        raise ParameterError(name, f"must be {size}x{size} (the plant has {size} {side}), "
+                                   f"got {w.noutputs}x{w.ninputs}")
+    return w
+
+
 def ncfsyn(G, W1=None, W2=None, gamma=None, *, gamma_factor: float = DEFAULT_GAMMA_FACTOR,
            minreal_tol: float = 1e-8) -> NcfResult:
     """McFarlane-Glover loop-shaping controller (seed eqs. 6.3-6.11; MATLAB ``ncfsyn``).
@@ -300,18 +309,12 @@ def ncfsyn(G, W1=None, W2=None, gamma=None, *, gamma_factor: float = DEFAULT_GAM
     """
     P = as_statespace(G, "G")
     p, m = P.noutputs, P.ninputs
+    w1 = None if W1 is None else _weight(W1, "W1", m, "inputs")
+    w2 = None if W2 is None else _weight(W2, "W2", p, "outputs")
     Gs = P
-    if W1 is not None:
-        w1 = as_statespace(W1, "W1", square=True)
-        if w1.noutputs != m:
-            raise ParameterError("W1", f"must be {m}x{m} (the plant has {m} inputs), "
-                                       f"got {w1.noutputs}x{w1.ninputs}")
+    if w1 is not None:
         Gs = control.series(w1, Gs)
-    if W2 is not None:
-        w2 = as_statespace(W2, "W2", square=True)
-        if w2.ninputs != p:
-            raise ParameterError("W2", f"must be {p}x{p} (the plant has {p} outputs), "
-                                       f"got {w2.noutputs}x{w2.ninputs}")
+    if w2 is not None:
         Gs = control.series(Gs, w2)
     check_assumptions(Gs, "the shaped plant W2 G W1")
     Gs = _minimal(Gs, minreal_tol)
@@ -327,9 +330,9 @@ def ncfsyn(G, W1=None, W2=None, gamma=None, *, gamma_factor: float = DEFAULT_GAM
     if margin < (1.0 - 1e-6) / g:
         raise NumericalError(f"achieved NCF margin {margin:.6g} is below 1/gamma = {1 / g:.6g}")
     K = K_inf
-    if W2 is not None:
+    if w2 is not None:
         K = control.series(w2, K)
-    if W1 is not None:
+    if w1 is not None:
         K = control.series(K, w1)
     K = balance(control.ss(K.A, K.B, K.C, K.D))
     return NcfResult(K=K, K_inf=K_inf, shaped=Gs, gamma=g, gamma_min=factors.gamma_min,

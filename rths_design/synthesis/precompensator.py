@@ -196,13 +196,6 @@ def _entries(sys, w0):
     return out
 
 
-def _reldeg(q) -> int:
-    n, d = q
-    if not np.any(n):
-        return 10 ** 6
-    return (d.size - 1) - (n.size - 1)
-
-
 def inverse_precompensator(G, Gd, rolloff_hz: float, *, extra_order: int = 0) -> Precompensator:
     """``W = G^-1 Gd R`` made proper by a roll-off (module docstring for the method).
 
