@@ -21,7 +21,7 @@ parse_rational                                        expressions in s, parsed (
 Records and signals (``rths_design.records``, ``rths_design.signals``)
 ----------------------------------------------------------------------
 Record                                                a test record: time and named channels
-chirp, tracking_error                                 the seed's chirp command and E_T (eq. 6.15)
+chirp, tracking_error                                 the seed's chirp command and E_T (eq. (6.15))
 
 Plants (``rths_design.plants``)
 -------------------------------
@@ -40,7 +40,7 @@ estimate_frf, fit_frf, era                            FRFs, rational fits, ERA
 Uncertainty (``rths_design.uncertainty``)
 -----------------------------------------
 performance_degradation_curve, realize                Monte Carlo over Table 4.1 parameters (Fig. 4.7)
-makeweight, cover                                     multiplicative weights (eq. 4.7), covering weights
+makeweight, cover                                     multiplicative weights (eq. (4.7)), covering weights
 
 Synthesis (``rths_design.synthesis``)
 -------------------------------------

@@ -60,7 +60,7 @@ def equivalent_delay(G: control.LTI, band_hz=(1.0, 10.0), points: int = 200) -> 
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])   # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])   # seed eq. (6.17)
     >>> round(equivalent_delay(G, (1, 10)) * 1e3, 1)                   # ms
     12.5
     """

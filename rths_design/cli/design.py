@@ -24,7 +24,7 @@ def add_arguments(d) -> None:
     g = d.add_mutually_exclusive_group()
     g.add_argument("--target", metavar="FILE", help="file whose [target] table is the target loop Gd")
     g.add_argument("--bandwidth", type=float, metavar="HZ",
-                   help="bandwidth f_b of the seed's eq. 6.16 target (default: eq. 6.16, 60.5 Hz)")
+                   help="bandwidth f_b of the seed's eq. (6.16) target (default: eq. (6.16), 60.5 Hz)")
     d.add_argument("--filter-cutoff", type=cutoff, default=50.0, metavar="HZ",
                    help="Butterworth feedback filter cutoff, or 'none' (default 50)")
     d.add_argument("--filter-order", type=int, default=2, metavar="N", help="filter order (default 2)")
@@ -36,7 +36,7 @@ def add_arguments(d) -> None:
     d.add_argument("--unit-dc-gain", action="store_true",
                    help="scale the reference so that x_m/x_d = 1 at DC (the seed's loop: 0.971)")
     d.add_argument("--alpha", type=float, metavar="A",
-                   help="inverse (samples, eq. 1.7) or model-based (eq. 1.10) compensator parameter")
+                   help="inverse (samples, eq. (1.7)) or model-based (eq. (1.10)) compensator parameter")
     d.add_argument("--prewarp", type=float, metavar="HZ", help="Tustin prewarp frequency")
     d.add_argument("--out", metavar="CTRL.json", help="controller file, .json or .mat "
                                                        "(default PLANT-stem_controller.json here)")
@@ -52,10 +52,10 @@ def _target(args, f, G):
     if args.target:
         return load_system(args.target, "target"), f"[target] of {args.target}"
     if args.bandwidth is not None:
-        return None, f"seed eq. 6.16 family at f_b = {args.bandwidth:g} Hz"
+        return None, f"seed eq. (6.16) family at f_b = {args.bandwidth:g} Hz"
     if f.target is not None:
         return f.target, f"[target] of {args.plant}"
-    return None, "seed eq. 6.16" if G.ninputs == 1 else "seed eq. 8.5 (diagonal)"
+    return None, "seed eq. (6.16)" if G.ninputs == 1 else "seed eq. (8.5) (diagonal)"
 
 
 def _compensator(args, G) -> int:
@@ -68,7 +68,7 @@ def _compensator(args, G) -> int:
                     description=f"{args.method} compensator for {args.plant}")
     lines = [f"{args.plant}: {args.method} compensator" + (f", alpha {args.alpha:g}" if args.alpha else "")
              + f", {d.K.nstates} states at {args.fs:g} Hz",
-             f"  chirp 0.3 in, 0-10 Hz, 20 s (plant by ZOH): tracking error E_T {d.e_t:.2f}% (eq. 6.15)",
+             f"  chirp 0.3 in, 0-10 Hz, 20 s (plant by ZOH): tracking error E_T {d.e_t:.2f}%, eq. (6.15)",
              f"  wrote {out}"]
     record = {"plant": str(args.plant), "controller": str(out), "kind": args.method, **d.design}
     return finish(lines, (), args.json, record)

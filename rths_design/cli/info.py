@@ -21,7 +21,7 @@ def run(args) -> int:
     f = read_system_file(args.model)
     G = f.system if (f.plant is not None or f.actuator is not None) else f.target
     summ = modal_summary(G)
-    what = "physical actuator model (eq. 4.6)" if f.actuator else ("plant" if f.plant is not None
+    what = "physical actuator model (eq. (4.6))" if f.actuator else ("plant" if f.plant is not None
                                                                    else "target loop shape")
     lines = [f"{args.model}: {what}, {G.noutputs} output(s) x {G.ninputs} input(s), order {summ.order}, "
              f"{'stable' if summ.stable else 'UNSTABLE'}"]

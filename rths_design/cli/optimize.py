@@ -29,7 +29,7 @@ def add_arguments(d) -> None:
     d.add_argument("--fix", action="append", default=[], metavar="KNOB=VALUE",
                    help="hold a knob fixed during --optimize (repeatable)")
     d.add_argument("--max-tracking-error", type=float, metavar="PCT",
-                   help="constraint: chirp tracking error (eq. 6.15) on the nominal plant")
+                   help="constraint: chirp tracking error (eq. (6.15)) on the nominal plant")
     d.add_argument("--min-margin", type=float, metavar="B", help="constraint: NCF margin b(G, H Fs)")
     d.add_argument("--max-hf-gain", type=float, metavar="G",
                    help="constraint: largest |x_c/x_m| of the controller from 100 Hz to Nyquist")

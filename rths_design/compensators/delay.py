@@ -204,7 +204,7 @@ class DiscreteFeedforward(_History):
     """Seed eq. (1.6): ``x_c[k] = x_d[k] + k_DFC (x_c[k-1] - x_m[k-1])``.
 
     With a plant that lags many ticks the correction feeds back a stale error:
-    on eq. 6.17 at 1024 Hz ``k_DFC = 1`` diverges and 0.5 gives E_T 27%.
+    on eq. (6.17) at 1024 Hz ``k_DFC = 1`` diverges and 0.5 gives E_T 27%.
     """
 
     kind = "dfc"
@@ -254,7 +254,7 @@ class DarbyDelayEstimation(_DelayEstimator):
     def step(self, x_d, x_m):
         self._push(x_d, x_m)
         vel = (self.xd[0] - self.xd[1]) / self.dt
-        err = self.xd[1] - self.xm[1]           # previous-step error, as in eq. 1.3
+        err = self.xd[1] - self.xm[1]           # previous-step error, as in eq. (1.3)
         self.delay = float(np.clip(self.delay + self.cp * math.tanh(self.cv * vel) * err, 0.0, self.delay_max))
         return self._predict()
 
@@ -277,7 +277,7 @@ class AhmadizadehDelayEstimation(_DelayEstimator):
         self._push(x_d, x_m)
         den = self.xm[0] - self.xm[2]
         if abs(den) > self.eps:
-            xd_bar = (self.xd[0] + self.xd[1] + self.xd[2]) / 3.0     # last three points, eq. 1.4
+            xd_bar = (self.xd[0] + self.xd[1] + self.xd[2]) / 3.0     # last three points, eq. (1.4)
             xm_bar = (self.xm[0] + self.xm[1] + self.xm[2]) / 3.0
             self.delay = float(np.clip(self.delay + 2 * self.gain * self.dt * (xd_bar - xm_bar) / den,
                                        0.0, self.delay_max))

@@ -1,4 +1,4 @@
-"""Minimal control synthesis (Stoten & Benchoubane 1993; seed eqs. 1.11-1.12).
+"""Minimal control synthesis (Stoten & Benchoubane 1993; seed eqs. (1.11)-(1.12)).
 
 ``x_c = K_m x_m + K_d x_d`` with ``K_m = alpha int C_e x_e x_m + beta C_e x_e x_m + K_m(0)``
 and ``K_d = alpha int C_e x_e x_d + beta C_e x_e x_d + K_d(0)``, where

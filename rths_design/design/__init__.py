@@ -11,7 +11,7 @@ One candidate (``rths_design.design.evaluation``)
 -------------------------------------------------
 evaluate, Evaluation                    design a candidate, predict its limits, measure constraints
 scenario_limits                         the predicted sampled limit of every scenario
-chirp_tracking_error, hf_command_gain   chirp E_T (eq. 6.15) and |x_c/x_m| above a frequency
+chirp_tracking_error, hf_command_gain   chirp E_T (eq. (6.15)) and |x_c/x_m| above a frequency
 PENALTY, FAILED_SCORE, UNSTABLE_SCORE   the score's constants
 
 The search (``rths_design.design.search``)

@@ -45,7 +45,7 @@ class CompensatorDesign:
 
     @property
     def e_t(self) -> float:
-        """The chirp tracking error (eq. 6.15), percent."""
+        """The chirp tracking error (eq. (6.15)), percent."""
         return self.design["chirp_tracking_error_pct"]
 
 

@@ -73,7 +73,7 @@ def _chirp(problem: RobustDesignProblem) -> np.ndarray:
 
 
 def chirp_tracking_error(plant, controller, x_d) -> float:
-    """E_T (eq. 6.15, percent, worst channel) of the sampled loop for the command ``x_d`` applied
+    """E_T (eq. (6.15), percent, worst channel) of the sampled loop for the command ``x_d`` applied
     to every channel at once (:func:`~rths_design.simulate.simulate_tracking`, linear back end);
     ``inf`` if the tracking loop is unstable.
 

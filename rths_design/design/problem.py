@@ -34,7 +34,7 @@ Problem
   sweep only knows its limit is at least the sweep's end, so it is left out
   of the minimum unless every scenario is.
 - **Constraints** (:class:`DesignConstraints`): chirp tracking error (seed
-  eq. 6.15, 0.3 in, 0-10 Hz) on the nominal plant, minimum NCF margin
+  eq. (6.15), 0.3 in, 0-10 Hz) on the nominal plant, minimum NCF margin
   ``b(G, H Fs)`` of the nominal loop, stable controller, largest command gain
   ``|x_c / x_m|`` of the discrete controller from ``hf_band_hz`` to Nyquist
   (noise amplification, seed Fig. 6.3). A violated constraint subtracts
@@ -67,7 +67,7 @@ from ..validation import as_statespace
 __all__ = ["Knob", "KNOBS", "SEED_SETTINGS", "Scenario", "DesignConstraints", "RobustDesignProblem",
            "rths_problem"]
 
-#: The seed's hand design (Sec. 6.3) in these knobs: eq. 6.16 is ``target_loop(60.5, 1.01, 99.0)``.
+#: The seed's hand design (Sec. 6.3) in these knobs: eq. (6.16) is ``target_loop(60.5, 1.01, 99.0)``.
 SEED_SETTINGS = {"bandwidth_hz": 60.51, "low_hz": 1.0101, "high_hz": 98.99, "rolloff_hz": 400.0,
                  "filter_cutoff_hz": 50.0, "filter_damping": 2 ** -0.5, "gamma_factor": 1.1}
 
@@ -131,7 +131,7 @@ class DesignConstraints:
     Attributes
     ----------
     max_tracking_error_pct : float or None
-        Chirp E_T (eq. 6.15) on the nominal plant, percent.
+        Chirp E_T (eq. (6.15)) on the nominal plant, percent.
     min_margin : float or None
         NCF margin ``b(G, H Fs)`` of the nominal loop.
     max_hf_gain : float or None
@@ -268,7 +268,7 @@ def rths_problem(plant, family, values, *, plant_set=None, requirements: dict | 
     >>> import control
     >>> from rths_design.rths import Partition
     >>> from rths_design.uncertainty.plant_set import kp_set
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])        # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])        # seed eq. (6.17)
     >>> p = rths_problem(G, Partition.table_7_1, [1.0, 2.0, 3.0], plant_set=kp_set(G, points=3),
     ...                  requirements={"nominal": 3.0, "set": 2.0})
     >>> [(s.label, s.required) for s in p.scenarios]

@@ -122,7 +122,7 @@ def limit_blas_threads(threads: int | None = 1):
 
     The candidates' matrices are small (tens of states), where a multithreaded BLAS spends more
     on synchronization than it gains: measured on 2 cores (benchmarks/bench_robust.py), 192
-    candidates of the eq. 6.17 problem take 16.2 s with OpenBLAS's default threads and 9.6 s
+    candidates of the eq. (6.17) problem take 16.2 s with OpenBLAS's default threads and 9.6 s
     with one, and 5.3 s on two single-threaded worker processes.
     """
     return threadpool_limits(limits=threads, user_api="blas")

@@ -1,9 +1,9 @@
 """Tuning a compensator's parameter by its simulated chirp tracking error (seed Figs. 6.4, 6.8).
 
 :func:`tune` runs :func:`~rths_design.simulate.simulate_tracking` for every value
-of one parameter and keeps the smallest E_T (seed eq. 6.15): the seed's way of
-choosing the inverse compensator's ``alpha`` (Sec. 1.2, eq. 1.7) and the
-model-based compensator's (eq. 1.10). A value whose run diverges scores
+of one parameter and keeps the smallest E_T (seed eq. (6.15)): the seed's way of
+choosing the inverse compensator's ``alpha`` (Sec. 1.2, eq. (1.7)) and the
+model-based compensator's (eq. (1.10)). A value whose run diverges scores
 ``inf``.
 """
 

@@ -1,12 +1,12 @@
 """The library of candidate effects: small parameterized augmentations of a plant model.
 
 A model here is the identified linear plant ``x_c -> x_m`` (a transfer-function
-file, or eq. 4.6 of a physical actuator + specimen file) with zero or more
+file, or eq. (4.6) of a physical actuator + specimen file) with zero or more
 effects applied, in this order:
 
 1. the specimen (physical models only): ``specimen_mass`` adds ``dm``
    (lb-s^2/in) and ``specimen_damping`` adds ``dc`` (lb-s/in) to Table 4.1's
-   ``m`` and ``c`` before eq. 4.6 is formed;
+   ``m`` and ``c`` before eq. (4.6) is formed;
 2. linear factors: ``unmodeled_zero`` multiplies by ``(1 + s/w_z)/(1 + s/w_p)``
    (a zero the model lacks with the pole that keeps it proper; the DC gain is
    kept), ``unmodeled_mode`` by ``(s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2)``;

@@ -8,7 +8,7 @@ matrices ``H(0)`` and ``H(1)`` give, with the rank-``n`` SVD
 shapes are ``C`` times the eigenvectors, normalized. The order is given, or
 chosen at the largest drop of consecutive singular values (an even count for
 oscillatory modes). The modal assurance criterion is
-``|phi_1^H phi_2|^2 / ((phi_1^H phi_1)(phi_2^H phi_2))`` (seed eq. 8.6).
+``|phi_1^H phi_2|^2 / ((phi_1^H phi_1)(phi_2^H phi_2))`` (seed eq. (8.6)).
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ class EraResult:
 
 
 def mac(phi1, phi2) -> float:
-    """Modal assurance criterion of two mode shapes (seed eq. 8.6).
+    """Modal assurance criterion of two mode shapes (seed eq. (8.6)).
 
     Examples
     --------

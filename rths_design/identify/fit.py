@@ -18,7 +18,7 @@ of degree ``zeros``.
    wraps), then ``tau`` refined with the rest in step 2.
 
 Optional: a fixed DC gain (``N(0)/D(0) = g``), a frequency band, and for MIMO
-responses either entry-by-entry fits (as eq. 8.4) or one common denominator.
+responses either entry-by-entry fits (as eq. (8.4)) or one common denominator.
 Reported fit quality: weighted chi-square per degree of freedom, maximum
 magnitude error (relative) and phase error (degrees) in the band.
 """
@@ -173,7 +173,7 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
     Examples
     --------
     >>> import numpy as np, control
-    >>> G = control.tf([2.59e9], [1, 612, 2.82e5, 4.59e7, 2.60e9])      # seed eq. 6.14
+    >>> G = control.tf([2.59e9], [1, 612, 2.82e5, 4.59e7, 2.60e9])      # seed eq. (6.14)
     >>> f = np.geomspace(1, 100, 200)
     >>> H = G(2j * np.pi * f)
     >>> fit = fit_rational(f, H, 4)

@@ -1,12 +1,12 @@
-"""Stiffness updating from identified modes (seed eq. 8.6) and the static condensation of eq. 8.8.
+"""Stiffness updating from identified modes (seed eq. (8.6)) and the static condensation of eq. (8.8).
 
 - :func:`update_stiffness` minimizes ``sum_i alpha (1 - MAC_i) + beta |dw_i / w_i|``
-  (seed eq. 8.6) over the entries of a symmetric stiffness matrix, for a
+  (seed eq. (8.6)) over the entries of a symmetric stiffness matrix, for a
   known mass matrix, from identified frequencies and mode shapes.
 - :func:`condense_static` solves seed eq. (8.8): the two condensed floor
   stiffnesses ``K_1 = k_s1 - k_s2^2/k_s3`` and ``K_2 = k_s3 - k_s2^2/k_s1``
   from one-actuator push-over tests, and the Frobenius norm of the
-  dynamically identified matrix (eq. 8.7), for the three entries of ``K_s``.
+  dynamically identified matrix (eq. (8.7)), for the three entries of ``K_s``.
 """
 
 from __future__ import annotations
@@ -73,7 +73,7 @@ def condense_static(K1: float, K2: float, Kd=EQ_8_7_KIP_PER_IN) -> np.ndarray:
 
     Examples
     --------
-    >>> np.round(condense_static(10.64, 4.75), 1).tolist()      # seed eq. 8.9 (kip/in)
+    >>> np.round(condense_static(10.64, 4.75), 1).tolist()      # seed eq. (8.9) (kip/in)
     [[79.9, -49.7], [-49.7, 35.7]]
     """
     Kd = np.asarray(Kd, dtype=float)
@@ -89,6 +89,6 @@ def condense_static(K1: float, K2: float, Kd=EQ_8_7_KIP_PER_IN) -> np.ndarray:
     # the Frobenius norm counts the off-diagonal entry twice (a symmetric matrix)
     sol, info, ier, msg = scipy.optimize.fsolve(eqs, [Kd[0, 0], Kd[0, 1], Kd[1, 1]], full_output=True)
     if ier != 1 or np.max(np.abs(eqs(sol))) > 1e-8 * target:
-        raise NumericalError(f"eq. 8.8 has no solution near the dynamic stiffness: {msg}")
+        raise NumericalError(f"eq. (8.8) has no solution near the dynamic stiffness: {msg}")
     a, b, c = sol
     return np.array([[a, b], [b, c]])

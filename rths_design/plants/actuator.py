@@ -1,14 +1,14 @@
 """Servo-hydraulic actuator with specimen: physical parameters and linear model.
 
 Seed Sec. 4.1 (after Merritt 1967; Carrion & Spencer 2007). With the inner-loop
-proportional controller ``i_c = Kp (x_c - x_m)`` (eq. 4.4), the servo-valve
-``tau_v x_v' = -x_v + k_v i_c`` (eq. 4.1), the linearized valve flow
-``Q_L = K_q' x_v - K_c' p_L`` (eq. 4.2), the continuity equation
-``Q_L = A x_m' + C_l p_L + V_t/(4 beta_e) p_L'`` (eq. 4.3) and the piston plus
-specimen ``A p_L = m x_m'' + c x_m' + k x_m`` (eq. 4.5), the transfer function
+proportional controller ``i_c = Kp (x_c - x_m)`` (eq. (4.4)), the servo-valve
+``tau_v x_v' = -x_v + k_v i_c`` (eq. (4.1)), the linearized valve flow
+``Q_L = K_q' x_v - K_c' p_L`` (eq. (4.2)), the continuity equation
+``Q_L = A x_m' + C_l p_L + V_t/(4 beta_e) p_L'`` (eq. (4.3)) and the piston plus
+specimen ``A p_L = m x_m'' + c x_m' + k x_m`` (eq. (4.5)), the transfer function
 from command to measured displacement is eq. (4.6).
 
-Conventions (decisions written down, see the seed's remark under eq. 4.5):
+Conventions (decisions written down, see the seed's remark under eq. (4.5)):
 
 * ``Kq`` is the *product* ``K_q' k_v`` (Table 4.1 gives it in in^3/s/mA), so
   the spool state is expressed in valve-current units (mA): ``x_v`` here is
@@ -17,7 +17,7 @@ Conventions (decisions written down, see the seed's remark under eq. 4.5):
   leakage; eq. (4.6) uses their sum ``Kc + Cl``, the **total flow-pressure
   coefficient** (:attr:`ActuatorModel.Kc_total`).
 * The transfer function is returned with a monic denominator (divided by the
-  leading coefficient), the form in which identified plants such as eq. 6.14
+  leading coefficient), the form in which identified plants such as eq. (6.14)
   are written.
 
 Units are the user's; the seed uses inch, pound-force, second, mA, psi.
@@ -138,9 +138,9 @@ def eq_4_6_coefficients(p: dict) -> tuple[np.ndarray, np.ndarray]:
     a = {k: np.asarray(p[k], dtype=float) for k in ACTUATOR_KEYS + SPECIMEN_KEYS}
     tau, m, c, k, A = a["tau_v"], a["m"], a["c"], a["k"], a["A"]
     K = a["Kc"] + a["Cl"]                       # total flow-pressure coefficient
-    V = a["Vt"] / (4.0 * a["beta_e"])           # eqs. 4.2-4.3: compressibility
-    gain = a["Kp"] * a["Kq"] * A                # eq. 4.4 closes the loop
-    # inner = A^2 s + (V s + K)(m s^2 + c s + k), then times the valve (tau s + 1), eq. 4.1
+    V = a["Vt"] / (4.0 * a["beta_e"])           # eqs. (4.2)-(4.3): compressibility
+    gain = a["Kp"] * a["Kq"] * A                # eq. (4.4) closes the loop
+    # inner = A^2 s + (V s + K)(m s^2 + c s + k), then times the valve (tau s + 1), eq. (4.1)
     i3, i2, i1, i0 = V * m, V * c + K * m, V * k + K * c + A * A, K * k
     den = np.stack([tau * i3, tau * i2 + i3, tau * i1 + i2, tau * i0 + i1, i0 + gain], axis=-1)
     lead = den[..., :1]

@@ -26,7 +26,7 @@ def kp_family(G, kp: float, kp_nominal: float) -> control.TransferFunction:
     num = np.asarray(T.num[0][0], dtype=float)
     den = np.asarray(T.den[0][0], dtype=float).copy()
     if num.size != 1:
-        raise ParameterError("G", "needs the eq. 4.6 form (constant numerator)")
+        raise ParameterError("G", "needs the eq. (4.6) form (constant numerator)")
     ratio = kp / kp_nominal
     den[-1] = den[-1] + num[0] * (ratio - 1.0)
     return control.tf(num * ratio, den)
@@ -38,13 +38,13 @@ class KpFamily:
     Examples
     --------
     >>> import control
-    >>> fam = KpFamily(control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9]))     # eq. 6.17
+    >>> fam = KpFamily(control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9]))     # eq. (6.17)
     >>> round(float(fam(0.83).dcgain()), 4)
     0.9015
     """
 
     def __init__(self, plant):
-        kp_family(plant, 1.0, 1.0)                     # refuses a plant not of eq. 4.6 form
+        kp_family(plant, 1.0, 1.0)                     # refuses a plant not of eq. (4.6) form
         self.plant = control.tf(plant)
 
     def __call__(self, ratio: float):

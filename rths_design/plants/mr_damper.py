@@ -1,14 +1,14 @@
-"""The phenomenological Bouc-Wen model of an MR damper (seed eqs. 9.1-9.4, Table 9.1).
+"""The phenomenological Bouc-Wen model of an MR damper (seed eqs. (9.1)-(9.4), Table 9.1).
 
 Spencer, Dyke, Sain & Carlson (1997), the model of seed Fig. 9.1:
 
-- ``F = alpha(u) z + c0(u)(x' - y') + k0 (x - y) + k1 (x - x0)``  (eq. 9.1),
+- ``F = alpha(u) z + c0(u)(x' - y') + k0 (x - y) + k1 (x - x0)``  (eq. (9.1)),
   which equals ``c1(u) y' + k1 (x - x0)``;
-- ``z' = -gamma |x' - y'| z |z|^(n-1) - beta (x' - y') |z|^n + A (x' - y')``  (eq. 9.2);
+- ``z' = -gamma |x' - y'| z |z|^(n-1) - beta (x' - y') |z|^n + A (x' - y')``  (eq. (9.2));
 - ``y' = (alpha z + c0 x' + k0 (x - y)) / (c0 + c1)`` (the internal
   displacement of the model; the seed prints only its consequences);
-- ``alpha, c0, c1`` linear in the filtered voltage ``u``  (eq. 9.3);
-- ``u' = -eta (u - v)``  (eq. 9.4).
+- ``alpha, c0, c1`` linear in the filtered voltage ``u``  (eq. (9.3));
+- ``u' = -eta (u - v)``  (eq. (9.4)).
 
 Units: in, lbf, s, V (Table 9.1). :func:`simulate_damper` integrates the
 states ``[z, y, u]`` for given displacement and velocity samples with fixed
@@ -127,7 +127,7 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
 
 @njit(cache=True)
 def _bw_rates(pv, x, xd, z, y, u, volts):
-    """Rates of ``[z, y, u]`` (eqs. 9.2-9.4) for the parameter vector ``pv`` (Table 9.1's order)."""
+    """Rates of ``[z, y, u]`` (eqs. (9.2)-(9.4)) for the parameter vector ``pv`` (Table 9.1's order)."""
     alpha = pv[0] + pv[1] * u
     c0 = pv[2] + pv[3] * u
     c1 = pv[4] + pv[5] * u

@@ -112,7 +112,7 @@ def system_error(partition: Partition, plant, controller, *, response=None) -> S
     ``response`` may be a callable ``f_hz -> x_d/a_g`` (e.g. of the sampled loop).
     """
     if partition.dofs != 1:
-        raise ParameterError("partition", "E_SS (eq. 7.1) is defined for one degree of freedom")
+        raise ParameterError("partition", "E_SS (eq. (7.1)) is defined for one degree of freedom")
     f0 = partition.frequencies_hz[0]
     fun = response or (lambda f: rths_response(partition, plant, controller, f)[0])
     m_r, f_r = _peak(fun, f0)

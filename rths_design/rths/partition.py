@@ -3,7 +3,7 @@
 A reference structure ``M_t x'' + C_t x' + K_t x = -M_t i a_g`` is split into a
 numerical part (``M_n, C_n, K_n``, integrated by the computer) and an
 experimental part (``M_e, C_e, K_e``, the specimen behind the actuators), with
-``M_t = M_n + M_e`` and so on (seed eq. 3.1); ``i`` is the influence vector of
+``M_t = M_n + M_e`` and so on (seed eq. (3.1)); ``i`` is the influence vector of
 the ground motion (ones). One actuator drives each degree of freedom. Units
 are the user's; the seed's are lb-s^2/in, lb-s/in, lb/in (masses given in kg
 by Table 8.3 are converted with 1 lb-s^2/in = 175.127 kg).

@@ -10,7 +10,7 @@ at tick ``k`` (time ``k T``)
    advances one step:
 
    - ``integrator="cr"`` (default): the explicit CR algorithm (Chen & Ricles
-     2008; seed eqs. 2.6-2.8) takes ``a_k`` by equilibrium at ``k`` and gives
+     2008; seed eqs. (2.6)-(2.8)) takes ``a_k`` by equilibrium at ``k`` and gives
      the next-step displacement ``x_{k+1}`` explicitly;
    - ``integrator="newmark"``: Newmark average acceleration (``gamma = 1/2``,
      ``beta = 1/4``) solves equilibrium at ``k+1`` with the force measured at
@@ -48,7 +48,7 @@ TIMING = {"cr": "sampled: CR next-step x_d, ZOH command, f_m at kT-",
 
 
 def cr_parameters(M, C, K, dt: float) -> np.ndarray:
-    """CR integration matrix ``alpha_1 = alpha_2 = 4 (4 M + 2 dt C + dt^2 K)^-1 M`` (eq. 2.7).
+    """CR integration matrix ``alpha_1 = alpha_2 = 4 (4 M + 2 dt C + dt^2 K)^-1 M`` (eq. (2.7)).
 
     Examples
     --------
@@ -84,7 +84,7 @@ class SampledLoop:
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> K = control.ss([], [], [], [[1.0, 0.0]], 1 / 1024)            # no outer loop
     >>> loop = SampledLoop(G, K, 1024.0)
     >>> loop.radius(Partition.table_7_1(1.0)) > 1                      # seed: unstable at 1 Hz
@@ -239,7 +239,7 @@ def sampled_rths_loop(partition: Partition, plant, controller, fs: float = 1024.
     fs : float
         Loop rate (Hz).
     integrator : {"cr", "newmark"}
-        Integrator of the numerical substructure (the CR constants of eq. 2.7
+        Integrator of the numerical substructure (the CR constants of eq. (2.7)
         use the numerical model's matrices, the model the computer integrates).
     delay_samples : int
         Extra pure delay on the command, in ticks.

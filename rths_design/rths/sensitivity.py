@@ -1,11 +1,11 @@
 """Sensitivity of an SDOF hybrid system to amplitude and delay errors (seed Ch. 3).
 
-With ``x_m = Delta (x - delta_t x')`` (eq. 3.3, small ``delta_t`` at the
+With ``x_m = Delta (x - delta_t x')`` (eq. (3.3), small ``delta_t`` at the
 fundamental frequency ``w``), the hybrid equation of motion becomes the
 linearized system of eq. (3.4), whose damping holds the artificial term
 ``Delta delta_t (M_e w^2 - K_e)``. With the mass and stiffness ratios
 ``alpha = M_e/M_n`` and ``beta = K_e/K_n`` that term is
-``(alpha - beta)/(1 + alpha) K_n`` per unit ``Delta delta_t`` (eq. 3.5), and
+``(alpha - beta)/(1 + alpha) K_n`` per unit ``Delta delta_t`` (eq. (3.5)), and
 the delay that cancels all damping, for ``Delta = 1``, is
 ``delta_t_max = C_t / (K_e - M_e w^2)`` (Sec. 7.1, Fig. 7.3).
 """
@@ -96,6 +96,6 @@ def ratios(p: Partition) -> tuple[float, float, float]:
     """``(alpha, beta, (alpha - beta)/(1 + alpha) K_n)`` of seed eq. (3.5)."""
     v = _scalar(p)
     if v["Kn"] == 0:
-        raise ParameterError("partition", "K_n = 0 is the singular case of eq. 3.5 (beta -> inf)")
+        raise ParameterError("partition", "K_n = 0 is the singular case of eq. (3.5) (beta -> inf)")
     a, b = v["Me"] / v["Mn"], v["Ke"] / v["Kn"]
     return a, b, (a - b) / (1 + a) * v["Kn"]

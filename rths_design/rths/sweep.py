@@ -123,7 +123,7 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> K = control.ss([], [], [], [[1.0, 0.0]], 1 / 1024)            # no outer loop
     >>> r = stability_sweep(G, K, [1.0, 2.0])
     >>> r.stable.tolist(), r.limit                                    # seed: unstable at 1 Hz
@@ -168,7 +168,7 @@ def stability_limit(plant, controller, values, family=Partition.table_7_1, *, in
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> K = control.ss([], [], [], [[1.0, 0.0]], 1 / 1024)            # no outer loop
     >>> stability_limit(G, K, [1.0, 2.0])
     (None, 1.0)

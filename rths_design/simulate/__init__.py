@@ -13,7 +13,7 @@ ring_down                             time-domain stability verdict (free-vibrat
 
 Tracking tests (``rths_design.simulate.tracking``)
 --------------------------------------------------
-simulate_tracking, TrackingResult     a prescribed x_d (the seed's chirp) and its E_T (eq. 6.15)
+simulate_tracking, TrackingResult     a prescribed x_d (the seed's chirp) and its E_T (eq. (6.15))
 
 Semi-active control, seed Ch. 9 (``rths_design.simulate.semiactive``, ``.phases``)
 ----------------------------------------------------------------------------------

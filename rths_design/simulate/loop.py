@@ -21,8 +21,8 @@ held over each step. A response exceeding ``divergence_factor`` times the
 reference's peak stops the run with
 :class:`~rths_design.exceptions.SimulationDiverged` ("unstable at t = ...").
 
-Metrics (per degree of freedom, percent unless noted): ``E_T`` (eq. 6.15,
-``x_d`` against ``x_m``), ``E_RTHS`` (eq. 7.2, ``x_ref`` against ``x_d``),
+Metrics (per degree of freedom, percent unless noted): ``E_T`` (eq. (6.15),
+``x_d`` against ``x_m``), ``E_RTHS`` (eq. (7.2), ``x_ref`` against ``x_d``),
 and the benchmark indices ``J1`` (tracking delay, ms: the lag that maximizes
 the cross-correlation of ``x_d`` and ``x_m``, parabolic refinement), ``J2``/``J3``
 (RMS/peak tracking error normalized by ``x_d``), ``J4``/``J5`` (RMS/peak error of
@@ -249,7 +249,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
 @njit(cache=True)
 def _damper_kernel(Phi, forced, g1, cx, cv, pv, volts, T, sub, a_g, Ca, dag, daf, Kg, Ad, Bd, v_max, lqg):
     """The loop of :func:`_damper_loop`, compiled: the states (row ``k`` at tick ``k``), the damper
-    force and voltage. With ``lqg`` the clipped-optimal LQG (eqs. 9.10-9.15) sets the voltage from
+    force and voltage. With ``lqg`` the clipped-optimal LQG (eqs. (9.10)-(9.15)) sets the voltage from
     the absolute accelerations ``Ca z + dag a_g + daf f + a_g`` and the force, for the next tick.
     A non-finite force ends the run (the caller reports it)."""
     N, m = forced.shape
@@ -278,7 +278,7 @@ def _damper_kernel(Phi, forced, g1, cx, cv, pv, volts, T, sub, a_g, Ca, dag, daf
                 y[i] = acc[i] + a_g[k]
             y[acc.size] = f
             f_d = -(Kg @ ze)
-            volts = clipped_optimal(f_d, f, v_max)                   # eq. 9.15
+            volts = clipped_optimal(f_d, f, v_max)                   # eq. (9.15)
             ze = Ad @ ze + Bd @ y
         Z[k] = z
         Fd[k] = f

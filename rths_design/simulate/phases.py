@@ -68,7 +68,7 @@ def semi_active_rths(structure, phase: int, plant, controller, damper: BoucWenPa
         totals are the structure of Phases I and II; its split is used as is in Phase III.
     phase : {2, 3}
         2: the whole structure numerical, the damper the only physical part, driven by one
-        actuator at floor 1 (``plant`` SISO, e.g. ``G_off`` of eq. 9.5). 3: the frame and the
+        actuator at floor 1 (``plant`` SISO, e.g. ``G_off`` of eq. (9.5)). 3: the frame and the
         damper physical, one actuator per floor (``plant`` ``n x n``).
     plant, controller
         As for :func:`~rths_design.simulate.simulate_rths`.
@@ -80,7 +80,7 @@ def semi_active_rths(structure, phase: int, plant, controller, damper: BoucWenPa
     Notes
     -----
     **Decision** for Phase III: the seed identifies the two-actuator plant with the damper
-    installed (Fig. 9.12) but does not print it; pass the plant you have (the study uses eq. 8.4
+    installed (Fig. 9.12) but does not print it; pass the plant you have (the study uses eq. (8.4)
     and says so).
     """
     if not isinstance(structure, Partition):

@@ -1,19 +1,19 @@
 """Semi-active control with an MR damper: the clipped-optimal LQG of seed Sec. 9.2, and Phase I of
 the validation of Sec. 9.3 (everything numerical).
 
-The structure ``M x'' + C x' + K x = -M 1 a_g + Lambda f`` (eq. 9.6; the
+The structure ``M x'' + C x' + K x = -M 1 a_g + Lambda f`` (eq. (9.6); the
 damper between the ground and floor 1, ``Lambda = [-1, 0, ..]^T``) in state
-space ``z = [x, x']`` (eq. 9.7). The LQR gain minimizes
-``int (x' Q x + r f^2) dt`` (eq. 9.9 with the floor displacements as the
+space ``z = [x, x']`` (eq. (9.7)). The LQR gain minimizes
+``int (x' Q x + r f^2) dt`` (eq. (9.9) with the floor displacements as the
 regulated outputs; **decision**: the seed does not print its weights) and the
-Kalman filter (eqs. 9.11-9.14) estimates ``z`` from the absolute floor
+Kalman filter (eqs. (9.11)-(9.14)) estimates ``z`` from the absolute floor
 accelerations and the measured damper force, for a ground-acceleration
 intensity ``U`` and sensor noise ``W`` in the ratio ``gamma = U / W``. The
 desired force ``f_d = -K z_hat`` is turned into a voltage by the clipped-
-optimal law ``v = V_max H((f_d - f_m) f_m)`` (eq. 9.15; Dyke 1996). Everything
+optimal law ``v = V_max H((f_d - f_m) f_m)`` (eq. (9.15); Dyke 1996). Everything
 runs at the loop rate: the estimator is discretized exactly (ZOH), the
 structure is advanced exactly over each step with the ground acceleration
-and the damper force held, and the Bouc-Wen damper (eqs. 9.1-9.4) is
+and the damper force held, and the Bouc-Wen damper (eqs. (9.1)-(9.4)) is
 sub-stepped with the floor-1 motion interpolated.
 """
 
@@ -72,7 +72,7 @@ def _structure(M, C, K):
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ C]])
     Bf = np.vstack([np.zeros((n, 1)), Mi @ lam])
     G = np.vstack([np.zeros((n, 1)), -np.ones((n, 1))])
-    # absolute accelerations y = x'' + a_g = -Mi K x - Mi C x' + Mi Lambda f  (eq. 9.8)
+    # absolute accelerations y = x'' + a_g = -Mi K x - Mi C x' + Mi Lambda f  (eq. (9.8))
     Cy = np.hstack([-Mi @ K, -Mi @ C])
     Dy = Mi @ lam
     return A, Bf, G, Cy, Dy, n
@@ -114,14 +114,14 @@ class ClippedOptimalLQG:
                 raise ParameterError(name, f"must be a positive number, got {v!r}")
         Qz = np.zeros((2 * n, 2 * n))
         Qz[:n, :n] = self.q * np.eye(n)
-        P, _ = care(A, Bf, Qz, np.array([[self.r]]), "LQR Riccati equation (eq. 9.10)")
-        self.Kgain = (Bf.T @ P) / self.r                       # f = -K z  (eq. 9.10)
+        P, _ = care(A, Bf, Qz, np.array([[self.r]]), "LQR Riccati equation (eq. (9.10))")
+        self.Kgain = (Bf.T @ P) / self.r                       # f = -K z  (eq. (9.10))
         W = np.eye(n)
         U = np.array([[self.gamma]])
-        S, _ = care(A.T, Cy.T, G @ U @ G.T, W, "Kalman filter Riccati equation (eq. 9.14)")
-        L = S @ Cy.T @ np.linalg.inv(W)                        # eq. 9.13
+        S, _ = care(A.T, Cy.T, G @ U @ G.T, W, "Kalman filter Riccati equation (eq. (9.14))")
+        L = S @ Cy.T @ np.linalg.inv(W)                        # eq. (9.13)
         Ae = A - L @ Cy
-        Be = np.hstack([L, Bf - L @ Dy])                       # inputs [y_m, f_m] (eq. 9.12)
+        Be = np.hstack([L, Bf - L @ Dy])                       # inputs [y_m, f_m] (eq. (9.12))
         self._Ad, self._Bd = zoh_matrices(Ae, Be, 1.0 / self.fs)
         self.n = n
         self.reset()

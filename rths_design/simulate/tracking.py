@@ -1,4 +1,4 @@
-"""Tracking tests: a prescribed ``x_d`` through the actuator loop, and its E_T (seed eq. 6.15).
+"""Tracking tests: a prescribed ``x_d`` through the actuator loop, and its E_T (seed eq. (6.15)).
 
 This is the one tracking simulator of the toolbox: the chirp tracking errors
 of the compensators (seed Ch. 5-6, Tables 6.1-6.3), the tracking constraint

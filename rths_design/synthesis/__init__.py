@@ -3,7 +3,7 @@
 Normalized coprime factors (``rths_design.synthesis.ncf``)
 -----------------------------------------------------------
 ncfsyn, NcfResult                  McFarlane-Glover controller, seed eqs. (6.3)-(6.11)
-ncf_factors                        normalized LCF, Riccati solutions, gamma_min (eq. 6.7)
+ncf_factors                        normalized LCF, Riccati solutions, gamma_min (eq. (6.7))
 NormalizedCoprimeFactors           its result
 ncf_margin, four_block             achieved NCF stability margin b(G, K)
 

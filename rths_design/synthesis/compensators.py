@@ -68,7 +68,7 @@ def inverse_compensator(alpha: float, fs: float = 1024.0) -> control.StateSpace:
 def model_based_filter(G, alpha: float) -> control.TransferFunction:
     """Seed eq. (1.10) in continuous time: ``alpha^n prod(s - p_i) / prod(s - alpha p_i)``.
 
-    ``G`` is the identified SISO plant; only its poles are used (eq. 1.9
+    ``G`` is the identified SISO plant; only its poles are used (eq. (1.9)
     assumes no zeros). Unity DC gain, as printed.
     """
     P = as_statespace(G, "G")
@@ -76,7 +76,7 @@ def model_based_filter(G, alpha: float) -> control.TransferFunction:
         raise ParameterError("G", "must be SISO for the model-based compensator")
     if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not math.isfinite(alpha) \
             or alpha <= 1:
-        raise ParameterError("alpha", f"must be a number > 1 (seed eq. 1.10), got {alpha!r}")
+        raise ParameterError("alpha", f"must be a number > 1 (seed eq. (1.10)), got {alpha!r}")
     p = np.linalg.eigvals(P.A)
     n = p.size
     num = np.real(np.poly(p)) * alpha ** n
@@ -91,7 +91,7 @@ def model_based_compensator(G, alpha: float, fs: float = 1024.0, *,
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> K = model_based_compensator(G, 17)
     >>> K.nstates, round(float(K.dcgain()[0, 0]), 6)
     (4, 1.0)

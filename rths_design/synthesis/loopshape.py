@@ -2,7 +2,7 @@
 
 The four design steps of Sec. 6.2:
 
-1. a target loop ``Gd`` (eq. 6.16 by default) and a pre-compensator ``W``
+1. a target loop ``Gd`` (eq. (6.16) by default) and a pre-compensator ``W``
    with ``G W = Gd R`` (:func:`~rths_design.synthesis.precompensator.inverse_precompensator`:
    exact inverse with a roll-off ``R`` far above the tracking band);
 2. the McFarlane-Glover controller ``K_inf`` of the shaped plant for
@@ -10,7 +10,7 @@ The four design steps of Sec. 6.2:
 3. ``H = W K_inf``;
 4. a unity-gain Butterworth low-pass ``Fs`` in the feedback path:
    ``x_c = H (x_d - Fs x_m)``, closed loop ``x_m / x_d = (I + G H Fs)^-1 G H``
-   (eq. 6.13).
+   (eq. (6.13)).
 
 The result is verified before it is returned (internal stability of the
 continuous loop, achieved margins, Riccati residuals, the accuracy of
@@ -89,13 +89,13 @@ def target_loop(bandwidth_hz: float, low_hz: float = 1.0, high_hz: float = 100.0
 
     ``w_l = 2 pi low_hz`` is the leaky integrator's corner, ``w_r = 2 pi high_hz``
     the roll-off pole, and ``bandwidth_hz`` the unit-gain frequency of the
-    integrator part (the :func:`seed_target` convention: eq. 6.16 is close to
+    integrator part (the :func:`seed_target` convention: eq. (6.16) is close to
     ``target_loop(60.5, 1.01, 99.0)``). The knobs of the robust design.
 
     Examples
     --------
     >>> Gd = target_loop(60.5, 1.0101, 98.99)
-    >>> [round(float(c), 1) for c in Gd.den[0][0]]         # eq. 6.16: s^2 + 628.32 s + 3.95e3
+    >>> [round(float(c), 1) for c in Gd.den[0][0]]         # eq. (6.16): s^2 + 628.32 s + 3.95e3
     [1.0, 628.3, 3947.4]
     """
     f_b = check_rate(bandwidth_hz, "bandwidth_hz")
@@ -322,7 +322,7 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
     G : control.TransferFunction or control.StateSpace
         Stable, square plant ``x_c -> x_m`` (SISO, or MIMO up to 3 actuators).
     target : LTI or None
-        Target loop ``Gd``; default :func:`seed_target` (eq. 6.16, or eq. 8.5's
+        Target loop ``Gd``; default :func:`seed_target` (eq. (6.16), or eq. (8.5)'s
         diagonal form for several actuators) at ``bandwidth_hz``.
     bandwidth_hz : float or None
         Bandwidth of the default target (see :func:`seed_target`); not with ``target``.
@@ -337,7 +337,7 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
         Nyquist frequency is folded by Tustin into controller poles near
         ``z = -1`` (a gain peak at ``fs/2`` that amplifies sensor noise), so
         it is refused. The controller's high-frequency gain grows as
-        ``rolloff_hz^2`` (125 at 500 Hz for eq. 6.17 with 400 Hz).
+        ``rolloff_hz^2`` (125 at 500 Hz for eq. (6.17) with 400 Hz).
     filter_cutoff_hz : float or None
         Cutoff of the Butterworth feedback filter ``Fs`` (default 50 Hz, seed
         Sec. 6.3); None for no filter (``x_c = H (x_d - x_m)``).
@@ -358,15 +358,15 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
     unit_dc_gain : bool
         Scale the reference input by the constant ``S = T(0)^-1`` so that
         ``x_m / x_d = I`` at DC: ``x_c = H (S x_d - Fs x_m)``. Default False
-        (seed eq. 6.13, no scaling). The target of eq. 6.16 is a *leaky*
+        (seed eq. (6.13), no scaling). The target of eq. (6.16) is a *leaky*
         integrator (``Gd(0) = 60.5``), so the seed's loop tracks with
-        ``T(0) = L(0) / (1 + L(0))``: 0.971 for eq. 6.17 and for eq. 8.4.
+        ``T(0) = L(0) / (1 + L(0))``: 0.971 for eq. (6.17) and for eq. (8.4).
         With 99% of the stiffness experimental (Table 8.3) that 2.9% reads
         as a 2.9% softer specimen, and E_RTHS (El Centro) grows to 32-44%
         where the scaled design gives 10-18%. The scaling raises ``|T|`` by
-        the same 2.9% at every frequency (1.087 at 10 Hz on eq. 6.17), so it
+        the same 2.9% at every frequency (1.087 at 10 Hz on eq. (6.17)), so it
         pays only where the structure responds well below the loop's
-        overshoot band: on eq. 6.17 the 0-10 Hz chirp E_T rises from 2.54 to
+        overshoot band: on eq. (6.17) the 0-10 Hz chirp E_T rises from 2.54 to
         3.85% and Table 7.1's E_RTHS at 5 Hz from 30.7 to 38.4%, while at
         1 Hz it falls from 33.0 to 6.7%. **Decision**: a constant reference
         scaling, as the steady-state scaling of a two-degree-of-freedom
@@ -389,7 +389,7 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> d = loopshape(G)
     >>> round(d.gamma_min, 2), d.order, d.discrete_spectral_radius < 1
     (1.82, 10, True)

@@ -80,7 +80,7 @@ class NcfResult:
     gamma : float
         The tolerance used, ``gamma > gamma_min``.
     gamma_min, epsilon_max : float
-        ``1 / epsilon_max`` and the largest NCF margin of ``Gs`` (seed eq. 6.7).
+        ``1 / epsilon_max`` and the largest NCF margin of ``Gs`` (seed eq. (6.7)).
     margin : float
         Achieved NCF stability margin ``b(Gs, K_inf) = 1 / ||4-block||_inf``;
         ``1 / gamma <= margin <= epsilon_max`` up to the norm computation's tolerance.
@@ -112,11 +112,11 @@ def _inv_sqrt(R):
 
 
 def ncf_factors(G) -> NormalizedCoprimeFactors:
-    """Normalized left coprime factorization of ``G`` and ``gamma_min`` (seed eqs. 6.3-6.7).
+    """Normalized left coprime factorization of ``G`` and ``gamma_min`` (seed eqs. (6.3)-(6.7)).
 
     ``gamma_min`` is computed twice, as ``sqrt(1 + rho(X Z))`` (Skogestad &
-    Postlethwaite eq. 9.66) and from the Hankel norm of ``[N~, M~]``
-    (seed eq. 6.7); a disagreement beyond 1e-6 (relative) is a numerical error.
+    Postlethwaite eq. (9.66)) and from the Hankel norm of ``[N~, M~]``
+    (seed eq. (6.7)); a disagreement beyond 1e-6 (relative) is a numerical error.
 
     Parameters
     ----------
@@ -126,7 +126,7 @@ def ncf_factors(G) -> NormalizedCoprimeFactors:
     Examples
     --------
     >>> import control
-    >>> f = ncf_factors(control.tf([2.39e5], [1, 628.32, 3.95e3]))   # seed eq. 6.16
+    >>> f = ncf_factors(control.tf([2.39e5], [1, 628.32, 3.95e3]))   # seed eq. (6.16)
     >>> round(f.gamma_min, 3), round(f.epsilon_max, 3)
     (1.657, 0.604)
     """
@@ -256,7 +256,7 @@ def _weight(W, name: str, size: int, side: str) -> control.StateSpace:
 
 def ncfsyn(G, W1=None, W2=None, gamma=None, *, gamma_factor: float = DEFAULT_GAMMA_FACTOR,
            minreal_tol: float = 1e-8) -> NcfResult:
-    """McFarlane-Glover loop-shaping controller (seed eqs. 6.3-6.11; MATLAB ``ncfsyn``).
+    """McFarlane-Glover loop-shaping controller (seed eqs. (6.3)-(6.11); MATLAB ``ncfsyn``).
 
     The shaped plant ``Gs = W2 G W1`` is realized minimally, checked for
     stabilizability and detectability, factorized (:func:`ncf_factors`), and the

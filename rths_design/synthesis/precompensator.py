@@ -19,7 +19,7 @@ axis:
   ``G W = B Gd R`` with the *scalar* all-pass ``B = det G / det_mp G``
   (``|B| = 1``, ``B(0) = 1``). The loop stays decoupled and only gains the
   phase lag that is inherent to the plant. (The identified two-floor plant of
-  seed eq. 8.4 has such a zero near 3.3 kHz, far above the loop's band.)
+  seed eq. (8.4) has such a zero near 3.3 kHz, far above the loop's band.)
 
 The rational algebra is done with ``s`` scaled by ``w_r`` so that the
 coefficients of products of several 4th-order plant entries stay near unity;
@@ -204,7 +204,7 @@ def inverse_precompensator(G, Gd, rolloff_hz: float, *, extra_order: int = 0) ->
     G : LTI
         Square, stable, continuous plant (``m x m``, at most 3 channels).
     Gd : LTI
-        Target loop shape, ``m x m`` (diagonal for decoupling, seed eq. 8.5).
+        Target loop shape, ``m x m`` (diagonal for decoupling, seed eq. (8.5)).
     rolloff_hz : float
         Roll-off frequency of ``R`` (Hz).
     extra_order : int
@@ -225,8 +225,8 @@ def inverse_precompensator(G, Gd, rolloff_hz: float, *, extra_order: int = 0) ->
     Examples
     --------
     >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. 6.17
-    >>> Gd = control.tf([2.39e5], [1, 628.32, 3.95e3])                 # seed eq. 6.16
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> Gd = control.tf([2.39e5], [1, 628.32, 3.95e3])                 # seed eq. (6.16)
     >>> pre = inverse_precompensator(G, Gd, 200.0)
     >>> pre.rolloff_order, pre.W.nstates
     (2, 4)

@@ -15,8 +15,8 @@ DEFAULT_FLOOR, default_grid       the smallest scale factor; the PDC's frequency
 
 Non-parametric (``rths_design.uncertainty.weights``)
 -----------------------------------------------------
-makeweight                        B(s) from DC, crossover and high-frequency gains (eq. 4.7)
-multiplicative_bounds             G (1 +/- B) (eq. 4.8)
+makeweight                        B(s) from DC, crossover and high-frequency gains (eq. (4.7))
+multiplicative_bounds             G (1 +/- B) (eq. (4.8))
 random_realizations               stable samples inside the bounds
 
 Covering weights (``rths_design.uncertainty.cover``)

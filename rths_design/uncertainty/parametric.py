@@ -122,7 +122,7 @@ class Realizations:
     def zoh(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every realization discretized exactly at ``dt`` (zero-order hold), stacked.
 
-        The controllable canonical form of each plant (constant numerator, eq. 4.6) through
+        The controllable canonical form of each plant (constant numerator, eq. (4.6)) through
         one batched :func:`~rths_design.lti.zoh_matrices` call.
 
         Returns

@@ -3,14 +3,14 @@
 
 Three kinds of set (interfaces.md section 7a):
 
-- ``kp_family``: the identified plant at other inner-loop gains (seed eq. 4.6:
+- ``kp_family``: the identified plant at other inner-loop gains (seed eq. (4.6):
   only the numerator and the constant denominator term move with ``Kp``;
   :func:`~rths_design.plants.kp_family`), ``points`` members
   evenly spaced over ``kp_ratio`` (the seed's Table 7.2 spans 0.83-1.17). It is
   a one-parameter family, so the robust design may also choose the member the
   controller is designed on.
 - ``plants``: other system files (e.g. the MR damper plant at 0 V and at 3 V of
-  eq. 9.5), relative to the uncertainty file.
+  eq. (9.5)), relative to the uncertainty file.
 - ``parametric``: Monte Carlo realizations of a physical model (Table 4.1
   parameters scaled uniformly within ``bound``, seeded; seed Sec. 4.3).
 

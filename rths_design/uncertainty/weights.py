@@ -1,4 +1,4 @@
-"""Non-parametric multiplicative uncertainty (seed eqs. 4.7-4.8, Figs. 4.11-4.12).
+"""Non-parametric multiplicative uncertainty (seed eqs. (4.7)-(4.8), Figs. 4.11-4.12).
 
 ``G_R = G_nom (1 + Delta B)`` with a weight ``B(s)`` and any stable ``Delta``
 with ``||Delta||_inf <= 1``; the bounds of eq. (4.8) are ``G_nom (1 +/- B)``.
