@@ -5,11 +5,14 @@ with a one-line message naming the file and what is wrong; 1 for an internal
 or numerical failure; 130 when interrupted. Set ``RTHS_DESIGN_DEBUG=1`` to see
 the traceback of an internal failure.
 
-Layout (``rths_design.cli``)
-----------------------------
-main, run        the entry point (``rths_design.cli.main``): the parser, dispatch and exit codes
+The console script ``rths-design`` is :func:`rths_design.cli.main.run`, which exits with the
+status :func:`main` returns.
+
+Entry point (``rths_design.cli.main``)
+--------------------------------------
+main             the parser, dispatch to one command module, exit codes
 """
 
 from .main import main, run
 
-__all__ = ["main", "run"]
+__all__ = ["main"]
