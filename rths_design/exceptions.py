@@ -23,11 +23,44 @@ __all__ = [
 
 
 class RthsDesignError(Exception):
-    """Base class of every error raised on purpose by rths-design."""
+    """Base class of every error raised on purpose by rths-design.
+
+    Parameters
+    ----------
+    *args : object
+        As for :class:`Exception`: usually one message, a line a user can act on.
+
+    Examples
+    --------
+    One ``except`` catches the whole family:
+
+    >>> from rths_design.plants import TABLE_4_1
+    >>> try:
+    ...     TABLE_4_1.with_parameters(tau_v=-1.0)
+    ... except RthsDesignError as exc:
+    ...     print(type(exc).__name__, exc)
+    ParameterError tau_v: must be positive, got -1.0
+    """
 
 
 class InputError(RthsDesignError, ValueError):
-    """Bad input: a value, an argument or a file the caller can correct."""
+    """Bad input: a value, an argument or a file the caller can correct.
+
+    Also a ``ValueError``; the command line exits with status 2 on it.
+
+    Parameters
+    ----------
+    *args : object
+        As for :class:`Exception`: the one-line message.
+
+    Examples
+    --------
+    >>> try:
+    ...     raise InputError("give at least one record")
+    ... except ValueError as exc:
+    ...     print(repr(exc))
+    InputError('give at least one record')
+    """
 
 
 class FileFormatError(InputError):
@@ -65,7 +98,18 @@ class ParameterError(InputError):
     name : str
         The parameter's name as the user wrote it (``"tau_v"``).
     reason : str
-        What is wrong.
+        What is wrong (whitespace, newlines included, is collapsed to one line).
+
+    Attributes
+    ----------
+    name, reason : str
+        As given (``reason`` on one line).
+
+    Examples
+    --------
+    >>> e = ParameterError("tau_v", "must be   positive, got -1.0")
+    >>> str(e), e.name, isinstance(e, ValueError)
+    ('tau_v: must be positive, got -1.0', 'tau_v', True)
     """
 
     def __init__(self, name: str, reason: str):
@@ -75,7 +119,24 @@ class ParameterError(InputError):
 
 
 class NumericalError(RthsDesignError, ArithmeticError):
-    """A computation whose self-check failed (residual, stability, margin)."""
+    """A computation whose self-check failed (residual, stability, margin).
+
+    Also an ``ArithmeticError``.
+
+    Parameters
+    ----------
+    *args : object
+        As for :class:`Exception`: the one-line message.
+
+    Examples
+    --------
+    >>> from rths_design.riccati import care
+    >>> try:
+    ...     care([[1.0]], [[0.0]], [[1.0]], [[1.0]], "example")       # unstabilizable
+    ... except NumericalError as exc:
+    ...     print(str(exc).split(" (")[0])                                  # then scipy's reason
+    example: no stabilizing solution
+    """
 
 
 class SimulationDiverged(NumericalError):
@@ -87,6 +148,19 @@ class SimulationDiverged(NumericalError):
         Time (s) at which the run was stopped.
     reason : str
         What exceeded which limit.
+
+    Attributes
+    ----------
+    t : float
+        As given (s).
+    reason : str
+        As given.
+
+    Examples
+    --------
+    >>> e = SimulationDiverged(1.5, "x_m exceeded 10 in")
+    >>> str(e), e.t, isinstance(e, NumericalError)
+    ('unstable at t = 1.5 s: x_m exceeded 10 in', 1.5, True)
     """
 
     def __init__(self, t: float, reason: str):

@@ -26,12 +26,34 @@ def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
 
     A discrete-time system (``dt > 0``) is evaluated at ``z = exp(j 2 pi f dt)``.
 
+    Parameters
+    ----------
+    G : control.TransferFunction or control.StateSpace
+        The system, continuous or discrete, SISO or MIMO.
+    f_hz : float or array_like
+        Frequencies (Hz).
+
+    Returns
+    -------
+    ndarray
+        Complex, ``(outputs, inputs, len(f))``.
+
+    Raises
+    ------
+    InputError
+        ``G`` is neither a TransferFunction nor a StateSpace.
+
     Examples
     --------
     >>> import control
     >>> H = frequency_response(control.tf([1], [1, 1]), [0.0])
     >>> complex(H[0, 0, 0])
     (1+0j)
+    >>> frequency_response(control.tf([1], [1, 1]), 1 / (2 * np.pi)).round(4).tolist()    # s = j
+    [[[(0.5-0.5j)]]]
+    >>> Gd = control.sample_system(control.tf([1], [1, 1]), 0.1)                         # z = exp(j 2 pi f dt)
+    >>> frequency_response(Gd, [0.0, 1.0]).round(4).tolist()
+    [[[(1+0j), (-0.0257-0.1577j)]]]
     """
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     s = 2j * np.pi * f
@@ -57,12 +79,34 @@ def equivalent_delay(G: control.LTI, band_hz=(1.0, 10.0), points: int = 200) -> 
     the phase slope in the same way (Sec. 4.2, "the delay is a measure of the
     slope of the phase response").
 
+    Parameters
+    ----------
+    G : control.TransferFunction or control.StateSpace
+        SISO plant.
+    band_hz : (lo, hi)
+        Band (Hz), ``0 < lo < hi``.
+    points : int
+        Number of evenly spaced frequencies in the band.
+
+    Returns
+    -------
+    float
+        The delay (s). A constant phase offset in the band (e.g. a pole far
+        below it) also enters the slope through the origin.
+
+    Raises
+    ------
+    InputError
+        A bad band or a system that is not SISO.
+
     Examples
     --------
     >>> import control
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])   # seed eq. (6.17)
     >>> round(equivalent_delay(G, (1, 10)) * 1e3, 1)                   # ms
     12.5
+    >>> round(equivalent_delay(control.tf(*control.pade(0.01, 5))) * 1e3, 4)   # a 10 ms delay
+    10.0
     """
     lo, hi = band_hz
     if not (0 < lo < hi and math.isfinite(hi)):
@@ -94,6 +138,17 @@ class ModalSummary:
         ``G(0)`` (outputs x inputs); ``inf`` where a pole sits at the origin.
     order : int
         Number of states of a minimal realization of each entry, summed.
+
+    Examples
+    --------
+    :func:`modal_summary` returns one; for the plant of eq. (6.14):
+
+    >>> import control
+    >>> s = modal_summary(control.tf([2.59e9], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9]))
+    >>> s.natural_frequencies_hz.round(2).tolist(), s.damping_ratios.round(3).tolist()
+    ([19.08, 19.08, 67.7, 67.7], [0.929, 0.929, 0.458, 0.458])
+    >>> s.stable, s.dc_gain.round(4).tolist(), s.order
+    (True, [[0.9962]], 4)
     """
 
     poles: np.ndarray
@@ -105,7 +160,31 @@ class ModalSummary:
 
 
 def modal_summary(G: control.LTI) -> ModalSummary:
-    """Poles, natural frequencies, damping, stability and DC gain of a plant."""
+    """Poles, natural frequencies, damping, stability and DC gain of a plant.
+
+    Parameters
+    ----------
+    G : control.TransferFunction or control.StateSpace
+        The plant, SISO or MIMO (a transfer function contributes the poles of
+        every entry's denominator).
+
+    Returns
+    -------
+    ModalSummary
+        A pole at the origin has damping ratio -1 and an infinite DC gain.
+
+    Raises
+    ------
+    InputError
+        ``G`` is neither a TransferFunction nor a StateSpace.
+
+    Examples
+    --------
+    >>> import control
+    >>> s = modal_summary(control.tf([1.0], [1.0, 0.0]))                  # an integrator
+    >>> s.stable, s.dc_gain.tolist(), s.damping_ratios.tolist()
+    (False, [[inf]], [-1.0])
+    """
     if isinstance(G, control.TransferFunction):
         poles = np.concatenate([np.roots(G.den[r][c]) for r in range(G.noutputs)
                                 for c in range(G.ninputs)] or [np.zeros(0)])
@@ -194,6 +273,16 @@ def balance(sys: control.StateSpace) -> control.StateSpace:
     before it is discretized. ``B`` and ``C`` take part in the balancing so
     that no input or output direction is scaled away.
 
+    Parameters
+    ----------
+    sys : control.StateSpace
+        The system (anything ``control.ss`` accepts), continuous or discrete.
+
+    Returns
+    -------
+    control.StateSpace
+        Scaled ``A``, ``B``, ``C``; the same ``D``, ``dt`` and signal names.
+
     Examples
     --------
     >>> import control
@@ -201,6 +290,8 @@ def balance(sys: control.StateSpace) -> control.StateSpace:
     >>> B = balance(S)
     >>> float(abs(B.A).max()) < 1e4, round(float(B.dcgain()), 6) == round(float(S.dcgain()), 6)
     (True, True)
+    >>> B.A.round(3).tolist()
+    [[-1.0, 100.0], [0.0, -2.0]]
     """
     import slycot
 
@@ -224,6 +315,27 @@ def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True
     behind a zero-order hold at that rate (``hold=True``: the sampled loop) or
     as it is (``hold=False``: the seed's continuous-time analysis, Sec. 7.2).
 
+    Parameters
+    ----------
+    G : control.LTI
+        Continuous plant ``x_c -> x_m`` (``p x m``).
+    K : control.LTI
+        Controller ``[x_d; x_m] -> x_c`` (``m x 2p``), continuous or discrete.
+    f_hz : array_like
+        Frequencies (Hz).
+    hold : bool
+        For a discrete ``K``: sample the plant behind a zero-order hold.
+
+    Returns
+    -------
+    ndarray
+        Complex ``T``, ``(p, p, len(f))``: ``x_m`` over ``x_d``.
+
+    Raises
+    ------
+    InputError
+        A discrete plant, or a controller of the wrong size.
+
     Examples
     --------
     >>> import control
@@ -231,6 +343,13 @@ def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True
     >>> K = control.ss([], [], [], [[10.0, -10.0]])
     >>> round(float(abs(tracking_response(G, K, [0.0])[0, 0, 0])), 4)
     0.9091
+
+    The same gain in a 100 Hz controller, at 5 Hz with and without the hold (magnitude, phase in degrees):
+
+    >>> Kd = control.ss([], [], [], [[10.0, -10.0]], 0.01)
+    >>> [(round(float(abs(T)), 4), round(float(np.degrees(np.angle(T))), 2))
+    ...  for T in (tracking_response(G, Kd, [5.0], hold=h)[0, 0, 0] for h in (True, False))]
+    [(0.316, -78.92), (0.3004, -70.7)]
     """
     P, C = control.ss(G), control.ss(K)
     m = P.ninputs
@@ -255,6 +374,19 @@ def dlsim(A, B, C, D, u):
     The plain recursion, compiled (numba): the same arithmetic as python-control's
     forced response, at about 50 ns per step for a 20-state loop. An unstable system
     overflows silently (the caller checks).
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        Discrete realization (``n x n``, ``n x m``, ``p x n``, ``p x m``); ``n = 0``
+        (empty ``A``) is a static gain ``D``.
+    u : array_like
+        ``(m, N)`` inputs (a 1-D array is one input).
+
+    Returns
+    -------
+    ndarray
+        ``(p, N)`` outputs, ``y[:, k]`` before the state update of step ``k``.
 
     Examples
     --------

@@ -23,10 +23,25 @@ class Record:
     Attributes
     ----------
     path : str
+        Where the record came from: its file, or a label such as
+        ``"<white-noise test of actuator 1>"`` for a synthetic one (used in messages).
     t : ndarray
         Time (s), uniformly spaced.
     columns : dict of str -> ndarray
-        Every column but ``t``.
+        Every column but ``t``: ``x_c`` command and ``x_m`` measured displacement
+        (in), optional ``f_m``; ``x_c1, x_c2, ..., x_m1, ...`` for several actuators.
+
+    Examples
+    --------
+    Built from arrays (the readers of :mod:`rths_design.io.records` and
+    :func:`~rths_design.identify.white_noise_test` return the same type):
+
+    >>> import numpy as np
+    >>> t = np.arange(4) / 1024
+    >>> r = Record("<two actuators>", t, {"x_c1": np.ones(4), "x_c2": np.zeros(4),
+    ...                                   "x_m1": np.ones(4), "x_m2": np.zeros(4)})
+    >>> r.fs, r.actuators, r.commands().shape, r.measured()[:, 0].tolist()
+    (1024.0, 2, (2, 4), [1.0, 0.0])
     """
 
     path: str

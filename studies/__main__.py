@@ -1,8 +1,15 @@
-"""``python -m studies NAME|all [--quick] [--out DIR] [--workers N]``."""
+"""``python -m studies NAME|all [--quick] [--out DIR] [--workers N] [--check]``.
+
+``--check`` regenerates the reports into a scratch directory and compares every file with
+``reports/`` (text line by line, figures byte for byte): exit 1 and the differences when a
+study no longer reproduces its committed report.
+"""
 
 import argparse
+import difflib
 import inspect
 import sys
+import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -20,22 +27,55 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "reports"))
     p.add_argument("--workers", type=int, default=1,
                    help="processes for the studies' sweeps and searches (default 1: serial)")
+    p.add_argument("--check", action="store_true",
+                   help="regenerate into a scratch directory and compare with --out (nothing is written there)")
     args = p.parse_args(argv)
     if not 1 <= args.workers <= 64:
         p.error(f"--workers must be 1-64, got {args.workers}")
     names = sorted(STUDIES) if args.name == "all" else [args.name]
+    if args.check:
+        with tempfile.TemporaryDirectory() as scratch:
+            _run(names, Path(scratch), args)
+            return _compare(names, Path(scratch), Path(args.out))
+    _run(names, Path(args.out), args)
+    return 0
+
+
+def _run(names, out: Path, args) -> None:
     pool = ProcessPoolExecutor(args.workers, initializer=limit_blas_threads, initargs=(1,)) \
         if args.workers > 1 else None
     try:
         for name in tqdm(names, desc="studies", unit="study", disable=len(names) == 1):
             run = STUDIES[name].run
             kwargs = {"executor": pool} if "executor" in inspect.signature(run).parameters else {}
-            result = run(Path(args.out), quick=args.quick, **kwargs)
+            result = run(out, quick=args.quick, **kwargs)
             tqdm.write(f"{name}: wrote {result['report']}")
     finally:
         if pool is not None:
             pool.shutdown()
-    return 0
+
+
+def _compare(names, new: Path, old: Path) -> int:
+    """Print what differs between the regenerated reports and the committed ones; 0 if nothing."""
+    bad = 0
+    for name in names:
+        a, b = old / name, new / name
+        files = sorted({p.name for p in a.glob("*")} | {p.name for p in b.glob("*")})
+        for f in files:
+            if not (a / f).exists() or not (b / f).exists():
+                print(f"{name}/{f}: only in {'the new' if (b / f).exists() else 'the committed'} reports")
+                bad += 1
+            elif f.endswith(".md"):
+                diff = list(difflib.unified_diff((a / f).read_text().splitlines(), (b / f).read_text().splitlines(),
+                                                 f"reports/{name}/{f}", f"regenerated/{name}/{f}", lineterm="", n=0))
+                if diff:
+                    print("\n".join(diff))
+                    bad += 1
+            elif (a / f).read_bytes() != (b / f).read_bytes():
+                print(f"{name}/{f}: the figure differs")
+                bad += 1
+    print(f"{len(names)} studies checked: " + (f"{bad} file(s) differ" if bad else "every report reproduced"))
+    return 1 if bad else 0
 
 
 if __name__ == "__main__":

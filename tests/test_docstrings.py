@@ -60,10 +60,10 @@ def test_numpydoc_sections(obj):
 
 
 def test_one_citation_spelling():
-    """``eq. 6.16`` and ``eqs. 9.6-9.15`` are written ``eq. (6.16)`` and ``eqs. (9.6)-(9.15)``."""
+    """``eq. 6.16`` and ``eqs. 9.6-9.15`` are written ``eq. (6.16)`` and ``eqs. (9.6)-(9.15)``, also where
+    a line break (and a comment's ``#``) falls between ``eq.`` and the number."""
     bad = []
     for path in sorted(ROOT.rglob("*.py")):
-        for i, line in enumerate(path.read_text().splitlines(), 1):
-            if re.search(r"\beqs?\. \d", line):
-                bad.append(f"{path.relative_to(ROOT)}:{i}: {line.strip()}")
+        text = re.sub(r"\n\s*#?\s*", " ", path.read_text())
+        bad += [f"{path.relative_to(ROOT)}: ...{m.group(0)}..." for m in re.finditer(r".{0,30}\beqs?\.\s+\d[\d.]*", text)]
     assert not bad, "\n".join(bad)

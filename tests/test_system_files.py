@@ -363,3 +363,26 @@ def test_failed_write_leaves_no_partial_file(tmp_path):
 def test_actuator_model_equality_covers_options():
     assert TABLE_4_1 != TABLE_4_1.with_parameters(nonlinear=NonlinearOptions(coulomb_force=1.0))
     assert isinstance(TABLE_4_1, ActuatorModel)
+
+
+def test_convert_round_trips_the_effects_table(examples, tmp_path, capsys):
+    """Issue figure: ``rths-design convert`` keeps a model's [effects] (it used to drop them), in
+    .toml and .json, for a physical model and a transfer function; .mat cannot hold them and is
+    refused with exit 2 and nothing written."""
+    from rths_design.cli import main
+    phys = tmp_path / "fixed.toml"
+    phys.write_text((examples / "actuator_table4_1.toml").read_text()
+                    + "\n[effects]\ntime_delay = {tau_s = 0.003}\ncoulomb_friction = {force_lbf = 9.6}\n"
+                      "sensor_noise = {sigma_in = 2e-5}\n")
+    tf = tmp_path / "tf.toml"
+    tf.write_text((examples / "frame_eq6_17.toml").read_text()
+                  + "\n[effects]\nunmodeled_zero = {f_zero_hz = 2.0, f_pole_hz = 2.2}\ndeadband = {width_in = 0.0015}\n")
+    for src in (phys, tf):
+        want = read_system_file(src).effects
+        assert want and len(want) >= 2
+        assert main(["convert", str(src), str(tmp_path / "a.json")]) == 0
+        assert main(["convert", str(tmp_path / "a.json"), str(tmp_path / "b.toml")]) == 0
+        assert read_system_file(tmp_path / "a.json").effects == want
+        assert read_system_file(tmp_path / "b.toml").effects == want
+        assert main(["convert", str(src), str(tmp_path / "c.mat")]) == 2
+        assert not (tmp_path / "c.mat").exists() and "[effects]" in capsys.readouterr().err

@@ -32,6 +32,7 @@ COMMANDS = {
     "simulate": "run the RTHS loop in the time domain for a ground motion (seed Ch. 7-8)",
     "diagnose": "find where a model and measured records disagree, name the missing effect, add it and "
                 "show the gap shrink",
+    "excite": "a dry run of an identification test: white noise through the model, written as a record",
 }
 
 
@@ -67,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        0 success, 2 bad input, 1 internal or numerical failure, 130 interrupted.
+        0 success, 2 bad input, 1 internal or numerical failure, 130 interrupted, 141 when the
+        reader of the output went away (a closed pipe, quietly).
 
     Examples
     --------
@@ -96,6 +98,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"rths-design {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:                 # the reader went away (``| head``): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except Exception as exc:  # noqa: BLE001 - the last line of defence
         if os.environ.get("RTHS_DESIGN_DEBUG"):
             traceback.print_exc()

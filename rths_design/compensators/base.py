@@ -22,7 +22,32 @@ __all__ = ["Controller", "LinearController"]
 
 
 class Controller(ABC):
-    """Base class: ``fs``, ``reset``, ``step``, and optional ``linear`` / ``history``."""
+    """Base class: ``fs``, ``reset``, ``step``, and optional ``linear`` / ``history``.
+
+    A subclass implements :meth:`reset` and :meth:`step`; an adaptive one records its
+    parameters each tick with ``self._record(name=value)``, which :attr:`history` returns.
+
+    Parameters
+    ----------
+    fs : float
+        Rate (Hz) at which :meth:`step` is called; ``dt = 1 / fs`` (s).
+
+    Examples
+    --------
+    A controller that passes the command through and records it:
+
+    >>> class Passthrough(Controller):
+    ...     kind = "passthrough"
+    ...     def reset(self):
+    ...         self._history = {}
+    ...     def step(self, x_d, x_m):
+    ...         self._record(x_d=x_d)
+    ...         return float(x_d)
+    >>> c = Passthrough(1024.0)
+    >>> c.reset()
+    >>> c.dt, c.step(0.2, 0.0), c.linear is None, c.history["x_d"].tolist()
+    (0.0009765625, 0.2, True, [0.2])
+    """
 
     #: Short name used in reports and controller files.
     kind = "controller"
@@ -58,12 +83,27 @@ class Controller(ABC):
 class LinearController(Controller):
     """A discrete two-input state-space controller run tick by tick.
 
+    ``fs`` is ``1 / K.dt``. For ``n`` actuators ``step`` takes and returns arrays of ``n``.
+
+    Parameters
+    ----------
+    K : control.StateSpace
+        Discrete controller ``[x_d; x_m] -> x_c`` (``2 n`` inputs, ``n`` outputs; in -> in) with
+        a sample time, e.g. the ``discrete`` of :func:`~rths_design.synthesis.loopshape` or
+        one of :mod:`rths_design.synthesis.compensators`.
+    kind : str or None
+        Name in reports and controller files (default ``"linear"``).
+
     Examples
     --------
     >>> import control
     >>> c = LinearController(control.ss([], [], [], [[1.0, 0.0]], 1 / 1024))
     >>> c.step(0.3, 0.0)
     0.3
+    >>> from rths_design.synthesis.compensators import inverse_compensator
+    >>> c = LinearController(inverse_compensator(15), kind="inverse")      # seed eq. (1.7)
+    >>> [round(c.step(x, 0.0), 6) for x in (0.1, 0.2, 0.2)], c.fs
+    ([1.5, 1.6, 0.2], 1024.0)
     """
 
     kind = "linear"

@@ -69,7 +69,32 @@ class _History(Controller):
 
 
 class InverseCompensator(Controller):
-    """Seed eq. (1.7): ``x_c[k] = alpha x_d[k] - (alpha - 1) x_d[k-1]`` (alpha in samples)."""
+    """Seed eq. (1.7): ``x_c[k] = alpha x_d[k] - (alpha - 1) x_d[k-1]`` (alpha in samples).
+
+    Its ``linear`` form is :func:`~rths_design.synthesis.compensators.inverse_compensator`.
+
+    Parameters
+    ----------
+    alpha : float
+        The plant's delay in samples (``>= 0``).
+    fs : float
+        Loop rate (Hz).
+
+    Examples
+    --------
+    >>> c = InverseCompensator(15)
+    >>> [round(c.step(x, 0.0), 6) for x in (0.1, 0.2, 0.2)]      # 15 x_d[k] - 14 x_d[k-1]
+    [1.5, 1.6, 0.2]
+
+    On the frame plant with the seed's 20 s chirp (the linear form runs the same law):
+
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> round(simulate_tracking(G, c.linear, *chirp()).e_t, 2)            # seed Table 6.3: 7.70
+    7.47
+    """
 
     kind = "inverse"
 
@@ -102,8 +127,34 @@ class AdaptiveInverseCompensator(_History):
     the gains do not depend on the amplitude: ``d_alpha = k_p TI_k + k_i
     sum(TI) dt``. ``TI`` is already an integral of the lag, so the default is
     ``k_i = 0`` (a second integration makes ``d_alpha`` oscillate). On eq.
-    6.17 from ``alpha = 5`` it settles at ``alpha + d_alpha = 18`` within the
+    (6.17) from ``alpha = 5`` it settles at ``alpha + d_alpha = 18`` within the
     0-10 Hz chirp (E_T 9.2% against 32.8% for the fixed ``alpha = 5``).
+
+    Parameters
+    ----------
+    alpha : float
+        Initial delay in samples (``>= 0``).
+    fs : float
+        Loop rate (Hz).
+    kp : float
+        Gain (samples) on the normalized tracking indicator ``TI``.
+    ki : float
+        Gain (samples per second) on the integral of ``TI``.
+    d_alpha_max : float
+        Largest ``|d_alpha|`` (samples).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> c = AdaptiveInverseCompensator(5)
+    >>> round(simulate_tracking(G, c, t, x_d).e_t, 2), round(c.alpha + c.d_alpha, 1)
+    (8.98, 18.1)
+    >>> c.history["d_alpha"].shape                     # one value per tick
+    (2048,)
     """
 
     kind = "adaptive-inverse"
@@ -143,7 +194,38 @@ class AdaptiveInverseCompensator(_History):
 
 class PolynomialExtrapolation(_History):
     """Seed eq. (1.1): the order-``n`` polynomial through the last ``n + 1`` samples of
-    ``x_d``, extrapolated ``delay_s`` ahead (Lagrange weights ``a_i``)."""
+    ``x_d``, extrapolated ``delay_s`` ahead (Lagrange weights ``a_i``).
+
+    Parameters
+    ----------
+    delay_s : float
+        Prediction time (s), 0-1.
+    order : int
+        Polynomial order ``n`` (1-6).
+    fs : float
+        Loop rate (Hz).
+
+    Examples
+    --------
+    One sample ahead with a parabola: ``x_c = 3 x_d[k] - 3 x_d[k-1] + x_d[k-2]``, exact on a ramp
+    once the history is filled:
+
+    >>> c = PolynomialExtrapolation(1 / 1024, order=2)
+    >>> c.weights.round(12).tolist(), c.linear.nstates
+    ([3.0, -3.0, 1.0], 2)
+    >>> [round(c.step(x, 0.0), 6) for x in (0.1, 0.2, 0.3, 0.4)]
+    [0.3, 0.3, 0.4, 0.5]
+
+    On the frame plant, 12.5 ms ahead:
+
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> round(simulate_tracking(G, PolynomialExtrapolation(0.0125, 2), t, x_d).e_t, 2)
+    10.53
+    """
 
     kind = "polynomial"
 
@@ -183,6 +265,30 @@ class HoriuchiKonno(_History):
     sample, which the step interface provides, so the prediction period is
     ``delay_s`` itself (the authors shift to ``Delta t + delta_t`` only when the
     integrator lacks the current-step acceleration).
+
+    Parameters
+    ----------
+    delay_s : float
+        Prediction time ``d`` (s), 0-1.
+    fs : float
+        Loop rate (Hz).
+
+    Examples
+    --------
+    On a ramp of 1.024 in/s the prediction is ``x_d + d v`` once the history is filled
+    (ticks 4 and 5 here: 0.004 + 0.0128 and 0.005 + 0.0128):
+
+    >>> c = HoriuchiKonno(0.0125)
+    >>> [round(c.step(0.001 * k, 0.0), 6) for k in range(1, 6)][3:]
+    [0.0168, 0.0178]
+
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> round(simulate_tracking(G, HoriuchiKonno(0.0125), t, x_d).e_t, 2)
+    9.96
     """
 
     kind = "horiuchi-konno"
@@ -205,6 +311,33 @@ class DiscreteFeedforward(_History):
 
     With a plant that lags many ticks the correction feeds back a stale error:
     on eq. (6.17) at 1024 Hz ``k_DFC = 1`` diverges and 0.5 gives E_T 27%.
+
+    Parameters
+    ----------
+    k_dfc : float
+        Feedback gain on the previous step's error ``x_c - x_m`` (0-10).
+    fs : float
+        Loop rate (Hz).
+
+    Examples
+    --------
+    >>> c = DiscreteFeedforward(0.5)
+    >>> [round(c.step(x, m), 6) for x, m in ((0.1, 0.0), (0.2, 0.05), (0.3, 0.1))]
+    [0.1, 0.225, 0.3625]
+
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> round(simulate_tracking(G, DiscreteFeedforward(0.5), t, x_d).e_t, 2)
+    27.68
+    >>> from rths_design.exceptions import SimulationDiverged
+    >>> try:
+    ...     simulate_tracking(G, DiscreteFeedforward(1.0), t, x_d)
+    ... except SimulationDiverged as err:
+    ...     print(err)
+    unstable at t = 0.243164 s: x_m exceeded 3e+05 in
     """
 
     kind = "dfc"
@@ -242,7 +375,34 @@ class _DelayEstimator(_History):
 
 
 class DarbyDelayEstimation(_DelayEstimator):
-    """Seed eq. (1.3): ``d += C_p tanh(C_v (x_d - x_d[k-1]) / dt) (x_d[k-1] - x_m[k-1])``."""
+    """Seed eq. (1.3): ``d += C_p tanh(C_v (x_d - x_d[k-1]) / dt) (x_d[k-1] - x_m[k-1])``.
+
+    The estimate ``delay`` (s) is kept in ``[0, delay_max_s]`` and recorded as ``delay_s``.
+
+    Parameters
+    ----------
+    fs : float
+        Loop rate (Hz).
+    cp : float
+        Adaptation gain ``C_p`` (s/in).
+    cv : float
+        Velocity scale ``C_v`` of the ``tanh`` (s/in).
+    delay0_s : float
+        Initial estimate (s).
+    delay_max_s : float
+        Largest estimate (s).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> c = DarbyDelayEstimation()
+    >>> round(simulate_tracking(G, c, t, x_d).e_t, 2), round(c.delay * 1e3, 1)    # E_T (%), delay (ms)
+    (13.22, 12.0)
+    """
 
     kind = "darby"
 
@@ -263,7 +423,32 @@ class AhmadizadehDelayEstimation(_DelayEstimator):
     """Seed eq. (1.4): ``d += 2 G dt (mean3(x_d) - mean3(x_m)) / (x_m - x_m[k-2])``, then eq. (1.5).
 
     The update is skipped when ``|x_m - x_m[k-2]|`` is below ``eps`` (near turning points
-    the ratio is undefined).
+    the ratio is undefined). The estimate ``delay`` (s) is kept in ``[0, delay_max_s]``.
+
+    Parameters
+    ----------
+    fs : float
+        Loop rate (Hz).
+    gain : float
+        Adaptation gain ``G`` (dimensionless).
+    delay0_s : float
+        Initial estimate (s).
+    delay_max_s : float
+        Largest estimate (s).
+    eps : float
+        Smallest ``|x_m - x_m[k-2]|`` (in) for an update.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> c = AhmadizadehDelayEstimation()
+    >>> r = simulate_tracking(G, c, t, x_d)
+    >>> round(r.e_t, 2), round(float(np.mean(c.history["delay_s"][-500:])) * 1e3, 1)   # E_T (%), ms
+    (15.59, 11.5)
     """
 
     kind = "ahmadizadeh"

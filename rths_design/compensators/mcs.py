@@ -21,7 +21,39 @@ __all__ = ["MinimalControlSynthesis"]
 
 
 class MinimalControlSynthesis(Controller):
-    """MCS on the step interface (SISO)."""
+    """MCS on the step interface (SISO).
+
+    The gains are recorded each tick as ``K_m`` and ``K_d``; with ``alpha = beta = 0`` the
+    controller is ``x_c = km0 x_m + kd0 x_d`` (by default ``x_c = x_d``).
+
+    Parameters
+    ----------
+    fs : float
+        Loop rate (Hz).
+    bandwidth_hz : float
+        Bandwidth ``a / (2 pi)`` (Hz) of the first-order reference model.
+    alpha : float
+        Integral adaptive gain (``alpha ce`` in 1/(in^2 s)).
+    beta : float
+        Proportional adaptive gain (``beta ce`` in 1/in^2).
+    ce : float
+        Error weight ``C_e``.
+    km0, kd0 : float
+        Initial gains ``K_m(0)`` on ``x_m`` and ``K_d(0)`` on ``x_d`` (dimensionless).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp(duration=2.0)                   # 0.3 in, 0-10 Hz in 2 s (the seed's: 20 s)
+    >>> c = MinimalControlSynthesis()
+    >>> round(simulate_tracking(G, c, t, x_d).e_t, 2), sorted(c.history)
+    (40.78, ['K_d', 'K_m'])
+    >>> round(simulate_tracking(G, MinimalControlSynthesis(alpha=0.0, beta=0.0), t, x_d).e_t, 2)   # x_c = x_d
+    45.38
+    """
 
     kind = "mcs"
 

@@ -48,6 +48,24 @@ SEED_FILTER = ((1.0, 5.62e2, 7.89e4), (20.0, 1.26e3, 7.89e4))
 def ideal_parameters(plant=SEED_PLANT, reference=SEED_REFERENCE, lambda0: float = 5.0) -> np.ndarray:
     """``[k, theta_1, theta_2, theta_0]`` of a perfect model match (seed Sec. 5.3).
 
+    With them, ``u = k r + theta_1 w1 + theta_2 w2 + theta_0 y`` makes the loop on
+    ``k_p / (p^2 + a_p1 p + a_p2)`` equal to the reference model (the corrected ``theta_2``
+    of the module docstring).
+
+    Parameters
+    ----------
+    plant : tuple of float
+        ``(k_p, a_p1, a_p2)`` of the plant model (default eq. (5.25)).
+    reference : tuple of float
+        ``(k_m, a_m1, a_m2)`` of the reference model (default eq. (5.24)).
+    lambda0 : float
+        Pole ``l0`` (rad/s) of the ``1 / (p + l0)`` regressor filters.
+
+    Returns
+    -------
+    ndarray
+        ``[k, theta_1, theta_2, theta_0]``.
+
     Examples
     --------
     >>> np.round(ideal_parameters(), 2).tolist()
@@ -84,7 +102,38 @@ class _Filter:
 
 
 class FirstOrderMRAC(Controller):
-    """Seed eqs. (5.9)-(5.15) (the plant ``y`` is the measured ``x_m``; ``r`` is ``x_d``)."""
+    """Seed eqs. (5.9)-(5.15) (the plant ``y`` is the measured ``x_m``; ``r`` is ``x_d``).
+
+    The parameters ``a_r``, ``a_y`` and the error ``e = y - y_m`` are recorded each tick.
+
+    Parameters
+    ----------
+    a_m, b_m : float
+        Reference model ``y_m' = -a_m y_m + b_m r`` (1/s; ``a_m = b_m`` for unity DC gain).
+    gamma : float
+        Adaptation gain ``g`` (1/(in^2 s)).
+    fs : float
+        Loop rate (Hz).
+    a_r0, a_y0 : float
+        Initial feed-forward and feedback gains (dimensionless).
+    sign_bp : float
+        Sign of the plant's input gain ``b_p`` (only its sign is used).
+
+    Examples
+    --------
+    The first-order plant ``60 / (s + 30)`` with the reference ``100 / (s + 100)``: eq. (5.13)'s
+    ideal gains are ``a_r* = 5/3`` and ``a_y* = -7/6``; one second of adaptation from
+    ``(1, 0)``:
+
+    >>> import control
+    >>> from rths_design.simulate import simulate_tracking
+    >>> t = np.arange(4096) / 4096.0
+    >>> r = np.sin(2 * np.pi * 0.5 * t) + 0.5 * np.sin(2 * np.pi * 2.3 * t)
+    >>> c = FirstOrderMRAC(100.0, 100.0, 2000.0, 4096.0)
+    >>> res = simulate_tracking(control.tf([60.0], [1.0, 30.0]), c, t, r)
+    >>> round(c.a_r, 3), round(c.a_y, 3), sorted(c.history)
+    (1.173, -0.712, ['a_r', 'a_y', 'e'])
+    """
 
     kind = "mrac-1"
 
@@ -117,7 +166,43 @@ class FirstOrderMRAC(Controller):
 
 
 class GeneralizedMRAC(Controller):
-    """Seed eqs. (5.16)-(5.27): two poles, no zeros, augmented error, command filter ``F``."""
+    """Seed eqs. (5.16)-(5.27): two poles, no zeros, augmented error, command filter ``F``.
+
+    ``theta`` starts at ``theta0`` (default :func:`ideal_parameters`) and is recorded each
+    tick as ``k``, ``theta1``, ``theta2``, ``theta0``, with the error ``e``.
+
+    Parameters
+    ----------
+    fs : float
+        Loop rate (Hz); the seed's lab runs MRAC at 5120 Hz.
+    gamma : float
+        Adaptation gain (``>= 0``; 0 keeps ``theta`` fixed).
+    plant : tuple of float
+        ``(k_p, a_p1, a_p2)`` of the plant model (eq. (5.25)); gives ``theta0`` and ``sgn(k_p)``.
+    reference : tuple of float
+        ``(k_m, a_m1, a_m2)`` of the reference model ``W_m`` (eq. (5.24)).
+    lambda0 : float
+        Pole ``l0`` (rad/s) of the ``1 / (p + l0)`` regressor filters.
+    command_filter : tuple or None
+        ``(num, den)`` of ``F`` (eq. (5.27)); None for ``x_c = u``.
+    theta0 : array_like or None
+        Initial ``[k, theta_1, theta_2, theta_0]``.
+
+    Examples
+    --------
+    On the spring plant of eq. (6.14), half a second of the chirp at 5120 Hz:
+
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.simulate import simulate_tracking
+    >>> G = control.tf([2.59e9], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9])     # seed eq. (6.14)
+    >>> c = GeneralizedMRAC(5120.0, gamma=100.0)
+    >>> np.round(c.theta, 2).tolist()                  # ideal_parameters()
+    [171.53, -2138.0, 1976.91, -138.31]
+    >>> r = simulate_tracking(G, c, *chirp(fs=5120.0, duration=0.5))
+    >>> round(r.e_t, 2), round(float(c.history["k"][-1]), 2)
+    (21.72, 171.68)
+    """
 
     kind = "mrac"
 

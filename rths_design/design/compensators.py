@@ -37,6 +37,16 @@ class CompensatorDesign:
         ``"inverse"``, ``"model-based"`` or ``"none"``.
     design : dict
         ``alpha`` (when used), ``fs``, ``chirp_tracking_error_pct`` and ``order``.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])          # seed eq. (6.17)
+    >>> d = compensator_design(G, "model-based", alpha=17)
+    >>> d.kind, d.K.nstates, sorted(d.design)
+    ('model-based', 4, ['alpha', 'chirp_tracking_error_pct', 'fs', 'order'])
+    >>> round(d.e_t, 2), round(compensator_design(G, "none").e_t, 2)        # seed Table 6.3: lab 7.57, 44.07
+    (9.39, 44.92)
     """
 
     K: control.StateSpace

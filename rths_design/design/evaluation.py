@@ -35,6 +35,43 @@ class Evaluation:
     ``limits[i]`` is None when scenario ``i`` is unstable at the first member; ``failure`` the
     synthesis's message when the candidate could not be designed (then ``score`` is
     ``FAILED_SCORE`` and the other figures are empty).
+
+    Attributes
+    ----------
+    settings : dict
+        All settings of the candidate (the seed's, the problem's fixed ones and the given ones).
+    limits : tuple of (float or None)
+        Predicted limit per scenario (family unit).
+    scores : tuple of float
+        Per scenario: ``(limit - v0) / (required - v0)``, or ``UNSTABLE_SCORE``.
+    score : float
+        The smallest scenario score (scenarios stable over the whole sweep left out unless all are).
+    objective : float
+        ``score - PENALTY x`` the sum of the relative violations (what the search maximizes).
+    constraints : dict
+        Measured figures: ``ncf_margin``, ``order``, ``controller_spectral_radius`` and, when
+        constrained or asked for, ``tracking_error_pct`` and ``hf_command_gain``.
+    violations : dict
+        Relative violation of each violated constraint.
+    failure : str or None
+        The synthesis's message when the candidate could not be designed.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.design import SEED_SETTINGS, rths_problem
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> from rths_design.design import DesignConstraints
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0},
+    ...                  constraints=DesignConstraints(max_tracking_error_pct=2.0, chirp_s=2.0))
+    >>> ev = evaluate(p, SEED_SETTINGS)                               # the seed's hand design
+    >>> ev.limits, round(ev.score, 4), ev.feasible
+    ((16.25,), 0.8026, False)
+    >>> round(ev.constraints["tracking_error_pct"], 2), round(ev.violations["tracking_error_pct"], 3)
+    (2.56, 0.282)
+    >>> evaluate(p, {"gamma_factor": 0.5}).failure
+    'gamma_factor: must be a number > 1, got 0.5'
     """
 
     settings: dict
@@ -114,7 +151,32 @@ def chirp_tracking_error(plant, controller, x_d) -> float:
 
 def hf_command_gain(controller, band_lo_hz: float, points: int = 200) -> float:
     """Largest ``|x_c / x_m|`` (largest singular value for MIMO) of a discrete two-input
-    controller from ``band_lo_hz`` to just below Nyquist."""
+    controller from ``band_lo_hz`` to just below Nyquist.
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        Discrete controller ``[x_d; x_m] -> x_c``.
+    band_lo_hz : float
+        Lower end of the band (Hz), clipped to ``0.49 fs``.
+    points : int
+        Frequencies of the linear grid up to ``0.499 fs``.
+
+    Returns
+    -------
+    float
+        The largest gain from the measured displacement to the command (in/in): sensor noise
+        into the valve (seed Fig. 6.3).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> round(hf_command_gain(K, 100.0), 3), round(hf_command_gain(K, 300.0), 3)
+    (3.703, 1.686)
+    """
     K = control.ss(controller)
     fs = 1.0 / K.dt
     m = K.noutputs
@@ -133,7 +195,36 @@ def _score(limit, v0: float, target: float) -> float:
 
 def scenario_limits(problem: RobustDesignProblem, controller, *, tolerance: float | None = None) -> tuple:
     """The predicted limit of each scenario for a discrete two-input ``controller`` (None where the
-    loop is unstable at the first member of the family)."""
+    loop is unstable at the first member of the family).
+
+    Parameters
+    ----------
+    problem : RobustDesignProblem
+        The scenarios, the family and its sweep.
+    controller : control.StateSpace
+        Discrete controller ``[x_d; x_m] -> x_c`` at ``problem.fs``.
+    tolerance : float, optional
+        Bisection tolerance (default: the problem's, else a quarter of the smallest sweep step).
+
+    Returns
+    -------
+    tuple of (float or None)
+        One :func:`~rths_design.rths.stability_limit` per scenario, in scenario order.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.design import SEED_SETTINGS, rths_problem
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> from rths_design.synthesis import loopshape
+    >>> from rths_design.uncertainty.plant_set import kp_set
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], plant_set=kp_set(G, points=3))
+    >>> [s.label for s in p.scenarios]
+    ['nominal', 'Kp x 0.830', 'Kp x 1.170']
+    >>> scenario_limits(p, loopshape(G).discrete)            # seed design: unstable for Kp x 1.17
+    (16.25, 16.25, None)
+    """
     v = problem.values
     tol = tolerance or problem.tolerance or float(np.min(np.abs(np.diff(v)))) / 4
     return tuple(stability_limit(sc.plant, controller, v, problem.family, integrator=problem.integrator,
@@ -147,6 +238,38 @@ def evaluate(problem: RobustDesignProblem, settings: dict, *, tolerance: float |
 
     ``measure_all`` also computes the figures no constraint asks for (tracking error, command
     gain at high frequency), for the report.
+
+    Parameters
+    ----------
+    problem : RobustDesignProblem
+        Scenarios, family, constraints.
+    settings : dict
+        Knob values over the problem's fixed settings and :data:`SEED_SETTINGS`.
+    tolerance : float, optional
+        Bisection tolerance of the limits (:func:`scenario_limits`).
+    x_d : ndarray, optional
+        The tracking command (default: the problem's chirp).
+    measure_all : bool
+        Also measure the tracking error and the command gain when no constraint asks for them.
+
+    Returns
+    -------
+    Evaluation
+        Limits, scores, constraint figures and violations (``failure`` set when the synthesis
+        rejects the candidate; it does not raise).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.design import SEED_SETTINGS, rths_problem
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0})
+    >>> ev = evaluate(p, SEED_SETTINGS)
+    >>> ev.limits, round(ev.score, 4), ev.objective == ev.score          # no constraint imposed
+    ((16.25,), 0.8026, True)
+    >>> round(ev.constraints["ncf_margin"], 4), ev.constraints["order"]
+    (0.0727, 10)
     """
     s = {**SEED_SETTINGS, **problem.fixed, **settings}
     try:

@@ -44,6 +44,20 @@ class SetRobustness:
         Largest phase lag over the band and the stable realizations.
     worst_index : int
         Realization with the largest magnitude error.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.plants import TABLE_4_1
+    >>> from rths_design.uncertainty import realize
+    >>> from rths_design.synthesis import loopshape
+    >>> K = loopshape(TABLE_4_1.transfer_function()).discrete
+    >>> r = realize(TABLE_4_1, "Kp", np.array([[0.9], [1.0], [1.1]]))   # inner-loop gain -/+10%
+    >>> s = controller_over_set(r, K)
+    >>> round(s.fraction_stable, 4), round(s.worst_gain_db, 3), round(s.worst_lag_deg, 2), s.worst_index
+    (0.6667, 0.627, 0.63, 0)
+    >>> s.band_hz.shape, float(s.band_hz[0]), float(s.band_hz[-1])
+    ((100,), 0.1, 10.0)
     """
 
     stable: np.ndarray
@@ -57,6 +71,22 @@ class SetRobustness:
 
 def controller_over_set(r: Realizations, controller, band_hz=(0.1, 10.0), points: int = 100) -> SetRobustness:
     """Stability fraction and worst tracking gain/phase of one controller over a set.
+
+    Parameters
+    ----------
+    r : Realizations
+        Stacked SISO plants of eq. (4.6) (:func:`~rths_design.uncertainty.realize`).
+    controller : control.StateSpace
+        Discrete SISO controller ``[x_d, x_m] -> x_c``.
+    band_hz : tuple of float
+        ``(lo, hi)`` of the tracking check (Hz), ``0 < lo < hi <`` Nyquist.
+    points : int
+        Log-spaced frequencies of the check.
+
+    Returns
+    -------
+    SetRobustness
+        Per realization: stability and spectral radius; over the stable ones: worst gain and lag.
 
     Examples
     --------
@@ -126,6 +156,35 @@ def rths_limits_over_set(r: Realizations, controller, frequencies_hz, *,
 
     The worst case over the set is ``np.nanmin`` of the result (a realization
     unstable at the first frequency gives NaN: treat it as no limit at all).
+
+    Parameters
+    ----------
+    r : Realizations
+        Stacked SISO plants of eq. (4.6).
+    controller : control.StateSpace
+        Discrete SISO controller ``[x_d, x_m] -> x_c``.
+    frequencies_hz : array_like
+        Reference frequencies of the sweep (Hz), upward.
+    executor : concurrent.futures.Executor, optional
+        Runs the per-realization sweeps (``executor.map``).
+    **table_7_1_kwargs
+        Options of :meth:`~rths_design.rths.Partition.table_7_1` (``Me``, ``stiffness_ratio``, ...).
+
+    Returns
+    -------
+    ndarray
+        The sampled limit (Hz) of each realization (:func:`~rths_design.rths.stability_sweep`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.plants import TABLE_4_1
+    >>> from rths_design.uncertainty import realize
+    >>> from rths_design.synthesis import loopshape
+    >>> K = loopshape(TABLE_4_1.transfer_function()).discrete
+    >>> r = realize(TABLE_4_1, "Kp", np.array([[0.9], [1.0], [1.1]]))   # inner-loop gain -/+10%
+    >>> rths_limits_over_set(r, K, [1.0, 10.0, 20.0])                # Kp x 1.1: unstable at 1 Hz
+    array([16.25  , 16.5625,     nan])
     """
     values = np.asarray(frequencies_hz, dtype=float)
     jobs = [(r.num[i], r.den[i], controller, values, table_7_1_kwargs) for i in range(len(r))]

@@ -74,7 +74,24 @@ SEED_SETTINGS = {"bandwidth_hz": 60.51, "low_hz": 1.0101, "high_hz": 98.99, "rol
 
 @dataclass(frozen=True)
 class Knob:
-    """A searched setting: bounds and whether it is searched on a log scale."""
+    """A searched setting: bounds and whether it is searched on a log scale.
+
+    Parameters
+    ----------
+    low, high : float
+        Bounds of the setting in its own unit (Hz for the ``*_hz`` knobs).
+    log : bool
+        Search ``log10`` of the setting (the frequencies).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> k = Knob(20.0, 250.0, True)                                   # KNOBS["bandwidth_hz"]
+    >>> np.round(k.bounds, 4).tolist(), k.to_unit(100.0), k.from_unit(2.0)
+    ([1.301, 2.3979], 2.0, 100.0)
+    >>> KNOBS["filter_damping"].bounds                                # a linear knob
+    (0.3, 1.2)
+    """
 
     low: float
     high: float
@@ -116,6 +133,20 @@ class Scenario:
         Extra loop delay (ticks) on top of the sampled timing.
     required : float or None
         The limit this scenario must reach (same unit as the family's parameter).
+
+    Examples
+    --------
+    Usually built by :func:`rths_problem`; by hand, the nominal plant with one tick of extra
+    latency:
+
+    >>> import control
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> sc = Scenario("nominal, +1 sample", G, delay_samples=1, required=15.0)
+    >>> p = RobustDesignProblem(plant=G, family=Partition.table_7_1, values=[1.0, 10.0, 20.0],
+    ...                         scenarios=(Scenario("nominal", G, 0, 20.0), sc))
+    >>> [(s.label, s.delay_samples, s.required) for s in p.scenarios]
+    [('nominal', 0, 20.0), ('nominal, +1 sample', 1, 15.0)]
     """
 
     label: str
@@ -141,6 +172,18 @@ class DesignConstraints:
         Require the discrete controller's own poles inside the unit circle.
     chirp_s : float
         Duration of the tracking chirp (seed: 0.3 in, 0-10 Hz; 20 s by default).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> c = DesignConstraints(max_tracking_error_pct=4.5, min_margin=0.05)
+    >>> c.max_hf_gain, c.hf_band_hz, c.stable_controller
+    (None, 100.0, True)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], constraints=c)
+    >>> p.constraints.min_margin
+    0.05
     """
 
     max_tracking_error_pct: float | None = None
@@ -179,6 +222,18 @@ class RobustDesignProblem:
     integrator : {"cr", "newmark"}
     tolerance : float or None
         Bisection tolerance of the limits (default: a quarter of the sweep step).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0})
+    >>> p.names[:3], p.knobs["high_hz"]                               # 450 Hz = 0.45 fs
+    (('bandwidth_hz', 'low_hz', 'high_hz'), Knob(low=40.0, high=450.0, log=True))
+    >>> x = p.vector(SEED_SETTINGS)                                   # the seed's hand design (Sec. 6.3)
+    >>> round(p.settings(x)["bandwidth_hz"], 2), round(p.settings(x)["high_hz"], 2)
+    (60.51, 98.99)
     """
 
     plant: control.LTI
@@ -262,6 +317,35 @@ def rths_problem(plant, family, values, *, plant_set=None, requirements: dict | 
     """Assemble the problem: the nominal plant, every member of ``plant_set`` and the nominal with
     each of the set's extra loop delays, with the required limits ``requirements`` (keys
     ``nominal``, ``set``, ``delay``; default: the set's own) and the design family of the set.
+
+    Parameters
+    ----------
+    plant : control.LTI
+        Nominal continuous plant ``x_c -> x_m`` (square).
+    family : callable
+        ``value -> Partition`` (e.g. :meth:`~rths_design.rths.Partition.table_7_1`, or a
+        :class:`~rths_design.rths.PartitionFamily`).
+    values : array_like
+        The family's sweep, in order of increasing difficulty (at least two values).
+    plant_set : PlantSet, optional
+        Further plants, extra delays, requirements, constraints and the design family
+        (:func:`~rths_design.uncertainty.plant_set.kp_set`, an uncertainty file).
+    requirements : dict, optional
+        ``nominal``, ``set``, ``delay`` -> required limit (family unit), over the set's own.
+    constraints : DesignConstraints, optional
+        Default: the set's, else none imposed.
+    parameter : str
+        The family's parameter with its unit.
+    fs : float
+        Loop rate (Hz).
+    integrator : {"cr", "newmark"}
+        Integrator of the predicted loops.
+    **options
+        Further fields of :class:`RobustDesignProblem` (``knobs``, ``fixed``, ``tolerance``).
+
+    Returns
+    -------
+    RobustDesignProblem
 
     Examples
     --------

@@ -58,6 +58,23 @@ class RobustDesign:
         Candidates evaluated.
     history : tuple of float
         Best objective after each generation.
+
+    Examples
+    --------
+    A search of two knobs over the smallest population (5) for one generation:
+
+    >>> import control
+    >>> from rths_design.design import KNOBS, DesignConstraints, rths_problem
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0},
+    ...                  constraints=DesignConstraints(chirp_s=2.0),
+    ...                  knobs={k: KNOBS[k] for k in ("bandwidth_hz", "gamma_factor")})
+    >>> d = optimize_design(p, budget=10, popsize=5)
+    >>> d.evaluation.limits, d.baseline.limits, d.binding             # Hz; seed hand design: 16.25
+    ((17.5,), (16.25,), 'nominal')
+    >>> d.evaluations, round(d.evaluation.settings["bandwidth_hz"], 2), d.design.order
+    (10, 57.0, 10)
     """
 
     design: LoopShapingDesign
@@ -124,6 +141,23 @@ def limit_blas_threads(threads: int | None = 1):
     on synchronization than it gains: measured on 2 cores (benchmarks/bench_robust.py), 192
     candidates of the eq. (6.17) problem take 16.2 s with OpenBLAS's default threads and 9.6 s
     with one, and 5.3 s on two single-threaded worker processes.
+
+    Parameters
+    ----------
+    threads : int or None
+        BLAS threads inside the context (None: leave the library's default).
+
+    Returns
+    -------
+    threadpoolctl.threadpool_limits
+        A context manager (the limit also holds from the call on, until its ``restore_original_limits``).
+
+    Examples
+    --------
+    >>> from threadpoolctl import threadpool_info
+    >>> with limit_blas_threads(1):
+    ...     print({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+    {1}
     """
     return threadpool_limits(limits=threads, user_api="blas")
 
@@ -153,10 +187,31 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
         BLAS threads during the search (:func:`limit_blas_threads`; worker processes forked
         by ``executor`` inherit it, or use it as their initializer).
 
+    Returns
+    -------
+    RobustDesign
+        The best candidate re-evaluated with a finer bisection (1/16 of the sweep step), the seed's
+        hand design measured the same way, what binds and the search history.
+
     Raises
     ------
     NumericalError
         No candidate could be designed, or the best one fails the final verification.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.design import KNOBS, DesignConstraints, rths_problem
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0},
+    ...                  constraints=DesignConstraints(chirp_s=2.0),
+    ...                  knobs={k: KNOBS[k] for k in ("bandwidth_hz", "gamma_factor")})
+    >>> gens = []
+    >>> d = optimize_design(p, budget=10, popsize=5, seed=0,
+    ...                     progress=lambda g, n, best: gens.append((g, n, round(best, 4))))
+    >>> gens, d.evaluation.limits                                     # the required 20 Hz not yet reached
+    ([(1, 1, 0.8684)], (17.5,))
     """
     if not (isinstance(budget, int) and budget >= 1):
         raise ParameterError("budget", f"must be a positive integer, got {budget!r}")
@@ -220,6 +275,36 @@ def knob_sensitivity(problem: RobustDesignProblem, settings: dict, points: int =
     Returns ``{knob: {"values": [...], "limits": [[per scenario] per value]}}`` (None where the
     candidate is unstable at the first member or cannot be designed): the data of the plot of
     predicted stability limit against each knob.
+
+    Parameters
+    ----------
+    problem : RobustDesignProblem
+        Its knobs are varied one at a time over their whole range.
+    settings : dict
+        The design the other knobs are held at (e.g. ``RobustDesign.evaluation.settings``).
+    points : int
+        Values per knob (at least 2; evenly spaced, on a log scale for the frequencies).
+
+    Returns
+    -------
+    dict
+        ``knob -> {"values": [...], "limits": [[per scenario] per value], "chosen": settings[knob]}``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.design import KNOBS, DesignConstraints, rths_problem
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0},
+    ...                  constraints=DesignConstraints(chirp_s=2.0),
+    ...                  knobs={k: KNOBS[k] for k in ("bandwidth_hz", "gamma_factor")})
+    >>> from rths_design.design import SEED_SETTINGS
+    >>> ks = knob_sensitivity(p, SEED_SETTINGS, points=2)
+    >>> [round(float(v), 2) for v in ks["gamma_factor"]["values"]], ks["gamma_factor"]["limits"]
+    ([1.05, 3.0], [[15.0], [3.25]])
+    >>> ks["bandwidth_hz"]["limits"], ks["bandwidth_hz"]["chosen"]     # 250 Hz: unstable at 1 Hz
+    ([[1.0], [None]], 60.51)
     """
     if not (isinstance(points, int) and points >= 2):
         raise ParameterError("points", f"must be an integer >= 2, got {points!r}")

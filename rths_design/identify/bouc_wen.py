@@ -34,7 +34,32 @@ _LINEAR = {"x0"}
 
 @dataclass(frozen=True)
 class BoucWenTest:
-    """One constant-voltage test: time, displacement, velocity, voltage and measured force."""
+    """One constant-voltage test: time, displacement, velocity, voltage and measured force.
+
+    Attributes
+    ----------
+    t : ndarray
+        ``(N,)`` sample times (s); every test of one fit shares them.
+    x : ndarray
+        ``(N,)`` imposed displacement (in).
+    xd : ndarray
+        ``(N,)`` velocity (in/s).
+    volts : float
+        The constant command voltage (V).
+    force : ndarray
+        ``(N,)`` measured damper force (lbf).
+
+    Examples
+    --------
+    :func:`sine_tests` simulates the seed's; one is also built from measured arrays:
+
+    >>> tests = sine_tests(TABLE_9_1, np.random.default_rng(0))
+    >>> r = tests[3]
+    >>> r.volts, r.t.size, round(float(r.x.max()), 3), round(float(r.force.max()), 1)    # V, -, in, lbf
+    (3.0, 410, 0.2, 252.3)
+    >>> BoucWenTest(r.t, r.x, r.xd, 3.0, r.force).volts
+    3.0
+    """
 
     t: np.ndarray
     x: np.ndarray
@@ -48,6 +73,30 @@ def sine_tests(p: BoucWenParameters, rng: np.random.Generator, *, freq_hz: float
                duration: float = 1.6, noise: float = 0.005) -> list:
     """The seed's identification tests (Sec. 9.1: 2.5 Hz, 0.2 in sines at 0-3 V) simulated with
     ``p``, the force plus white noise of ``noise`` times its RMS drawn from ``rng``.
+
+    Parameters
+    ----------
+    p : BoucWenParameters
+        The damper simulated (e.g. :data:`~rths_design.plants.TABLE_9_1`).
+    rng : numpy.random.Generator
+        Source of the force noise (seed it for a repeatable test).
+    freq_hz : float
+        Frequency of the displacement sine (Hz).
+    amplitude : float
+        Its amplitude (in).
+    volts : sequence of float
+        One test per constant voltage (V).
+    fs : float
+        Sampling rate (Hz).
+    duration : float
+        Length of each test (s).
+    noise : float
+        RMS of the force noise as a fraction of the force's standard deviation.
+
+    Returns
+    -------
+    list of BoucWenTest
+        One per voltage, in the order of ``volts``, sharing one time vector.
 
     Examples
     --------
@@ -72,9 +121,23 @@ class BoucWenFit:
     Attributes
     ----------
     params : BoucWenParameters
+        The fitted parameters (the held ones as given in ``p0``).
     nrmse : ndarray
         ``RMS(F_model - F) / RMS(F)`` per test.
     cost : float
+        Final least-squares cost, half the sum of the squared normalized residuals.
+
+    Examples
+    --------
+    :func:`fit_bouc_wen` returns one; here two parameters are released from a
+    start 10-20% off and recovered (seed Table 9.1: 10.97 and 3.72):
+
+    >>> from dataclasses import fields
+    >>> tests = sine_tests(TABLE_9_1, np.random.default_rng(0))
+    >>> fixed = [f.name for f in fields(TABLE_9_1) if f.name not in ("alpha_a", "c0a")]
+    >>> fit = fit_bouc_wen(tests, TABLE_9_1.with_(alpha_a=9.0, c0a=4.5), fixed=fixed)
+    >>> round(fit.params.alpha_a, 2), round(fit.params.c0a, 2), fit.nrmse.round(3).tolist()
+    (10.96, 3.73, [0.005, 0.005, 0.005, 0.005])
     """
 
     params: BoucWenParameters
@@ -84,7 +147,50 @@ class BoucWenFit:
 
 def fit_bouc_wen(tests, p0: BoucWenParameters = TABLE_9_1, *, fixed=("n", "A", "x0"), substeps: int = 4,
                  max_nfev: int = 200) -> BoucWenFit:
-    """Fit the Bouc-Wen model of seed eqs. (9.1)-(9.4) to constant-voltage tests."""
+    """Fit the Bouc-Wen model of seed eqs. (9.1)-(9.4) to constant-voltage tests.
+
+    Bounded nonlinear least squares on the force residuals normalized by each
+    test's RMS force (module docstring): what the seed does for Table 9.1.
+
+    Parameters
+    ----------
+    tests : iterable of BoucWenTest
+        Constant-voltage tests sharing one time vector, none with a constant force.
+    p0 : BoucWenParameters
+        Start, and the values of the held parameters; every parameter fitted in
+        logarithms (all but ``x0``) must be positive.
+    fixed : iterable of str
+        Names of the parameters held at ``p0`` (the Table 9.1 field names); by
+        default ``n``, ``A`` and ``x0`` (module docstring: why).
+    substeps : int
+        RK4 substeps per sample of :func:`~rths_design.plants.mr_damper.simulate_damper`.
+    max_nfev : int
+        Largest number of residual evaluations of ``scipy.optimize.least_squares``.
+
+    Returns
+    -------
+    BoucWenFit
+        The parameters, the force NRMSE per test and the final cost.
+
+    Raises
+    ------
+    InputError
+        No tests, tests with different time vectors or non-finite samples, a
+        constant force, or a non-positive start of a logarithmic parameter.
+    NumericalError
+        The fit diverged.
+
+    Examples
+    --------
+    Recover ``c1b`` from a start 30% off, the rest held (seed Table 9.1: 82.14 lb-s/in/V):
+
+    >>> from dataclasses import fields
+    >>> tests = sine_tests(TABLE_9_1, np.random.default_rng(1))
+    >>> fixed = [f.name for f in fields(TABLE_9_1) if f.name != "c1b"]
+    >>> fit = fit_bouc_wen(tests, TABLE_9_1.with_(c1b=0.7 * 82.14), fixed=fixed)
+    >>> round(fit.params.c1b, 1), bool(fit.nrmse.max() < 0.01)
+    (82.2, True)
+    """
     tests = list(tests)
     if not tests:
         raise InputError("give at least one test")

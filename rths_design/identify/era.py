@@ -29,13 +29,36 @@ class EraResult:
     Attributes
     ----------
     frequencies_hz, damping_ratios : ndarray
+        Natural frequency (Hz) and damping ratio of each mode, from the
+        continuous eigenvalues ``ln(z) / dt``.
     shapes : ndarray
         ``(outputs, modes)`` real mode shapes (largest entry +1).
     singular_values : ndarray
         Of ``H(0)``, for the order choice.
     order : int
+        Order ``n`` of the realization (states).
     A, C : ndarray
-        The discrete realization.
+        The discrete realization (``n x n`` and ``outputs x n``).
+
+    Examples
+    --------
+    :func:`era` returns one; from the free decay of the two-floor frame
+    (eq. (8.9) stiffness in lb/in, floor masses 0.18 and 0.16 lb-s^2/in):
+
+    >>> import numpy as np, scipy.linalg
+    >>> K = np.array([[79900.0, -49700.0], [-49700.0, 35700.0]])
+    >>> M = np.diag([0.18, 0.16])
+    >>> Ac = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), np.zeros((2, 2))]])
+    >>> Ad = scipy.linalg.expm(Ac / 2048)
+    >>> x, Y = np.array([0.01, 0.02, 0.0, 0.0]), []
+    >>> for _ in range(60):
+    ...     Y.append(x[:2].copy())
+    ...     x = Ad @ x
+    >>> r = era(np.array(Y), 1 / 2048, order=4)
+    >>> r.frequencies_hz.round(2).tolist(), r.shapes.round(2).tolist()     # Table 8.2 (lab): 24.68, 129.03
+    ([22.81, 127.97], [[0.65, 1.0], [1.0, -0.73]])
+    >>> r.order, r.A.shape, r.C.shape
+    (4, (4, 4), (2, 4))
     """
 
     frequencies_hz: np.ndarray
@@ -50,10 +73,28 @@ class EraResult:
 def mac(phi1, phi2) -> float:
     """Modal assurance criterion of two mode shapes (seed eq. (8.6)).
 
+    Parameters
+    ----------
+    phi1, phi2 : array_like
+        Two mode shapes of the same, nonzero length (real or complex).
+
+    Returns
+    -------
+    float
+        ``|phi_1^H phi_2|^2 / ((phi_1^H phi_1)(phi_2^H phi_2))``, in ``[0, 1]``:
+        1 for proportional shapes (whatever the scale or sign), 0 for orthogonal ones.
+
+    Raises
+    ------
+    ParameterError
+        Shapes of different or zero length.
+
     Examples
     --------
     >>> mac([1.0, 2.0], [2.0, 4.0]), round(mac([1.0, 0.0], [0.0, 1.0]), 12)
     (1.0, 0.0)
+    >>> mac([1.0, 2.0], [-1.0, -2.0]), round(mac([1.0, 1.0], [1.0, 0.0]), 6)
+    (1.0, 0.5)
     """
     a = np.asarray(phi1, dtype=complex).ravel()
     b = np.asarray(phi2, dtype=complex).ravel()
@@ -63,7 +104,32 @@ def mac(phi1, phi2) -> float:
 
 
 def modal_frequencies(M, K) -> tuple[np.ndarray, np.ndarray]:
-    """Undamped frequencies (Hz) and mass-normalized shapes of ``M x'' + K x = 0``."""
+    """Undamped frequencies (Hz) and mass-normalized shapes of ``M x'' + K x = 0``.
+
+    Parameters
+    ----------
+    M : array_like
+        ``n x n`` symmetric positive definite mass matrix (lb-s^2/in).
+    K : array_like
+        ``n x n`` symmetric stiffness matrix (lb/in).
+
+    Returns
+    -------
+    f_hz : ndarray
+        ``(n,)`` natural frequencies (Hz), ascending.
+    V : ndarray
+        ``n x n`` mode shapes (columns), ``V^T M V = I``.
+
+    Examples
+    --------
+    The two-floor frame of eq. (8.9) (lb/in) with floor masses 0.18 and 0.16 lb-s^2/in:
+
+    >>> import numpy as np
+    >>> M = np.diag([0.18, 0.16])
+    >>> f, V = modal_frequencies(M, [[79900.0, -49700.0], [-49700.0, 35700.0]])
+    >>> f.round(2).tolist(), bool(np.allclose(V.T @ M @ V, np.eye(2)))
+    ([22.81, 127.97], True)
+    """
     import scipy.linalg
     w2, V = scipy.linalg.eigh(np.atleast_2d(K), np.atleast_2d(M))
     return np.sqrt(w2) / (2 * np.pi), V
@@ -73,11 +139,39 @@ def era(Y, dt: float, order: int | None = None, *, rows: int | None = None,
         cols: int | None = None) -> EraResult:
     """ERA on ``Y`` of shape ``(K, p, m)`` (Markov parameters) or ``(K, p)`` (free decay).
 
+    Parameters
+    ----------
+    Y : array_like
+        ``(K, p, m)`` Markov parameters ``Y_k`` (impulse response samples, e.g.
+        from :func:`markov_from_frf`), or ``(K, p)`` free-decay samples of ``p``
+        outputs.
+    dt : float
+        Sample interval (s).
+    order : int, optional
+        Order of the realization (twice the number of oscillatory modes); by
+        default at the largest drop of consecutive singular values of ``H(0)``
+        among the first 60.
+    rows, cols : int, optional
+        Block rows and columns of the Hankel matrices (default ``(K - 1) // 2``
+        and ``K - 1 - rows``); ``rows + cols + 1 <= K``.
+
+    Returns
+    -------
+    EraResult
+        Modes sorted by frequency, the singular values and the realization.
+
+    Raises
+    ------
+    InputError
+        Non-finite or wrongly shaped ``Y``, or too few samples for the Hankel matrices.
+    ParameterError
+        A bad ``dt`` or ``order``.
+
     Examples
     --------
     >>> import numpy as np
     >>> dt, w, z = 0.01, 2 * np.pi * 3.0, 0.02
-    >>> k = np.arange(400)
+    >>> k = np.arange(100)
     >>> y = np.exp(-z * w * k * dt) * np.cos(w * np.sqrt(1 - z * z) * k * dt)
     >>> r = era(y[:, None], dt, order=2)
     >>> round(float(r.frequencies_hz[0]), 4), round(float(r.damping_ratios[0]), 4)
@@ -136,6 +230,35 @@ def markov_from_frf(f_hz, H) -> tuple[np.ndarray, float]:
     without its DC bin); the DC value is taken from the first bin, the
     two-sided spectrum is inverted (``numpy.fft.irfft``) and the time step is
     ``1 / (2 F df)``. The result feeds :func:`era` (seed Sec. 8.2).
+
+    Parameters
+    ----------
+    f_hz : array_like
+        ``(F,)`` frequencies (Hz), ``df, 2 df, ..., F df`` with ``F >= 4``.
+    H : array_like
+        ``(F,)`` SISO or ``(p, m, F)`` complex response (as :attr:`Frf.H`).
+
+    Returns
+    -------
+    Y : ndarray
+        ``(2 F, p, m)`` Markov parameters (impulse response samples).
+    dt : float
+        Their time step (s), ``1 / (2 F df)``.
+
+    Raises
+    ------
+    InputError
+        A frequency grid that is not ``df, 2 df, ..., F df``.
+
+    Examples
+    --------
+    A pure delay of three samples at 1024 Hz is an impulse at ``k = 3``:
+
+    >>> import numpy as np
+    >>> f = np.arange(1, 513) * 1.0                                 # df = 1 Hz, F = 512
+    >>> Y, dt = markov_from_frf(f, np.exp(-2j * np.pi * f * 3 / 1024))
+    >>> Y.shape, float(dt), int(np.argmax(Y[:, 0, 0])), round(float(Y[3, 0, 0]), 4)
+    ((1024, 1, 1), 0.0009765625, 3, 1.0)
     """
     f = np.asarray(f_hz, dtype=float)
     H = np.asarray(H, dtype=complex)

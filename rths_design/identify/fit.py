@@ -46,17 +46,34 @@ class FitResult:
     Attributes
     ----------
     G : control.TransferFunction
-        The fit without its delay (SISO or MIMO).
+        The fit without its delay (SISO or MIMO). :func:`fit_rational` given
+        several responses puts a list of SISO fits here instead, for which
+        :meth:`response` does not work.
     delay_s : float
-        Fitted input delay (0 when not fitted).
+        Fitted input delay (s; 0 when not fitted).
     f_hz : ndarray
-        The band used.
+        The band used (Hz): the frequencies actually fitted.
     chi2_dof : float
         Weighted chi-square per degree of freedom (about 1 for a fit at the noise level).
     max_magnitude_error : float
         ``max | |G| / |H| - 1 |`` in the band.
     max_phase_error_deg : float
         ``max |angle(G / H)|`` in the band (delay included).
+
+    Examples
+    --------
+    :func:`fit_frf` returns one; here from a synthetic white-noise test of the
+    plant of eq. (6.14) with a 1 ms input delay:
+
+    >>> import control
+    >>> from rths_design.identify import frf_from_records, white_noise_test
+    >>> G = control.tf([2.59e9], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9])      # eq. (6.14)
+    >>> frf = frf_from_records([white_noise_test(G, duration=8.0, seed=1, delay_s=1e-3)])
+    >>> fit = fit_frf(frf, 4, band_hz=(1.0, 60.0), delay_max_s=2e-3)
+    >>> round(fit.delay_s * 1e3, 2), round(fit.chi2_dof, 2), fit.f_hz.size       # ms
+    (0.98, 0.54, 60)
+    >>> fit.response([10.0]).shape
+    (1, 1, 1)
     """
 
     G: control.TransferFunction
@@ -67,7 +84,7 @@ class FitResult:
     max_phase_error_deg: float
 
     def response(self, f_hz) -> np.ndarray:
-        """``G(j w) exp(-j w tau)``, shape ``(p, m, len(f))``."""
+        """``G(j w) exp(-j w tau)`` at frequencies ``f_hz`` (Hz), shape ``(p, m, len(f))``."""
         return frequency_response(self.G, f_hz) * np.exp(-2j * np.pi * np.asarray(f_hz) * self.delay_s)
 
 
@@ -161,8 +178,9 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
     delay_max_s : float
         Fit an input delay in ``[0, delay_max_s]`` (0: no delay).
     delay_step_s : float
-        Grid step of the delay search.
+        Grid step of the delay search (s).
     band_hz : (lo, hi), optional
+        Fit only the frequencies with ``lo <= f <= hi`` (Hz).
 
     Returns
     -------
@@ -307,6 +325,63 @@ def fit_frf(frf: Frf, poles, zeros=0, *, band_hz=None, common_denominator: bool 
 
     The weights are the FRF's relative standard errors (from its coherence)
     when ``use_coherence``; bins with infinite error are dropped.
+
+    Parameters
+    ----------
+    frf : Frf
+        The estimate (:func:`~rths_design.identify.estimate_frf` and friends).
+    poles, zeros : int or array_like of int
+        Numbers of poles and zeros; for MIMO one count for all entries or a
+        ``p x m`` array of them (one count only with ``common_denominator``).
+    band_hz : (lo, hi), optional
+        Fit only ``lo <= f <= hi`` (Hz), ``0 < lo < hi``.
+    common_denominator : bool
+        MIMO: fit every entry with one shared denominator instead of entry by
+        entry (each entry its own transfer function, as eq. (8.4)).
+    use_coherence : bool
+        Weight by the FRF's relative standard errors; else every bin equally.
+    dc_gain : float, optional
+        Fix ``G(0)`` (SISO only; ignored for MIMO fits).
+    delay_max_s : float
+        Fit an input delay in ``[0, delay_max_s]`` (s); SISO or common
+        denominator (ignored entry by entry).
+
+    Returns
+    -------
+    FitResult
+        ``G`` a SISO or ``p x m`` transfer function; for entry-by-entry fits
+        ``chi2_dof`` is the mean and the errors the largest over the entries.
+
+    Raises
+    ------
+    InputError
+        Fewer than 3 usable bins, or too few points for the parameter count.
+    ParameterError
+        A bad band, or several pole or zero counts with ``common_denominator``.
+
+    Examples
+    --------
+    The plant of eq. (6.14) from a synthetic 8 s white-noise test:
+
+    >>> import control, numpy as np
+    >>> from rths_design.identify import frf_from_records, white_noise_test
+    >>> G = control.tf([2.59e9], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9])      # eq. (6.14)
+    >>> frf = frf_from_records([white_noise_test(G, duration=8.0, seed=1)])
+    >>> fit = fit_frf(frf, 4, band_hz=(1.0, 60.0))
+    >>> np.sort(np.abs(fit.G.poles()) / (2 * np.pi)).round(1).tolist()       # Hz; true 19.1, 67.7
+    [19.1, 19.1, 67.8, 67.8]
+    >>> round(float(fit.G.dcgain()), 3), round(fit.max_phase_error_deg, 1)
+    (0.994, 0.9)
+
+    A 2 x 2 plant, one pole per entry, with one common denominator:
+
+    >>> den = [0.01, 1.0]
+    >>> G2 = control.tf([[[1.0], [0.5]], [[0.5], [2.0]]], [[den, den], [den, den]])
+    >>> recs = [white_noise_test(G2, duration=8.0, seed=s, actuator=j) for j, s in ((0, 1), (1, 2))]
+    >>> frf2 = frf_from_records(recs)
+    >>> fit2 = fit_frf(frf2, 1, band_hz=(1.0, 50.0), common_denominator=True)
+    >>> np.round(fit2.G.dcgain(), 2).tolist()
+    [[1.0, 0.5], [0.5, 2.0]]
     """
     f, H, err = frf.f_hz, frf.H, frf.std_error
     if band_hz is not None:

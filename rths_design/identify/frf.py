@@ -51,9 +51,26 @@ class Frf:
     coherence : ndarray
         Same shape: ordinary (SISO entries) or multiple coherence (simultaneous inputs).
     std_error : ndarray
-        Relative standard error of ``|H|`` per entry and bin.
+        Relative standard error of ``|H|`` per entry and bin (``inf`` where the
+        coherence is zero).
     estimator : str
+        ``"H1"``, ``"H2"`` or ``"Hv"`` (module docstring).
     averages : int
+        Number of Welch segments averaged, ``n_d`` (the smallest over the
+        records for :func:`frf_from_experiments`).
+
+    Examples
+    --------
+    :func:`estimate_frf` returns one (the DC bin is dropped):
+
+    >>> import numpy as np, scipy.signal
+    >>> u = np.random.default_rng(0).standard_normal(8192)
+    >>> frf = estimate_frf(u, scipy.signal.lfilter([0.5], [1.0, -0.5], u), 100.0)
+    >>> frf.H.shape, frf.averages, frf.f_hz[:2].tolist()
+    ((1, 1, 512), 15, [0.09765625, 0.1953125])
+    >>> b = frf.band(1.0, 10.0)
+    >>> b.f_hz.size, round(float(b.f_hz[0]), 3)
+    (92, 1.074)
     """
 
     f_hz: np.ndarray
@@ -64,7 +81,7 @@ class Frf:
     averages: int
 
     def band(self, lo: float, hi: float) -> "Frf":
-        """The bins with ``lo <= f <= hi``."""
+        """The bins with ``lo <= f <= hi`` (Hz); an :class:`InputError` when fewer than 3."""
         k = (self.f_hz >= lo) & (self.f_hz <= hi)
         if k.sum() < 3:
             raise InputError(f"the band {lo:g}-{hi:g} Hz holds fewer than 3 frequency bins")
@@ -73,7 +90,23 @@ class Frf:
 
 
 def default_segment(n: int) -> int:
-    """Largest power of two ``<= n / 8`` (at least 16 averages at 50% overlap), at least 64."""
+    """Largest power of two ``<= n / 8`` (at least 16 averages at 50% overlap), at least 64.
+
+    Parameters
+    ----------
+    n : int
+        Number of samples of the record.
+
+    Returns
+    -------
+    int
+        Welch segment length (samples); the frequency resolution is ``fs / nperseg``.
+
+    Examples
+    --------
+    >>> default_segment(8192), default_segment(60 * 1024), default_segment(100)
+    (1024, 4096, 64)
+    """
     return max(64, 2 ** int(np.floor(np.log2(max(n / 8, 1)))))
 
 
@@ -100,6 +133,35 @@ def _spectra(a, b, fs, nperseg):
 def estimate_frf(u, y, fs: float, *, nperseg: int | None = None, estimator: str = "H1") -> Frf:
     """FRF of outputs ``y`` (``p x N``) to inputs ``u`` (``m x N``) (module docstring).
 
+    Parameters
+    ----------
+    u : array_like
+        Inputs, ``(N,)`` or ``(m, N)`` (e.g. the commands ``x_c``, in); none constant.
+    y : array_like
+        Outputs, ``(N,)`` or ``(p, N)`` (e.g. the measured ``x_m``, in).
+    fs : float
+        Sampling rate (Hz).
+    nperseg : int, optional
+        Welch segment length, 8 to ``N`` samples (default :func:`default_segment`).
+    estimator : {"H1", "H2", "Hv"}
+        The estimator; several inputs take ``"H1"`` only.
+
+    Returns
+    -------
+    Frf
+        ``H`` of shape ``(p, m, F)`` at the Welch frequencies without DC,
+        ``f_hz = fs / nperseg, 2 fs / nperseg, ...``; coherence and standard
+        error of the same shape.
+
+    Raises
+    ------
+    InputError
+        Inputs and outputs of different lengths, non-finite samples, a constant
+        input, or simultaneous inputs correlated in a bin (condition number of
+        ``S_uu`` above :data:`MAX_INPUT_CONDITION`).
+    ParameterError
+        A bad ``fs``, ``nperseg`` or ``estimator``.
+
     Examples
     --------
     >>> import numpy as np, scipy.signal
@@ -109,6 +171,13 @@ def estimate_frf(u, y, fs: float, *, nperseg: int | None = None, estimator: str 
     >>> frf = estimate_frf(u, y, 100.0)
     >>> round(float(abs(frf.H[0, 0, 1])), 2), bool(frf.coherence[0, 0, 1] > 0.99)
     (1.0, True)
+
+    Two independent inputs at once (``H = S_yu S_uu^-1``), the 2 x 2 response in the first bin:
+
+    >>> u2 = rng.standard_normal((2, 8192))
+    >>> y2 = np.vstack([scipy.signal.lfilter([0.5], [1, -0.5], u2[0]) + 0.2 * u2[1], u2[1] - 0.3 * u2[0]])
+    >>> np.round(estimate_frf(u2, y2, 100.0).H[:, :, 0].real, 2).tolist()
+    [[1.0, 0.2], [-0.3, 1.0]]
     """
     u, y = _check_signals(u, y, fs)
     n = u.shape[1]
@@ -173,6 +242,40 @@ def frf_from_experiments(records, *, nperseg: int | None = None, estimator: str 
     Each record holds every command and measurement; the actuator with the
     largest RMS command is the one excited, and its column of ``H`` comes from
     that record (``H1`` or ``H2`` per entry, ordinary coherence).
+
+    Parameters
+    ----------
+    records : iterable of Record
+        One record per actuator, each with every ``x_c1..x_cn`` and ``x_m1..x_mn``
+        column, all at the same sampling rate and of the same length.
+    nperseg : int, optional
+        Welch segment length (default :func:`default_segment`).
+    estimator : {"H1", "H2", "Hv"}
+        The SISO estimator used for each entry.
+
+    Returns
+    -------
+    Frf
+        ``H`` of shape ``(n, n, F)``: column ``j`` from the record exciting actuator ``j + 1``.
+
+    Raises
+    ------
+    InputError
+        No records, records of different actuators, rates or lengths, an
+        actuator excited in two records, or one excited in none.
+
+    Examples
+    --------
+    A 2 x 2 plant (DC gains 1, 0.5, 0.5, 2; 100 rad/s poles), one synthetic test per actuator:
+
+    >>> import control, numpy as np
+    >>> from rths_design.identify import white_noise_test
+    >>> den = [0.01, 1.0]
+    >>> G = control.tf([[[1.0], [0.5]], [[0.5], [2.0]]], [[den, den], [den, den]])
+    >>> recs = [white_noise_test(G, duration=8.0, seed=s, actuator=j) for j, s in ((0, 1), (1, 2))]
+    >>> frf = frf_from_experiments(recs)
+    >>> frf.H.shape, np.round(np.abs(frf.H[:, :, 0]), 2).tolist()       # the 1 Hz bin
+    ((2, 2, 512), [[0.99, 0.49], [0.49, 1.98]])
     """
     records = list(records)
     if not records:

@@ -26,7 +26,49 @@ EQ_8_7_KIP_PER_IN = ((80.73, -49.23), (-49.23, 35.10))
 def update_stiffness(M, frequencies_hz, shapes, K0, *, alpha: float = 1.0, beta: float = 1.0):
     """Symmetric ``K`` minimizing the objective of seed eq. (8.6), started from ``K0``.
 
-    Returns ``(K, objective)``.
+    Returns ``(K, objective)``. The upper-triangle entries of ``K``, scaled by
+    those of ``K0``, are searched by Nelder-Mead, restarted from its own result
+    until it stops improving (at most 8 runs): the objective has kinks. The
+    identified modes are matched to the model's in order of frequency.
+
+    Parameters
+    ----------
+    M : array_like
+        ``n x n`` mass matrix (lb-s^2/in), known.
+    frequencies_hz : array_like
+        Identified natural frequencies (Hz), at most ``n``, ascending (e.g.
+        :attr:`EraResult.frequencies_hz`).
+    shapes : array_like
+        ``n x len(frequencies_hz)`` identified mode shapes, one column per
+        frequency (any scaling: the MAC ignores it).
+    K0 : array_like
+        ``n x n`` starting stiffness (lb/in, or any unit consistent with ``M``
+        and the frequencies); an entry that is zero in ``K0`` stays practically zero.
+    alpha, beta : float
+        Weights of the shape (``1 - MAC``) and frequency terms of eq. (8.6).
+
+    Returns
+    -------
+    K : ndarray
+        ``n x n`` symmetric updated stiffness.
+    objective : float
+        The value of the eq. (8.6) objective at ``K`` (0 for a perfect match).
+
+    Raises
+    ------
+    ParameterError
+        Matrices and shapes of inconsistent sizes, or more frequencies than ``n``.
+
+    Examples
+    --------
+    One floor of the frame (0.18 lb-s^2/in, 79.9 kip/in), started 20% stiff;
+    ``studies/ch8_mimo.py`` updates the whole eq. (8.9) matrix from ERA modes:
+
+    >>> M, K = [[0.18]], [[79900.0]]
+    >>> f, V = modal_frequencies(M, K)
+    >>> Ku, objective = update_stiffness(M, f, V, [[1.2 * 79900.0]])
+    >>> round(float(f[0]), 3), Ku.round(1).tolist(), objective < 1e-9
+    (106.037, [[79900.0]], True)
     """
     M = np.atleast_2d(np.asarray(M, dtype=float))
     K0 = np.atleast_2d(np.asarray(K0, dtype=float))
@@ -70,6 +112,30 @@ def update_stiffness(M, frequencies_hz, shapes, K0, *, alpha: float = 1.0, beta:
 
 def condense_static(K1: float, K2: float, Kd=EQ_8_7_KIP_PER_IN) -> np.ndarray:
     """Seed eq. (8.8): ``K_s`` (2 x 2) from the floor stiffnesses and ``||K_d||_F``.
+
+    Solves ``K_1 = k_s1 - k_s2^2/k_s3``, ``K_2 = k_s3 - k_s2^2/k_s1`` and
+    ``||K_s||_F = ||K_d||_F`` for the three entries, started from ``K_d``.
+
+    Parameters
+    ----------
+    K1, K2 : float
+        Condensed floor stiffnesses from the one-actuator push-over tests,
+        positive (kip/in in the seed: 10.64 and 4.75).
+    Kd : array_like
+        2 x 2 dynamically identified stiffness, same unit (default eq. (8.7),
+        :data:`EQ_8_7_KIP_PER_IN`).
+
+    Returns
+    -------
+    ndarray
+        2 x 2 symmetric ``K_s`` in the unit of the arguments.
+
+    Raises
+    ------
+    ParameterError
+        A non-positive ``K1`` or ``K2``.
+    NumericalError
+        No solution near ``Kd``.
 
     Examples
     --------

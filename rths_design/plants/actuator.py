@@ -88,6 +88,35 @@ class NonlinearOptions:
         communication, D/A). The command before ``t0`` is taken as zero. Any
         value, not only whole samples: the integrator splits each tick at the
         instant the delayed held command switches.
+
+    Raises
+    ------
+    ParameterError
+        A value that is not a finite number, a non-positive ``supply_pressure``,
+        ``spool_limit`` or ``friction_velocity``, or a negative
+        ``coulomb_force`` or ``input_delay``.
+
+    Examples
+    --------
+    A delay of two samples shifts the response of the Table 4.1 actuator by
+    two samples:
+
+    >>> import numpy as np
+    >>> from rths_design.plants import TABLE_4_1, simulate_actuator
+    >>> opt = NonlinearOptions(input_delay=2 / 1024)
+    >>> opt.any, NonlinearOptions().any
+    (True, False)
+    >>> t = np.arange(512) / 1024
+    >>> late = simulate_actuator(TABLE_4_1.with_parameters(nonlinear=opt), t, np.full(t.size, 0.1))
+    >>> now = simulate_actuator(TABLE_4_1, t, np.full(t.size, 0.1))
+    >>> bool(np.allclose(late.x_m[2:], now.x_m[:-2]))
+    True
+
+    A spool limit stops the spool state at ``+/- spool_limit`` (mA):
+
+    >>> lim = TABLE_4_1.with_parameters(nonlinear=NonlinearOptions(spool_limit=0.01))
+    >>> float(np.max(np.abs(simulate_actuator(lim, t, np.full(t.size, 0.1)).states[:, 0])))
+    0.01
     """
 
     supply_pressure: float | None = None
@@ -129,11 +158,37 @@ def eq_4_6_coefficients(p: dict) -> tuple[np.ndarray, np.ndarray]:
     divided by the leading denominator coefficient (monic), so that many
     realizations are evaluated with one vectorized polynomial evaluation.
 
+    Parameters
+    ----------
+    p : dict of str -> float or ndarray
+        The eleven parameters of :class:`ActuatorModel` under their Table 4.1
+        names, in its units (mA/in, s, in^3/s/mA, in^3/s/psi, in^2, in^3/s/psi,
+        in^3, psi, lb-s^2/in, lb-s/in, lb/in). Either all numbers or all arrays
+        of one shape: the values are stacked, not broadcast, so a mix of
+        numbers and arrays is refused by numpy. Other keys are ignored.
+
+    Returns
+    -------
+    num : ndarray
+        ``(..., 1)`` numerator (the constant ``Kp Kq A`` over the leading
+        denominator coefficient).
+    den : ndarray
+        ``(..., 5)`` monic denominator, descending powers of s.
+
     Examples
     --------
     >>> num, den = eq_4_6_coefficients(TABLE_4_1.parameters())
     >>> den.shape, bool(abs(num[0] / den[-1] - 1) < 1e-5)
     ((5,), True)
+
+    Three plants at once, the Table 4.1 actuator at ``Kp = 2, 3, 4`` mA/in:
+
+    >>> import numpy as np
+    >>> p = {k: np.full(3, v) for k, v in TABLE_4_1.parameters().items()}
+    >>> p["Kp"] = np.array([2.0, 3.0, 4.0])
+    >>> num, den = eq_4_6_coefficients(p)
+    >>> num.shape, den.shape, (num[:, 0] / den[:, -1]).round(5).tolist()     # DC gains
+    ((3, 1), (3, 5), [0.99999, 0.99999, 0.99999])
     """
     a = {k: np.asarray(p[k], dtype=float) for k in ACTUATOR_KEYS + SPECIMEN_KEYS}
     tau, m, c, k, A = a["tau_v"], a["m"], a["c"], a["k"], a["A"]

@@ -61,6 +61,21 @@ class ActuatorResponse:
         ``(N, 4)`` states ``[x_v, p_L, x_m, v]`` at each sample time.
     substeps : int
         Runge-Kutta steps per sample interval used.
+
+    Examples
+    --------
+    :func:`simulate_actuator` returns one; a 0.1 in step of the Table 4.1
+    actuator settles at the command, held by the specimen spring force
+    ``k x_m`` (200.32 lb/in times 0.1 in):
+
+    >>> import numpy as np
+    >>> from rths_design.plants import TABLE_4_1
+    >>> t = np.arange(512) / 1024
+    >>> r = simulate_actuator(TABLE_4_1, t, np.full(t.size, 0.1))
+    >>> r.states.shape, r.substeps, float(r.x_m[0])
+    ((512, 4), 4, 0.0)
+    >>> round(float(r.x_m[-1]), 4), round(float(r.f_p[-1]), 2)
+    (0.1, 20.03)
     """
 
     t: np.ndarray

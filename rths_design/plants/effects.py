@@ -22,6 +22,43 @@ class Effect:
 
     ``boundary`` marks effects whose parameters must be >= 0 with the nominal model at 0
     (the likelihood-ratio test then has the chi-bar-square null: half its mass at zero).
+
+    Parameters
+    ----------
+    name : str
+        The effect's key in a system file's ``[effects]`` table (``"time_delay"``).
+    params : tuple of str
+        Names of its parameters, in order (the keys of ``[effects.<name>]``).
+    lower, upper : tuple of float
+        Bounds of each parameter; a file value outside them is refused, and the
+        fit searches within them.
+    nominal : tuple of float
+        The value of each parameter at which the effect vanishes (``inf`` for a
+        saturation that never bites).
+    units : tuple of str
+        Unit of each parameter (``"s"``, ``"in"``, ``"Hz"``, ``"lbf"``; ``"-"``
+        for a ratio).
+    log : tuple of bool
+        Whether each parameter is searched in ``log10`` (positive scale
+        parameters spanning decades, such as frequencies).
+    boundary : bool
+        Whether the nominal model sits on the boundary of the parameter range
+        (see above).
+    physical : bool
+        Whether the effect needs a physical model (``[actuator]``,
+        ``[specimen]``), e.g. a change of specimen mass or damping.
+    nonlinear : bool
+        Whether the effect is nonlinear, so that its prediction needs a
+        time-domain simulation (the fit then uses a coarser start grid).
+
+    Examples
+    --------
+    >>> e = EFFECTS["unmodeled_mode"]
+    >>> e.params, e.units, e.nominal
+    (('f_hz', 'zeta_num', 'zeta_den'), ('Hz', '-', '-'), (50.0, 0.1, 0.1))
+    >>> d = EFFECTS["time_delay"]
+    >>> d.lower, d.upper, d.boundary, d.nonlinear
+    ((0.0,), (0.02,), True, False)
     """
 
     name: str

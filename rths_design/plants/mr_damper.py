@@ -31,7 +31,50 @@ __all__ = ["BoucWenParameters", "TABLE_9_1", "simulate_damper", "damper_force", 
 
 @dataclass(frozen=True)
 class BoucWenParameters:
-    """Parameters of the model (names of seed Table 9.1)."""
+    """Parameters of the model (names of seed Table 9.1).
+
+    Units follow from the in, lbf, s, V of Table 9.1 with the evolutionary
+    variable ``z`` in inches; the voltage-dependent ones are eq. (9.3),
+    ``alpha = alpha_a + alpha_b u``, ``c0 = c0a + c0b u``, ``c1 = c1a + c1b u``.
+
+    Parameters
+    ----------
+    alpha_a, alpha_b : float
+        Bouc-Wen stiffness of eq. (9.1) at 0 V (lbf/in) and its change per volt (lbf/in/V).
+    c0a, c0b : float
+        Viscous damping at large velocity (lb-s/in) and its change per volt (lb-s/in/V).
+    c1a, c1b : float
+        Viscous damping at low velocity, the dashpot that produces the roll-off
+        (lb-s/in), and its change per volt (lb-s/in/V).
+    k0 : float
+        Stiffness at large velocity (lbf/in).
+    k1 : float
+        Accumulator stiffness (lbf/in).
+    gamma, beta : float
+        Shape parameters of the hysteresis loop, eq. (9.2) (in^-n, i.e. in^-2 for ``n = 2``).
+    A : float
+        Scale of eq. (9.2) (dimensionless).
+    x0 : float
+        Initial displacement of the accumulator spring ``k1`` (in).
+    n : float
+        Exponent of eq. (9.2), ``>= 1``.
+    eta : float
+        Rate of the first-order voltage filter of eq. (9.4) (1/s), positive.
+
+    Raises
+    ------
+    ParameterError
+        A value that is not a finite number, ``n < 1`` or ``eta <= 0``.
+
+    Examples
+    --------
+    >>> TABLE_9_1.alpha_a, TABLE_9_1.n, TABLE_9_1.eta            # seed Table 9.1: 10.97, 2, 60
+    (10.97, 2.0, 60.0)
+    >>> TABLE_9_1.as_array().shape, BoucWenParameters.from_array(TABLE_9_1.as_array()) == TABLE_9_1
+    ((14,), True)
+    >>> TABLE_9_1.with_(c0a=4.0).c0a
+    4.0
+    """
 
     alpha_a: float
     alpha_b: float
@@ -59,13 +102,16 @@ class BoucWenParameters:
             raise ParameterError("eta", f"must be > 0, got {self.eta}")
 
     def as_array(self) -> np.ndarray:
+        """The 14 parameters as a float array, in Table 9.1's order (the field order)."""
         return np.array([getattr(self, f.name) for f in fields(self)])
 
     @classmethod
     def from_array(cls, a) -> "BoucWenParameters":
+        """The parameters from 14 numbers in Table 9.1's order (:meth:`as_array`'s inverse)."""
         return cls(*[float(x) for x in a])
 
     def with_(self, **changes) -> "BoucWenParameters":
+        """A copy with some parameters changed (validated like the original)."""
         return replace(self, **changes)
 
 
@@ -88,6 +134,37 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
     many candidate parameter sets are integrated in one pass). ``state0`` defaults to ``z = 0``, ``y = x[0]``,
     ``u = 0`` (voltage switched on at ``t[0]``). Returns the force, same shape.
 
+    Parameters
+    ----------
+    p : BoucWenParameters or array_like
+        One parameter set, or a ``(tests, 14)`` matrix of them in Table 9.1's order.
+    t : array_like
+        ``(N,)`` sample times (s), increasing (the steps may differ), ``N >= 2``.
+    x : array_like
+        Displacement (in), ``(N,)`` or ``(tests, N)``.
+    xd : array_like
+        Velocity (in/s), broadcast with ``x``.
+    volts : float or array_like
+        Command voltage (V), held over each step; broadcast with ``x``.
+    substeps : int
+        RK4 substeps per sample step, 1-1000.
+    state0 : array_like, optional
+        Initial states ``[z, y, u]`` (in, in, V), one set or ``(3, tests)``.
+
+    Returns
+    -------
+    ndarray
+        Force (lbf) at each sample, ``(N,)`` when ``x``, ``xd`` and ``volts`` are
+        all at most 1-D, else ``(tests, N)``. With a parameter matrix, give
+        ``(1, N)`` signals to get one row per parameter set: with ``(N,)``
+        signals only the first set's force is returned.
+
+    Raises
+    ------
+    ParameterError
+        A time vector that does not match the samples, non-finite samples, a
+        bad ``substeps`` or a parameter matrix without 14 columns.
+
     Examples
     --------
     >>> import numpy as np
@@ -96,6 +173,19 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
     >>> F = simulate_damper(TABLE_9_1, t, 0.2 * np.sin(w * t), 0.2 * w * np.cos(w * t), 3.0)
     >>> 150 < float(np.max(F[-410:])) < 450                    # lbf at 3 V, 2.5 Hz, 0.2 in
     True
+
+    The seed's four constant-voltage tests (0-3 V, Sec. 9.1) in one pass, peak force (lbf):
+
+    >>> x, xd = 0.2 * np.sin(w * t), 0.2 * w * np.cos(w * t)
+    >>> F4 = simulate_damper(TABLE_9_1, t, x, xd, np.array([[0.0], [1.0], [2.0], [3.0]]))
+    >>> F4.shape, np.max(F4[:, -410:], axis=1).round(0).tolist()
+    ((4, 1229), [24.0, 101.0, 176.0, 250.0])
+
+    Two parameter sets against one test (``(1, N)`` signals):
+
+    >>> P = np.stack([TABLE_9_1.as_array(), TABLE_9_1.with_(c0a=7.44).as_array()])
+    >>> np.max(simulate_damper(P, t, x[None], xd[None], 0.0)[:, -410:], axis=1).round(0).tolist()
+    [24.0, 27.0]
     """
     t = np.asarray(t, dtype=float)
     one = max(np.ndim(x), np.ndim(xd), np.ndim(volts)) <= 1
@@ -169,7 +259,35 @@ def _bw_force(pv, z, y, u, x, xd):
 
 
 def damper_force(p: BoucWenParameters, x, xd, state) -> np.ndarray:
-    """Force of eq. (9.1) for displacement, velocity and states ``[z, y, u]`` (broadcast)."""
+    """Force of eq. (9.1) for displacement, velocity and states ``[z, y, u]`` (broadcast).
+
+    Parameters
+    ----------
+    p : BoucWenParameters
+        The model.
+    x : float or array_like
+        Displacement (in).
+    xd : float or array_like
+        Velocity (in/s).
+    state : sequence of three floats or arrays
+        ``(z, y, u)``: evolutionary variable (in), internal displacement (in)
+        and filtered voltage (V), as :class:`DamperState` holds them.
+
+    Returns
+    -------
+    ndarray
+        Force (lbf), the broadcast shape of the arguments (0-d for numbers).
+
+    Examples
+    --------
+    At rest with ``z = 0`` only the dashpot ``c0`` acts on the part of the
+    velocity the internal displacement ``y`` does not take up:
+
+    >>> round(float(damper_force(TABLE_9_1, 0.0, 1.0, (0.0, 0.0, 0.0))), 4)
+    2.8358
+    >>> damper_force(TABLE_9_1, [0.0, 0.1], [1.0, 2.0], (0.0, 0.0, 0.0)).round(4).tolist()
+    [2.8358, 6.5171]
+    """
     z, y, u = state
     return _force_vec(p.as_array(), z, y, u, x, xd)
 
@@ -200,10 +318,28 @@ class DamperState:
     gives eq. (9.1) for the current states. ``pv`` is the parameter vector
     handed to the compiled kernels (:meth:`BoucWenParameters.as_array`).
 
+    Parameters
+    ----------
+    p : BoucWenParameters
+        The model.
+    x0 : float
+        Initial displacement (in): the internal displacement starts at ``y = x0``,
+        with ``z = 0`` and ``u = 0`` (as :func:`simulate_damper`'s default ``state0``).
+    substeps : int
+        RK4 substeps per :meth:`step`.
+
+    Attributes
+    ----------
+    z, y, u : float
+        Current states: evolutionary variable (in), internal displacement (in),
+        filtered voltage (V).
+
     Examples
     --------
     >>> d = DamperState(TABLE_9_1)
-    >>> d.step(0.0, 0.01, 0.0, 1.0, 3.0, 1 / 1024)
+    >>> d.step(0.0, 0.01, 0.0, 1.0, 3.0, 1 / 1024)       # one tick at 3 V: the filtered voltage rises
+    >>> round(d.u, 4)
+    0.1707
     >>> round(d.force(0.01, 1.0), 3) == round(float(damper_force(TABLE_9_1, 0.01, 1.0, (d.z, d.y, d.u))), 3)
     True
     """
@@ -214,8 +350,11 @@ class DamperState:
         self.z, self.y, self.u = 0.0, float(x0), 0.0
 
     def step(self, x0, x1, v0, v1, volts, dt):
+        """Advance the states over ``dt`` (s): displacement ``x0 -> x1`` (in) and velocity
+        ``v0 -> v1`` (in/s), both linear in the step, ``volts`` (V) held. Returns None."""
         self.z, self.y, self.u = _bw_advance(self.pv, self.z, self.y, self.u, float(x0), float(x1), float(v0),
                                              float(v1), float(volts), float(dt), self.sub)
 
     def force(self, x, xd):
+        """Force of eq. (9.1) (lbf) at displacement ``x`` (in), velocity ``xd`` (in/s), current states."""
         return _bw_force(self.pv, self.z, self.y, self.u, float(x), float(xd))

@@ -47,6 +47,24 @@ class Analysis:
         ``{"values": [...], "e_ss": [... or None]}`` (SDOF families, continuous).
     timing : dict
         ``method -> timing convention``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> from rths_design.rths import Partition, PartitionFamily, PartitionSpec
+    >>> import numpy as np
+    >>> spec = PartitionSpec(path="", family="table_7_1", parameter="reference frequency (Hz)",
+    ...                      member=PartitionFamily("table_7_1"), sweep=np.zeros(0),
+    ...                      shown=(("Table 7.1 at 5 Hz", Partition.table_7_1(5.0)),))
+    >>> a = analyze(G, K, spec, methods=("continuous",))              # no sweep: nothing in a.sweeps
+    >>> rec = a.shown[0]
+    >>> rec["continuous"], round(rec["e_ss"], 3), round(rec["max_allowable_delay_s"] * 1e3, 2)
+    ({'stable': True, 'unstable_poles': 0}, 0.15, 1.3)
+    >>> list(a.timing), a.sweeps
+    (['continuous'], {})
     """
 
     shown: list
@@ -99,7 +117,42 @@ class Analysis:
 
 def sampled_response(partition: Partition, plant, controller, f_hz, *, integrator="cr",
                      delay_samples=0) -> np.ndarray:
-    """``x_d / a_g`` of the sampled loop, shape ``(n, len(f))``."""
+    """``x_d / a_g`` of the sampled loop, shape ``(n, len(f))``.
+
+    Parameters
+    ----------
+    partition : Partition
+        Numerical and experimental parts (``n`` degrees of freedom).
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m`` (behind a zero-order hold).
+    controller : control.LTI
+        Discrete controller ``[x_d; x_m] -> x_c``; its rate is the loop rate.
+    f_hz : array_like
+        Frequencies (Hz), below Nyquist.
+    integrator : {"cr", "newmark"}
+        Integrator of the numerical substructure.
+    delay_samples : int
+        Extra command delay in ticks.
+
+    Returns
+    -------
+    ndarray of complex
+        ``x_d / a_g`` (s^2) of :func:`~rths_design.rths.sampled.sampled_rths_loop`, shape
+        ``(n, len(f_hz))`` (meaningful for a stable loop).
+
+    Examples
+    --------
+    The sampled counterpart of :func:`~rths_design.rths.continuous.rths_response`:
+
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> import numpy as np
+    >>> H = sampled_response(Partition.table_7_1(5.0), G, K, [1.0, 5.0, 10.0])
+    >>> H.shape, np.round(np.abs(H), 5).tolist()
+    ((1, 3), [[0.00109, 0.01554, 0.00034]])
+    """
     K = control.ss(controller)
     loop = sampled_rths_loop(partition, plant, K, 1.0 / K.dt, integrator=integrator,
                              delay_samples=delay_samples)
@@ -118,7 +171,52 @@ def _verdict(method, partition, plant, controller, integrator, delay):
 
 def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrator: str = "cr",
             delay_samples: int = 0) -> Analysis:
-    """Predict stability and accuracy of every partition the spec names (module docstring)."""
+    """Predict stability and accuracy of every partition the spec names (module docstring).
+
+    Parameters
+    ----------
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m``.
+    controller : control.LTI
+        Controller ``[x_d; x_m] -> x_c``; discrete when the sampled analysis is asked for.
+    spec : PartitionSpec
+        The shown partitions and the family's sweep (:func:`rths_design.io.read_partition`).
+    methods : tuple of str
+        Any of ``"sampled"`` and ``"continuous"`` (default both; the continuous analysis is
+        dropped when ``delay_samples`` is given).
+    integrator : {"cr", "newmark"}
+        Integrator of the sampled analysis.
+    delay_samples : int
+        Extra command delay in ticks (sampled analysis).
+
+    Returns
+    -------
+    Analysis
+        Per shown partition: modes, damping, each method's verdict, and for one DOF
+        ``delta_t_max`` and E_SS (eq. (7.1)); per method the stability sweep; E_SS along the sweep.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown method, or the sampled analysis of a continuous controller.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> import numpy as np
+    >>> from rths_design.rths import PartitionFamily, PartitionSpec
+    >>> spec = PartitionSpec(path="", family="table_7_1", parameter="reference frequency (Hz)",
+    ...                      member=PartitionFamily("table_7_1"), sweep=np.array([1.0, 10.0, 20.0]),
+    ...                      shown=(("Table 7.1 at 5 Hz", Partition.table_7_1(5.0)),))
+    >>> a = analyze(G, K, spec, methods=("sampled",))
+    >>> a.sweeps["sampled"].limit                                     # lab: stable to 25 Hz
+    16.40625
+    >>> print(a.report_lines()[-1])
+      sampled limit over reference frequency (Hz): stable to 16.41, unstable from 16.56
+    """
     for m in methods:
         if m not in METHODS:
             raise ParameterError("methods", f"each must be 'sampled' or 'continuous', got {m!r}")

@@ -52,7 +52,37 @@ def _check(partition, plant, controller):
 
 
 def rths_response(partition: Partition, plant, controller, f_hz) -> np.ndarray:
-    """``x_d / a_g`` of the hybrid loop (seed Figs. 7.4, 8.10), shape ``(n, len(f))``."""
+    """``x_d / a_g`` of the hybrid loop (seed Figs. 7.4, 8.10), shape ``(n, len(f))``.
+
+    Parameters
+    ----------
+    partition : Partition
+        Numerical and experimental parts (``n`` degrees of freedom).
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m``, ``n x n`` (taken without a hold).
+    controller : control.LTI
+        Controller ``[x_d; x_m] -> x_c`` (``2n`` inputs, ``n`` outputs); a discrete one is
+        evaluated at ``z = exp(s T)``.
+    f_hz : array_like
+        Frequencies (Hz).
+
+    Returns
+    -------
+    ndarray of complex
+        ``x_d / a_g`` (in per in/s^2, i.e. s^2) for a unit ground acceleration on every DOF,
+        shape ``(n, len(f_hz))``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> import numpy as np
+    >>> H = rths_response(Partition.table_7_1(5.0), G, K, [1.0, 5.0, 10.0])
+    >>> H.shape, np.round(np.abs(H), 5).tolist()                      # seed Fig. 7.4
+    ((1, 3), [[0.00109, 0.02766, 0.00034]])
+    """
     P, C = _check(partition, plant, controller)
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     s = 2j * np.pi * f
@@ -65,7 +95,29 @@ def rths_response(partition: Partition, plant, controller, f_hz) -> np.ndarray:
 
 
 def reference_response(partition: Partition, f_hz) -> np.ndarray:
-    """``x / a_g`` of the reference structure, shape ``(n, len(f))``."""
+    """``x / a_g`` of the reference structure, shape ``(n, len(f))``.
+
+    Parameters
+    ----------
+    partition : Partition
+        Its totals ``M_t, C_t, K_t`` are the reference structure.
+    f_hz : array_like
+        Frequencies (Hz).
+
+    Returns
+    -------
+    ndarray of complex
+        ``x / a_g`` (s^2), shape ``(n, len(f_hz))``.
+
+    Examples
+    --------
+    At resonance an SDOF reference peaks at ``1 / (2 zeta w^2)``:
+
+    >>> import numpy as np
+    >>> X = reference_response(Partition.table_7_1(5.0), [1.0, 5.0, 10.0])
+    >>> np.round(np.abs(X), 5).tolist(), round(1 / (2 * 0.02 * (2 * np.pi * 5.0) ** 2), 5)
+    ([[0.00106, 0.02533, 0.00034]], 0.02533)
+    """
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     s = 2j * np.pi * f
     p = partition
@@ -86,6 +138,16 @@ class SystemErrorIndex:
         Peak magnitudes of ``x_d/a_g`` and ``x/a_g`` (s^2).
     f_rths_hz, f_ref_hz : float
         Frequencies of the peaks.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> e = system_error(Partition.table_7_1(5.0), G, K)
+    >>> round(e.e_ss, 3), round(e.f_rths_hz, 2), round(e.f_ref_hz, 2)    # seed Fig. 7.5
+    (0.15, 4.97, 5.0)
     """
 
     e_ss: float
@@ -110,6 +172,43 @@ def system_error(partition: Partition, plant, controller, *, response=None) -> S
     """Seed eq. (7.1) for an SDOF partition (continuous analysis unless ``response`` is given).
 
     ``response`` may be a callable ``f_hz -> x_d/a_g`` (e.g. of the sampled loop).
+
+    Parameters
+    ----------
+    partition : Partition
+        One degree of freedom; the peaks are searched from a quarter to four times its
+        reference frequency.
+    plant, controller : control.LTI
+        As for :func:`rths_response` (unused when ``response`` is given).
+    response : callable, optional
+        ``f_hz -> x_d / a_g`` (1-D) replacing the continuous :func:`rths_response`, e.g.
+        :func:`~rths_design.rths.analysis.sampled_response` of the sampled loop.
+
+    Returns
+    -------
+    SystemErrorIndex
+        ``E_SS`` and the two peaks.
+
+    Raises
+    ------
+    ParameterError
+        If the partition has more than one degree of freedom.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> p = Partition.table_7_1(5.0)
+    >>> round(system_error(p, G, K).e_ss, 3)                          # seed Fig. 7.5 (E_SS at 5 Hz)
+    0.15
+
+    The same index of the sampled loop (:func:`~rths_design.rths.analysis.sampled_response`):
+
+    >>> from rths_design.rths import sampled_response
+    >>> round(system_error(p, G, K, response=lambda f: sampled_response(p, G, K, f)[0]).e_ss, 3)
+    0.376
     """
     if partition.dofs != 1:
         raise ParameterError("partition", "E_SS (eq. (7.1)) is defined for one degree of freedom")
@@ -146,6 +245,22 @@ def continuous_unstable_poles(partition: Partition, plant, controller, *,
                               max_refinements: int = 12) -> int:
     """Number of closed-loop poles of the continuous hybrid loop in the right half-plane.
 
+    Parameters
+    ----------
+    partition : Partition
+        Numerical and experimental parts.
+    plant : control.LTI
+        Continuous, stable plant ``x_c -> x_m`` (``n x n``).
+    controller : control.LTI
+        Stable controller ``[x_d; x_m] -> x_c``, continuous or discrete (at ``z = exp(s T)``).
+    max_refinements : int
+        Rounds of frequency-grid refinement before giving up.
+
+    Returns
+    -------
+    int
+        Closed-loop poles in the right half-plane (0: stable).
+
     Raises
     ------
     InputError
@@ -153,6 +268,17 @@ def continuous_unstable_poles(partition: Partition, plant, controller, *,
         needs their own right half-plane poles; use the sampled analysis).
     NumericalError
         If the winding number does not settle on an integer.
+
+    Examples
+    --------
+    The inverse compensator (alpha = 15 samples) is stable to about 8 Hz in this analysis:
+
+    >>> import control
+    >>> from rths_design.synthesis.compensators import inverse_compensator
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = inverse_compensator(15)
+    >>> [continuous_unstable_poles(Partition.table_7_1(f), G, K) for f in (8.0, 9.0)]  # seed: stable 8, unstable 9
+    [0, 2]
     """
     P, C = _check(partition, plant, controller)
     if P.nstates and np.max(np.linalg.eigvals(P.A).real) >= 0:

@@ -55,6 +55,32 @@ def rayleigh(M, K, ratios, modes=(0, 1)):
 
     For one degree of freedom, stiffness-and-mass proportional damping is not
     unique: ``C = 2 zeta sqrt(K M)`` is returned.
+
+    Parameters
+    ----------
+    M, K : array_like
+        Mass (lb-s^2/in) and stiffness (lb/in) matrices, ``n x n`` (scalars for one DOF).
+    ratios : sequence of float
+        Damping ratios of the two modes (one value suffices for one DOF).
+    modes : tuple of int
+        The two modes (0-based, in order of increasing frequency) given ``ratios``.
+
+    Returns
+    -------
+    ndarray
+        The damping matrix ``C`` (lb-s/in), ``n x n``.
+
+    Examples
+    --------
+    The frame of seed Sec. 8.3 (eq. (8.9) stiffness, 7.5% / 1% in its own modes):
+
+    >>> import numpy as np
+    >>> M = np.diag([0.18, 0.16])
+    >>> np.round(rayleigh(M, EQ_8_9_LB_PER_IN, (0.075, 0.01)), 3)
+    array([[3.21 , 0.43 ],
+           [0.43 , 3.159]])
+    >>> rayleigh(2.0, 800.0, (0.05,))                # one DOF: 2 (0.05) sqrt(800 x 2)
+    array([[4.]])
     """
     M, K = np.atleast_2d(M), np.atleast_2d(K)
     w = np.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True))
@@ -209,12 +235,14 @@ def _positive(name, value):
 
 @dataclass(frozen=True)
 class PartitionSpec:
-    """What a partition file asks for.
+    """What a partition file asks for (returned by :func:`rths_design.io.read_partition`).
 
     Attributes
     ----------
     path : str
+        The file read.
     family : str
+        ``"table_7_1"``, ``"two_floor"`` or ``"explicit"``.
     parameter : str
         The swept quantity with its unit ("reference frequency (Hz)", "mass per floor (kg)").
     member : callable or None
@@ -223,6 +251,18 @@ class PartitionSpec:
         Values of the stability-limit search (may be empty).
     shown : tuple of (str, Partition)
         Partitions to report in detail.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from rths_design.io import read_partition
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t71.toml"
+    >>> _ = p.write_text('[partition]\\nfamily = "table_7_1"\\nsweep = {start = 1, stop = 3, step = 1}\\n')
+    >>> spec = read_partition(p)
+    >>> spec.family, spec.parameter, spec.sweep.tolist()
+    ('table_7_1', 'reference frequency (Hz)', [1.0, 2.0, 3.0])
+    >>> round(spec.member(2.0).frequencies_hz[0], 6), spec.shown[0][0]
+    (2.0, 'Table 7.1 at 1 Hz')
     """
 
     path: str
@@ -235,6 +275,14 @@ class PartitionSpec:
 
 class PartitionFamily:
     """``value -> Partition`` for a named family with fixed options (picklable, for executors).
+
+    Parameters
+    ----------
+    name : {"table_7_1", "two_floor"}
+        ``"table_7_1"``: :meth:`Partition.table_7_1` at a reference frequency (Hz);
+        ``"two_floor"``: :meth:`Partition.two_floor` with the same mass (kg) on both floors.
+    options : dict, optional
+        Keyword arguments of that constructor held fixed (e.g. ``{"stiffness_ratio": 0.02}``).
 
     Examples
     --------

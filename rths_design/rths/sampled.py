@@ -50,6 +50,19 @@ TIMING = {"cr": "sampled: CR next-step x_d, ZOH command, f_m at kT-",
 def cr_parameters(M, C, K, dt: float) -> np.ndarray:
     """CR integration matrix ``alpha_1 = alpha_2 = 4 (4 M + 2 dt C + dt^2 K)^-1 M`` (eq. (2.7)).
 
+    Parameters
+    ----------
+    M, C, K : array_like
+        Mass (lb-s^2/in), damping (lb-s/in) and stiffness (lb/in) of the integrated model,
+        ``n x n`` (scalars for one DOF).
+    dt : float
+        Integration step (s).
+
+    Returns
+    -------
+    ndarray
+        ``alpha_1 = alpha_2``, ``n x n`` (dimensionless).
+
     Examples
     --------
     >>> round(float(cr_parameters(2.0, 3.0, 400.0, 0.01)[0, 0]), 12)    # 8 / (8 + 0.06 + 0.04)
@@ -81,6 +94,21 @@ class SampledLoop:
     robust design) builds the plant's ZOH and the controller's realization once
     here and assembles only the partition-dependent rows per member.
 
+    Parameters
+    ----------
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m``, ``n x n``, strictly proper (``D = 0``).
+    controller : control.StateSpace or control.TransferFunction
+        Discrete controller ``[x_d; x_m] -> x_c`` at ``fs``.
+    fs : float
+        Loop rate (Hz).
+    integrator : {"cr", "newmark"}
+        Integrator of the numerical substructure (module docstring).
+    delay_samples : int
+        Extra pure delay on the command, in ticks (0-1000).
+    dofs : int, optional
+        Degrees of freedom ``n`` (default: the plant's inputs).
+
     Examples
     --------
     >>> import control
@@ -89,6 +117,13 @@ class SampledLoop:
     >>> loop = SampledLoop(G, K, 1024.0)
     >>> loop.radius(Partition.table_7_1(1.0)) > 1                      # seed: unstable at 1 Hz
     True
+
+    With the seed's H-infinity controller, one prepared loop for several partitions:
+
+    >>> from rths_design.synthesis import loopshape
+    >>> hinf = SampledLoop(G, loopshape(G).discrete, 1024.0)
+    >>> [round(hinf.radius(Partition.table_7_1(f)), 4) for f in (10.0, 20.0)]   # lab: stable to 25 Hz
+    [0.9968, 1.0222]
     """
 
     def __init__(self, plant, controller, fs: float = 1024.0, *, integrator: str = "cr",
@@ -248,6 +283,21 @@ def sampled_rths_loop(partition: Partition, plant, controller, fs: float = 1024.
     -------
     control.StateSpace
         ``dt = 1/fs``, input ``a_g``, outputs ``x_d, x_m, x_c, f_m`` (each ``n``).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> loop = sampled_rths_loop(Partition.table_7_1(5.0), G, K)
+    >>> loop.nstates, loop.output_labels
+    (17, ['x_d', 'x_m', 'x_c', 'f_m'])
+    >>> round(spectral_radius(loop), 6)
+    0.998992
+    >>> late = sampled_rths_loop(Partition.table_7_1(5.0), G, K, delay_samples=1)
+    >>> round(spectral_radius(late), 6)                               # one tick of latency: unstable
+    1.001415
     """
     if not isinstance(partition, Partition):
         raise ParameterError("partition", f"expected a Partition, not {type(partition).__name__}")
@@ -256,5 +306,22 @@ def sampled_rths_loop(partition: Partition, plant, controller, fs: float = 1024.
 
 
 def spectral_radius(loop: control.StateSpace) -> float:
-    """Largest closed-loop pole magnitude of a discrete loop (< 1: stable)."""
+    """Largest closed-loop pole magnitude of a discrete loop (< 1: stable).
+
+    Parameters
+    ----------
+    loop : control.StateSpace
+        A discrete system, e.g. from :func:`sampled_rths_loop`.
+
+    Returns
+    -------
+    float
+        ``max |eig(A)|`` (0 for a static system).
+
+    Examples
+    --------
+    >>> import control
+    >>> spectral_radius(control.ss([[0.5, 1.0], [0.0, -0.9]], [[0.0], [1.0]], [[1.0, 0.0]], 0, 0.01))
+    0.9
+    """
     return float(np.max(np.abs(np.linalg.eigvals(loop.A)))) if loop.nstates else 0.0

@@ -39,6 +39,12 @@ class LinearizedHybrid:
         ``D dt (M_e w^2 - K_e)``.
     frequency_hz, damping_ratio : float
         Of the linearized system (``damping_ratio < 0``: unstable).
+
+    Examples
+    --------
+    >>> h = linearized_hybrid(Partition.table_7_1(1.0), 1.0, 5e-3)     # 5 ms, below delta_t_max
+    >>> h.stable, round(h.artificial_damping, 2), round(h.damping_ratio, 4)
+    (True, -42.98, 0.0045)
     """
 
     mass: float
@@ -55,6 +61,26 @@ class LinearizedHybrid:
 
 def linearized_hybrid(p: Partition, amplitude: float = 1.0, delay_s: float = 0.0) -> LinearizedHybrid:
     """Seed eq. (3.4) for amplitude error ``Delta`` and delay ``delta_t`` at the reference frequency.
+
+    Parameters
+    ----------
+    p : Partition
+        A single-degree-of-freedom partition (lb-s^2/in, lb-s/in, lb/in).
+    amplitude : float
+        ``Delta``, the ratio of measured to desired displacement (1: no amplitude error).
+    delay_s : float
+        ``delta_t``, the tracking delay (s), taken small at the reference frequency ``w``.
+
+    Returns
+    -------
+    LinearizedHybrid
+        Mass, damping and stiffness of the linearized system, its artificial damping, natural
+        frequency (Hz) and damping ratio.
+
+    Raises
+    ------
+    ParameterError
+        If the partition has more than one degree of freedom.
 
     Examples
     --------
@@ -79,6 +105,17 @@ def linearized_hybrid(p: Partition, amplitude: float = 1.0, delay_s: float = 0.0
 def max_allowable_delay(p: Partition) -> float:
     """``delta_t_max = C_t / (K_e - M_e w^2)`` in seconds (seed Sec. 7.1, Fig. 7.3); inf if none.
 
+    Parameters
+    ----------
+    p : Partition
+        A single-degree-of-freedom partition; ``w`` is its reference frequency.
+
+    Returns
+    -------
+    float
+        The delay (s) at which the artificial damping of eq. (3.4) cancels ``C_t`` for
+        ``Delta = 1``; ``inf`` when ``K_e <= M_e w^2`` (a delay then adds damping).
+
     Examples
     --------
     >>> round(max_allowable_delay(Partition.table_7_1(1.0)) * 1e3, 2)     # ms, seed: about 6.4
@@ -93,7 +130,34 @@ def max_allowable_delay(p: Partition) -> float:
 
 
 def ratios(p: Partition) -> tuple[float, float, float]:
-    """``(alpha, beta, (alpha - beta)/(1 + alpha) K_n)`` of seed eq. (3.5)."""
+    """``(alpha, beta, (alpha - beta)/(1 + alpha) K_n)`` of seed eq. (3.5).
+
+    Parameters
+    ----------
+    p : Partition
+        A single-degree-of-freedom partition with ``K_n > 0``.
+
+    Returns
+    -------
+    alpha, beta : float
+        ``M_e / M_n`` and ``K_e / K_n``.
+    damping_per_delay : float
+        ``(alpha - beta)/(1 + alpha) K_n`` (lb/in): the artificial damping (lb-s/in) per unit
+        ``Delta delta_t`` (s); negative (delay removes damping) when ``beta > alpha``.
+
+    Raises
+    ------
+    ParameterError
+        If the partition has more than one degree of freedom or ``K_n = 0``.
+
+    Examples
+    --------
+    Table 7.1 holds ``K_n = 0.01 K_e`` (``beta = 100``) and a light specimen:
+
+    >>> a, b, c = ratios(Partition.table_7_1(1.0))
+    >>> round(a, 6), b, round(c, 1)
+    (0.000389, 100.0, -8596.6)
+    """
     v = _scalar(p)
     if v["Kn"] == 0:
         raise ParameterError("partition", "K_n = 0 is the singular case of eq. (3.5) (beta -> inf)")

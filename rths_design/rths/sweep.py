@@ -48,6 +48,18 @@ class StabilitySweep:
         ``"sampled"`` or ``"continuous"``.
     timing : str
         The timing convention of the answer.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> r = stability_sweep(G, K, [1.0, 10.0, 20.0])
+    >>> r.stable.tolist(), r.limit, r.first_unstable                  # lab: stable to 25 Hz
+    ([True, True, False], 16.40625, 16.5625)
+    >>> r.method, sorted(r.as_dict())[:3]
+    ('sampled', ['first_unstable', 'limit', 'measure'])
     """
 
     parameter: str
@@ -95,7 +107,43 @@ def _verdict(plant, controller, method: str, integrator: str, delay_samples: int
 
 def is_stable(partition: Partition, plant, controller, *, method: str = "sampled",
               integrator: str = "cr", delay_samples: int = 0) -> tuple[bool, float]:
-    """``(stable, measure)`` of one partition (``measure`` as in :class:`StabilitySweep`)."""
+    """``(stable, measure)`` of one partition (``measure`` as in :class:`StabilitySweep`).
+
+    Parameters
+    ----------
+    partition : Partition
+        Numerical and experimental parts.
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m`` (``n x n``).
+    controller : control.LTI
+        Controller ``[x_d; x_m] -> x_c``; discrete for ``method="sampled"``.
+    method : {"sampled", "continuous"}
+        The sampled-data loop (:mod:`~rths_design.rths.sampled`) or the continuous analysis
+        (:func:`~rths_design.rths.continuous.continuous_unstable_poles`).
+    integrator : {"cr", "newmark"}
+        Integrator of the sampled analysis.
+    delay_samples : int
+        Extra command delay in ticks (sampled analysis only).
+
+    Returns
+    -------
+    stable : bool
+    measure : float
+        Spectral radius (sampled) or number of right half-plane poles (continuous).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> p = Partition.table_7_1(5.0)
+    >>> ok, rho = is_stable(p, G, K)
+    >>> ok, round(rho, 6)
+    (True, 0.998992)
+    >>> is_stable(p, G, K, delay_samples=1)[0], is_stable(p, G, K, method="continuous")
+    (False, (True, 0.0))
+    """
     return _verdict(plant, controller, method, integrator, delay_samples)(partition)
 
 
@@ -120,6 +168,33 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
                     tolerance: float | None = None) -> StabilitySweep:
     """Stability of ``family(v)`` for each ``v`` in ``values``, with the limit refined.
 
+    Parameters
+    ----------
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m`` (``n x n``).
+    controller : control.LTI
+        Controller ``[x_d; x_m] -> x_c``; discrete for ``method="sampled"``.
+    values : array_like
+        The family's parameter, in sweep order (e.g. reference frequencies in Hz upward, floor
+        masses in kg downward).
+    family : callable
+        ``value -> Partition`` (default :meth:`Partition.table_7_1`; see :class:`PartitionFamily`).
+    method : {"sampled", "continuous"}
+        As for :func:`is_stable`.
+    parameter : str
+        What is swept, with its unit (reported).
+    integrator : {"cr", "newmark"}
+        Integrator of the sampled analysis.
+    delay_samples : int
+        Extra command delay in ticks (sampled analysis only).
+    tolerance : float, optional
+        Bisection tolerance of the limit (default: 1/64 of the step around the transition).
+
+    Returns
+    -------
+    StabilitySweep
+        Verdicts per value, the refined limit and the timing convention.
+
     Examples
     --------
     >>> import control
@@ -128,6 +203,16 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
     >>> r = stability_sweep(G, K, [1.0, 2.0])
     >>> r.stable.tolist(), r.limit                                    # seed: unstable at 1 Hz
     ([False, False], None)
+
+    The inverse compensator (alpha = 15 samples) by both analyses:
+
+    >>> from rths_design.synthesis.compensators import inverse_compensator
+    >>> Ki = inverse_compensator(15)
+    >>> stability_sweep(G, Ki, [1.0, 5.0, 10.0]).limit                # seed: stable 8, unstable 9
+    9.375
+    >>> c = stability_sweep(G, Ki, [1.0, 5.0, 10.0], method="continuous")
+    >>> c.measure.tolist(), c.limit
+    ([0.0, 0.0, 2.0], 8.203125)
     """
     v = _sweep_values(values)
     verdict = _verdict(plant, controller, method, integrator, delay_samples)
@@ -152,7 +237,41 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
 
 def sampled_stability(plant, controller, frequencies_hz, *, family=Partition.table_7_1,
                       integrator: str = "cr", delay_samples: int = 0) -> StabilitySweep:
-    """The sampled-data sweep over reference frequencies (default: seed Table 7.1)."""
+    """The sampled-data sweep over reference frequencies (default: seed Table 7.1).
+
+    Parameters
+    ----------
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m``.
+    controller : control.LTI
+        Discrete controller ``[x_d; x_m] -> x_c``.
+    frequencies_hz : array_like
+        Reference frequencies (Hz), in sweep order.
+    family : callable
+        ``value -> Partition`` (default :meth:`Partition.table_7_1`).
+    integrator : {"cr", "newmark"}
+        Integrator of the numerical substructure.
+    delay_samples : int
+        Extra command delay in ticks.
+
+    Returns
+    -------
+    StabilitySweep
+        As :func:`stability_sweep` with ``method="sampled"``.
+
+    Examples
+    --------
+    The timing convention moves the answer (inverse compensator, alpha = 15 samples):
+
+    >>> import control
+    >>> from rths_design.synthesis.compensators import inverse_compensator
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = inverse_compensator(15)
+    >>> sampled_stability(G, K, [1.0, 5.0, 10.0]).limit
+    9.375
+    >>> sampled_stability(G, K, [1.0, 5.0, 10.0], integrator="newmark").limit
+    7.109375
+    """
     return stability_sweep(plant, controller, frequencies_hz, family, method="sampled",
                            integrator=integrator, delay_samples=delay_samples)
 
@@ -165,6 +284,30 @@ def stability_limit(plant, controller, values, family=Partition.table_7_1, *, in
     that starts at ``values[0]``, refined by bisection) without evaluating the values past the
     first unstable one: the search the robust design repeats for every candidate.
 
+    Parameters
+    ----------
+    plant : control.LTI
+        Continuous plant ``x_c -> x_m``.
+    controller : control.LTI
+        Discrete controller ``[x_d; x_m] -> x_c``.
+    values : array_like
+        The family's parameter, in sweep order.
+    family : callable
+        ``value -> Partition`` (default :meth:`Partition.table_7_1`).
+    integrator : {"cr", "newmark"}
+        Integrator of the numerical substructure.
+    delay_samples : int
+        Extra command delay in ticks.
+    tolerance : float, optional
+        Bisection tolerance (default: 1/64 of the step around the transition).
+
+    Returns
+    -------
+    limit : float or None
+        Last stable value (None if ``values[0]`` is unstable; ``values[-1]`` if all are stable).
+    first_unstable : float or None
+        The refined first unstable value (None if every value is stable).
+
     Examples
     --------
     >>> import control
@@ -172,6 +315,12 @@ def stability_limit(plant, controller, values, family=Partition.table_7_1, *, in
     >>> K = control.ss([], [], [], [[1.0, 0.0]], 1 / 1024)            # no outer loop
     >>> stability_limit(G, K, [1.0, 2.0])
     (None, 1.0)
+    >>> from rths_design.synthesis import loopshape
+    >>> Kh = loopshape(G).discrete                                    # the seed's H-infinity design
+    >>> stability_limit(G, Kh, [1.0, 10.0, 20.0], tolerance=0.01)     # seed: lab stable to 25 Hz
+    (16.42578125, 16.435546875)
+    >>> stability_limit(G, Kh, [1.0, 10.0])                           # stable over the whole sweep
+    (10.0, None)
     """
     v = _sweep_values(values)
     verdict = _verdict(plant, controller, "sampled", integrator, delay_samples)

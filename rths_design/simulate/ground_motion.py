@@ -26,7 +26,38 @@ G_IN_S2 = 386.08858267716535
 
 @dataclass(frozen=True)
 class GroundMotion:
-    """A uniformly sampled ground acceleration ``a_g`` (in/s^2)."""
+    """A uniformly sampled ground acceleration ``a_g`` (in/s^2).
+
+    Parameters
+    ----------
+    t : ndarray
+        Time (s), uniformly sampled, starting at 0.
+    a_g : ndarray
+        Ground acceleration (in/s^2), same length as ``t``.
+    name : str
+        A name for reports (the scaling factor is appended by :meth:`scaled`).
+
+    Examples
+    --------
+    A short pulse, scaled and resampled:
+
+    >>> import numpy as np
+    >>> g = GroundMotion(np.arange(3) * 0.01, np.array([0.0, 386.0, -193.0]), "pulse")
+    >>> g.dt, g.pga, g.scaled(2).name, g.scaled(2).pga
+    (0.01, 386.0, 'pulse x 2', 772.0)
+    >>> np.round(g.resample(200.0).a_g, 1).tolist()                  # linear interpolation
+    [0.0, 193.0, 386.0, 96.5, -193.0]
+
+    The first second of El Centro at a tenth of its intensity (seed Sec. 7.3), at 1024 Hz:
+
+    >>> from rths_design.io import el_centro
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1)
+    >>> quake.name, round(quake.pga, 3), quake.resample(1024.0).t.size
+    ('El Centro 1940 NS x 0.1', 3.153, 1025)
+    >>> float(quake.resample(1024.0, duration=1.5).a_g[-1])           # zero after the record's end
+    0.0
+    """
 
     t: np.ndarray
     a_g: np.ndarray

@@ -68,7 +68,23 @@ class RthsResult:
     metrics : dict
         Per DOF: ``E_T, E_RTHS, J1 .. J9`` (module docstring).
     backend : str
-        ``"linear"`` or ``"tick"``.
+        ``"linear"``, ``"linear+damper"`` or ``"tick"``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1)   # first 1 s, x 0.1
+    >>> r = simulate_rths(Partition.table_7_1(5.0), G, K, quake)
+    >>> r.backend, list(r.frame.columns)
+    ('linear', ['t', 'a_g', 'x_d', 'x_c', 'x_m', 'f_m', 'x_ref'])
+    >>> sorted(r.metrics), round(r.metrics["dof1"]["E_RTHS"], 2)
+    (['dof1'], 5.57)
     """
 
     frame: pd.DataFrame
@@ -78,7 +94,32 @@ class RthsResult:
 
 
 def reference_response_time(p: Partition, motion: GroundMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``x, x', x''`` (each ``n x N``) of the reference structure for ``a_g`` held over each step."""
+    """``x, x', x''`` (each ``n x N``) of the reference structure for ``a_g`` held over each step.
+
+    Parameters
+    ----------
+    p : Partition
+        Its totals ``M_t, C_t, K_t`` are the reference structure.
+    motion : GroundMotion
+        Ground acceleration (in/s^2), used at its own sampling (no resampling here).
+
+    Returns
+    -------
+    x, v, acc : ndarray
+        Relative displacement (in), velocity (in/s) and acceleration (in/s^2), each
+        ``n x len(motion.t)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.rths import Partition
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1).resample(1024.0)
+    >>> x, v, acc = reference_response_time(Partition.table_7_1(5.0), quake)
+    >>> x.shape, round(float(np.abs(x).max()), 5)
+    ((1, 1025), 0.00373)
+    """
     n = p.dofs
     Mi = np.linalg.inv(p.Mt)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ p.Kt, -Mi @ p.Ct]])
@@ -116,7 +157,35 @@ def _npeak(err, ref):
 
 
 def metrics(x_d, x_m, x_ref, f_m, f_ref, dt: float) -> dict:
-    """``E_T, E_RTHS, J1..J9`` of one degree of freedom (module docstring)."""
+    """``E_T, E_RTHS, J1..J9`` of one degree of freedom (module docstring).
+
+    Parameters
+    ----------
+    x_d, x_m, x_ref : ndarray
+        Desired, measured and reference displacement (in), same length.
+    f_m, f_ref : ndarray
+        Measured specimen force and the reference's experimental restoring force (lbf).
+    dt : float
+        Sampling interval (s).
+
+    Returns
+    -------
+    dict
+        ``E_T`` (eq. (6.15)), ``E_RTHS`` (eq. (7.2)), ``J2``-``J9`` in percent and ``J1`` (the
+        tracking delay of ``x_m`` behind ``x_d``) in ms.
+
+    Examples
+    --------
+    A 2 Hz sine tracked 10 ms late, against a reference 5% larger:
+
+    >>> import numpy as np
+    >>> t = np.arange(1024) / 1024.0
+    >>> x_d = np.sin(2 * np.pi * 2 * t)
+    >>> x_m = np.sin(2 * np.pi * 2 * (t - 0.01))
+    >>> m = metrics(x_d, x_m, 1.05 * x_d, 100 * x_m, 105 * x_d, 1 / 1024.0)
+    >>> {k: round(m[k], 2) for k in ("E_T", "E_RTHS", "J1", "J3")}
+    {'E_T': 12.56, 'E_RTHS': 4.76, 'J1': 9.89, 'J3': 12.56}
+    """
     return {"E_T": _nrms(x_d - x_m, x_d), "E_RTHS": _nrms(x_ref - x_d, x_ref),
             "J1": _delay_ms(x_d, x_m, dt), "J2": _nrms(x_d - x_m, x_d), "J3": _npeak(x_d - x_m, x_d),
             "J4": _nrms(x_d - x_ref, x_ref), "J5": _npeak(x_d - x_ref, x_ref),
@@ -146,6 +215,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     Parameters
     ----------
     partition : Partition
+        Numerical and experimental parts (``n`` degrees of freedom; lb-s^2/in, lb-s/in, lb/in).
     plant : LTI or ActuatorModel
         Continuous plant ``x_c -> x_m`` (``n x n``, strictly proper), or the physical actuator
         model of the foundation issue (nonlinear options included), sub-stepped by
@@ -156,14 +226,24 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         At the loop rate.
     motion : GroundMotion
         Resampled to ``fs`` here (default: the controller's rate).
+    fs : float, optional
+        Loop rate (Hz); default the controller's rate (which must equal it).
+    integrator : {"cr", "newmark"}
+        Integrator of the numerical substructure (:mod:`rths_design.rths.sampled`).
+    delay_samples : int
+        Extra loop delay on the command (ticks).
     noise_xm, noise_fm : float
         RMS of white measurement noise on ``x_m`` (in) and ``f_m`` (lbf), seeded.
+    seed : int
+        Seed of the measurement noise.
     quantization : float, optional
         LSB of the A/D on ``x_m`` and the D/A on ``x_c`` (in).
     saturation : float, optional
         Largest ``|x_c|`` (in).
     damper : BoucWenParameters, optional
         An MR damper between the first floor and the ground, at constant ``damper_volts``.
+    damper_volts : float
+        The damper's command voltage (V) when ``semi_active`` is not given.
     springs : sequence of HystereticSpring, optional
         One hysteretic story spring per story (story ``i`` between floors ``i-1`` and ``i``); they
         replace the specimen's linear ``K_e`` in the measured force (the reference stays linear).
@@ -176,12 +256,57 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         Chooses the damper voltage each tick from the numerical substructure's absolute
         accelerations and the measured damper force (seed Sec. 9.3); overrides ``damper_volts``.
         A ``volts`` column is added.
+    divergence_factor : float
+        The run stops when a response exceeds this many times the reference's peak displacement.
     backend : {"auto", "linear", "tick"}
         ``"auto"``: the assembled linear loop when everything is linear; with an MR damper as
         the only nonlinearity (linear controller, LTI plant, no noise, quantization,
         saturation, springs or partial actuation) the assembled loop with the damper stepped
         beside it (``result.backend == "linear+damper"``, equal to the tick loop to 1e-11; one
         compiled kernel, about 25x faster); otherwise the tick loop.
+
+    Returns
+    -------
+    RthsResult
+        The time histories, the metrics per degree of freedom and the back end used.
+
+    Raises
+    ------
+    SimulationDiverged
+        When the response exceeds ``divergence_factor`` times the reference's peak (the time is in
+        the message).
+    ParameterError
+        For inconsistent arguments (rates, shapes, a back end that does not apply).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1)   # first 1 s, x 0.1
+    >>> r = simulate_rths(Partition.table_7_1(5.0), G, K, quake)
+    >>> r.backend, r.frame.shape, round(r.metrics["dof1"]["E_T"], 2)
+    ('linear', (1025, 7), 2.51)
+
+    Measurement noise (seeded) needs the tick loop:
+
+    >>> noisy = simulate_rths(Partition.table_7_1(5.0), G, K, quake, noise_xm=1e-4, seed=1)
+    >>> noisy.backend, round(noisy.metrics["dof1"]["E_T"], 2)
+    ('tick', 10.8)
+
+    Past the predicted limit (about 16.4 Hz, :func:`~rths_design.rths.stability_limit`) the run
+    stops:
+
+    >>> from rths_design.exceptions import SimulationDiverged
+    >>> try:
+    ...     simulate_rths(Partition.table_7_1(20.0), G, K, quake)
+    ... except SimulationDiverged as exc:
+    ...     print(exc)
+    unstable at t = 0.501953 s: response exceeded 0.229 in (1000 x the reference peak)
     """
     if not isinstance(partition, Partition):
         raise ParameterError("partition", "expected a Partition")
@@ -477,6 +602,43 @@ def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, 
     ``window_s``; the loop is judged stable when it decays (``growth < 1``)
     and did not diverge. Near a stability limit the decay or growth is slow,
     so the verdict there is only as sharp as the tail is long.
+
+    Parameters
+    ----------
+    partition, plant, controller
+        As for :func:`simulate_rths`.
+    motion : GroundMotion
+        The excitation; it is resampled to the controller's rate and padded with zeros.
+    tail_s : float
+        Free vibration after the record (s).
+    window_s : float
+        Length of the two RMS windows (s) at the start and the end of the tail.
+    **kwargs
+        Passed to :func:`simulate_rths`.
+
+    Returns
+    -------
+    stable : bool
+    growth : float
+        RMS ratio of the last to the first window (``inf`` after a divergence).
+    diverged_at : float or None
+        Time (s) at which the run diverged.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G).discrete                                     # the seed's H-infinity design
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1)   # first 1 s, x 0.1
+    >>> ok, growth, diverged_at = ring_down(Partition.table_7_1(5.0), G, K, quake, tail_s=2.0, window_s=0.5)
+    >>> ok, round(growth, 3), diverged_at
+    (True, 0.214, None)
+    >>> ring_down(Partition.table_7_1(20.0), G, K, quake, tail_s=2.0, window_s=0.5)   # predicted limit 16.4 Hz
+    (False, inf, 0.501953125)
     """
     fs = controller.fs if isinstance(controller, Controller) else 1.0 / control.ss(controller).dt
     gm = motion.resample(fs, motion.t[-1] + tail_s)

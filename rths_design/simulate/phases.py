@@ -28,6 +28,35 @@ class PhaseResult:
     LQG and ground motion, whose controlled displacements are the reference of the RTHS errors
     (seed Table 9.3: "Phase I displacement responses are herein used as the reference") and whose
     uncontrolled displacements are the denominators of the mitigation ratios (Table 9.4).
+
+    Attributes
+    ----------
+    phase : int
+        2 or 3.
+    rths : RthsResult
+        The hybrid run (:func:`~rths_design.simulate.simulate_rths`).
+    phase_one : PhaseOneResult
+        The all-numerical run with the same structure, damper, LQG and ground motion.
+    actuated : tuple of int
+        The degrees of freedom driven by actuators (``(0,)`` in Phase II).
+
+    Examples
+    --------
+    >>> import control
+    >>> import numpy as np
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.plants.mr_damper import TABLE_9_1
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.synthesis import loopshape
+    >>> G_off = control.tf([2.81e9], [1.0, 6.16e2, 2.67e5, 3.88e7, 2.80e9])    # seed eq. (9.5), 0 V
+    >>> K = loopshape(G_off).discrete
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:26], gm.a_g[:26], gm.name).scaled(0.1)   # first 0.5 s, x 0.1
+    >>> r = semi_active_rths(Partition.table_8_3(2), 2, G_off, K, TABLE_9_1, quake)
+    >>> r.phase, r.actuated, r.rths.backend
+    (2, (0,), 'tick')
+    >>> np.round(r.e_rths(), 2).tolist(), np.round(r.e_tracking(), 2).tolist()   # Table 9.3, percent
+    ([0.52, 0.57], [2.82])
     """
 
     phase: int
@@ -74,14 +103,42 @@ def semi_active_rths(structure, phase: int, plant, controller, damper: BoucWenPa
         As for :func:`~rths_design.simulate.simulate_rths`.
     lqg : ClippedOptimalLQG, optional
         Default: designed on the structure's totals at the controller's rate.
+    damper : BoucWenParameters
+        The MR damper at floor 1 (seed Table 9.1: :data:`~rths_design.plants.mr_damper.TABLE_9_1`).
+    motion : GroundMotion
+        Ground acceleration (in/s^2).
     **options
         Passed to :func:`~rths_design.simulate.simulate_rths` (noise, delay, ...).
+
+    Returns
+    -------
+    PhaseResult
+        The hybrid run with its Phase I reference; its methods give the errors of Table 9.3 and
+        the ratios of Table 9.4.
 
     Notes
     -----
     **Decision** for Phase III: the seed identifies the two-actuator plant with the damper
     installed (Fig. 9.12) but does not print it; pass the plant you have (the study uses eq. (8.4)
     and says so).
+
+    Examples
+    --------
+    Phase II of configuration 2 (Table 8.3) over the first half second of El Centro:
+
+    >>> import control
+    >>> import numpy as np
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.plants.mr_damper import TABLE_9_1
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.synthesis import loopshape
+    >>> G_off = control.tf([2.81e9], [1.0, 6.16e2, 2.67e5, 3.88e7, 2.80e9])    # seed eq. (9.5), 0 V
+    >>> K = loopshape(G_off).discrete
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:26], gm.a_g[:26], gm.name).scaled(0.1)   # first 0.5 s, x 0.1
+    >>> r = semi_active_rths(Partition.table_8_3(2), 2, G_off, K, TABLE_9_1, quake)
+    >>> np.round(r.rms_ratio(), 3).tolist(), np.round(r.phase_one.rms_ratio(), 3).tolist()
+    ([0.883, 0.886], [0.88, 0.883])
     """
     if not isinstance(structure, Partition):
         raise ParameterError("structure", "expected a Partition")

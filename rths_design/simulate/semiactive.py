@@ -95,6 +95,17 @@ class ClippedOptimalLQG:
         ``U / W``: ground-acceleration intensity over sensor noise (Kalman filter).
     v_max : float
         Voltage that saturates the damper (V).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.rths import Partition
+    >>> p = Partition.table_8_3(2)                                    # the two-floor frame, 4000 kg floors
+    >>> lqg = ClippedOptimalLQG(p.Mt, p.Ct, p.Kt, 1024.0)
+    >>> lqg.Kgain.shape, np.round(lqg.Kgain, 1).tolist()             # f_d = -K z_hat, z = [x, x']
+    ((1, 4), [[-1614.2, -1601.7, -254.8, -328.1]])
+    >>> lqg.step(np.zeros(2), 0.0)                                    # at rest: no voltage
+    0.0
     """
 
     M: np.ndarray
@@ -139,7 +150,35 @@ class ClippedOptimalLQG:
 
 @dataclass(frozen=True)
 class PhaseOneResult:
-    """Floor displacements with and without the damper, and the damper's voltage and force."""
+    """Floor displacements with and without the damper, and the damper's voltage and force.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time (s), ``N`` samples at the loop rate.
+    x_controlled, x_uncontrolled : ndarray
+        Floor displacements (in) with the semi-actively controlled damper and without any
+        damper, ``n x N``.
+    volts : ndarray
+        The damper's voltage (V), ``N``.
+    force : ndarray
+        The damper force (lbf), ``N``.
+
+    Examples
+    --------
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.plants.mr_damper import TABLE_9_1
+    >>> from rths_design.rths import Partition
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1)   # first 1 s, x 0.1
+    >>> p = Partition.table_8_3(2)                                    # 4000 / 4000 kg
+    >>> import numpy as np
+    >>> one = semi_active_phase_one(p.Mt, p.Ct, p.Kt, TABLE_9_1, quake)
+    >>> one.x_controlled.shape, float(one.volts.max()), round(float(abs(one.force).max()), 2)
+    ((2, 1025), 3.0, 30.65)
+    >>> np.round(one.rms_ratio(), 3).tolist(), np.round(one.peak_ratio(), 3).tolist()   # Table 9.4's ratios, 1 s
+    ([0.802, 0.81], [0.747, 0.748])
+    """
 
     t: np.ndarray
     x_controlled: np.ndarray
@@ -158,7 +197,44 @@ class PhaseOneResult:
 def semi_active_phase_one(M, C, K, damper: BoucWenParameters, motion: GroundMotion, fs: float = 1024.0,
                           controller: ClippedOptimalLQG | None = None) -> PhaseOneResult:
     """Seed Sec. 9.3, Phase I: the structure, the Bouc-Wen damper and the clipped-optimal LQG, all
-    numerical; the uncontrolled structure (no damper) for comparison."""
+    numerical; the uncontrolled structure (no damper) for comparison.
+
+    Parameters
+    ----------
+    M, C, K : array_like
+        The whole structure (lb-s^2/in, lb-s/in, lb/in), ``n x n``; the damper acts at floor 1.
+    damper : BoucWenParameters
+        The MR damper (seed Table 9.1: :data:`~rths_design.plants.mr_damper.TABLE_9_1`).
+    motion : GroundMotion
+        Ground acceleration (in/s^2), resampled to ``fs``.
+    fs : float
+        Rate of the controller and of the exact structural step (Hz).
+    controller : ClippedOptimalLQG, optional
+        Default: designed on ``M, C, K`` at ``fs`` with the default weights.
+
+    Returns
+    -------
+    PhaseOneResult
+        Controlled and uncontrolled floor displacements, the voltage and the damper force.
+
+    Raises
+    ------
+    SimulationDiverged
+        If the controlled structure diverges.
+
+    Examples
+    --------
+    >>> from rths_design.io import el_centro
+    >>> from rths_design.plants.mr_damper import TABLE_9_1
+    >>> from rths_design.rths import Partition
+    >>> gm = el_centro()
+    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1)   # first 1 s, x 0.1
+    >>> p = Partition.table_8_3(2)                                    # 4000 / 4000 kg
+    >>> import numpy as np
+    >>> one = semi_active_phase_one(p.Mt, p.Ct, p.Kt, TABLE_9_1, quake)
+    >>> np.round(one.rms_ratio(), 3).tolist()                         # RMS controlled / uncontrolled
+    [0.802, 0.81]
+    """
     A, Bf, G, Cy, Dy, n = _structure(M, C, K)
     gm = motion.resample(fs)
     dt = 1.0 / fs

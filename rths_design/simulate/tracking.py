@@ -64,6 +64,19 @@ class TrackingResult:
         error, % of the peak of ``x_d``); definitions in :mod:`rths_design.simulate.loop`.
     backend : str
         ``"linear"`` or ``"tick"``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.signals import chirp
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t, x_d = chirp()                                              # 0.3 in, 0-10 Hz, 20 s
+    >>> r = simulate_tracking(G, loopshape(G).discrete, t, x_d)
+    >>> round(r.e_t, 2), r.x_m.shape                                  # seed Table 6.3, H-inf: lab 4.59
+    (2.54, (20480,))
+    >>> {k: round(v, 2) for k, v in r.metrics["dof1"].items()}, list(r.frame.columns)
+    ({'E_T': 2.54, 'J1': 0.16, 'J3': 5.63}, ['t', 'x_d', 'x_c', 'x_m', 'f_m'])
     """
 
     t: np.ndarray

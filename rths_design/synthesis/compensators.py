@@ -39,10 +39,23 @@ def _two_input(K1: control.StateSpace, dt) -> control.StateSpace:
 def no_compensation(fs: float = 1024.0) -> control.StateSpace:
     """``x_c = x_d``: the plant runs open loop behind its inner-loop controller.
 
+    Parameters
+    ----------
+    fs : float
+        Loop rate (Hz).
+
+    Returns
+    -------
+    control.StateSpace
+        Static discrete controller ``[x_d; x_m] -> x_c`` with sample time ``1 / fs``.
+
     Examples
     --------
     >>> no_compensation().D.tolist()
     [[1.0, 0.0]]
+    >>> K = no_compensation(2048.0)
+    >>> K.dt, K.input_labels, K.output_labels
+    (0.00048828125, ['x_d', 'x_m'], ['x_c'])
     """
     return _two_input(control.ss([], [], [], [[1.0]]), 1.0 / check_rate(fs))
 
@@ -50,11 +63,25 @@ def no_compensation(fs: float = 1024.0) -> control.StateSpace:
 def inverse_compensator(alpha: float, fs: float = 1024.0) -> control.StateSpace:
     """Seed eq. (1.7): ``G_inv(z) = (alpha z - (alpha - 1)) / z``; ``alpha`` = delay / step.
 
+    Parameters
+    ----------
+    alpha : float
+        The plant's delay in samples (``>= 0``; the delay in seconds times ``fs``).
+    fs : float
+        Loop rate (Hz).
+
+    Returns
+    -------
+    control.StateSpace
+        Discrete controller ``[x_d; x_m] -> x_c`` (one state, ``x_d[k-1]``; zero ``x_m`` column).
+
     Examples
     --------
     >>> K = inverse_compensator(15)
     >>> float(K.dcgain()[0, 0]), K.nstates
     (1.0, 1)
+    >>> K.D.tolist(), K.C.tolist()               # x_c = 15 x_d[k] - 14 x_d[k-1]
+    ([[15.0, 0.0]], [[-14.0]])
     """
     fs = check_rate(fs)
     if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not math.isfinite(alpha) \
@@ -70,6 +97,28 @@ def model_based_filter(G, alpha: float) -> control.TransferFunction:
 
     ``G`` is the identified SISO plant; only its poles are used (eq. (1.9)
     assumes no zeros). Unity DC gain, as printed.
+
+    Parameters
+    ----------
+    G : LTI
+        Identified SISO plant ``x_c -> x_m``.
+    alpha : float
+        Roll-off factor, ``> 1``: the inverted poles are moved ``alpha`` times further out.
+
+    Returns
+    -------
+    control.TransferFunction
+        The continuous filter (high-frequency gain ``alpha^n``).
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> F = model_based_filter(G, 17)
+    >>> round(float(F.dcgain()), 12), np.sort_complex(F.poles()).round(1)[:2].tolist()
+    (1.0, [(-3127.9+0j), (-2886.8+0j)])
+    >>> np.sort_complex(control.tf(G).poles()).round(1)[:2].tolist()          # 17 times closer
+    [(-184+0j), (-169.8+0j)]
     """
     P = as_statespace(G, "G")
     if (P.ninputs, P.noutputs) != (1, 1):
@@ -88,6 +137,23 @@ def model_based_compensator(G, alpha: float, fs: float = 1024.0, *,
                             continuous: bool = False) -> control.StateSpace:
     """Seed eq. (1.10) by Tustin at ``fs`` (seed Sec. 6.3), as a two-input controller.
 
+    Parameters
+    ----------
+    G : LTI
+        Identified SISO plant ``x_c -> x_m`` (only its poles are used).
+    alpha : float
+        Roll-off factor, ``> 1`` (seed Figs. 6.4 and 6.8 tune it: 16 and 17).
+    fs : float
+        Loop rate (Hz).
+    continuous : bool
+        Return the continuous controller (``dt = 0``) instead of the Tustin one.
+
+    Returns
+    -------
+    control.StateSpace
+        Controller ``[x_d; x_m] -> x_c`` (zero ``x_m`` column), discrete at ``fs`` unless
+        ``continuous``.
+
     Examples
     --------
     >>> import control
@@ -95,6 +161,8 @@ def model_based_compensator(G, alpha: float, fs: float = 1024.0, *,
     >>> K = model_based_compensator(G, 17)
     >>> K.nstates, round(float(K.dcgain()[0, 0]), 6)
     (4, 1.0)
+    >>> model_based_compensator(G, 17, continuous=True).dt
+    0
     """
     fs = check_rate(fs)
     F = control.ss(model_based_filter(G, alpha))

@@ -62,6 +62,18 @@ def seed_target(bandwidth_hz: float | None = None, channels: int = 1) -> control
     two poles, so the shape (slopes, phase at crossover) is the seed's and only
     the loop gain moves. ``channels > 1`` gives the diagonal target of eq. (8.5).
 
+    Parameters
+    ----------
+    bandwidth_hz : float or None
+        ``f_b`` (Hz); None keeps eq. (6.16)'s numerator (``f_b = 60.5 Hz``).
+    channels : int
+        Number of actuators: ``channels x channels`` diagonal target.
+
+    Returns
+    -------
+    control.TransferFunction
+        ``Gd(s)``, continuous.
+
     Examples
     --------
     >>> Gd = seed_target()
@@ -69,6 +81,9 @@ def seed_target(bandwidth_hz: float | None = None, channels: int = 1) -> control
     60.51
     >>> round(float(seed_target(30.0).dcgain()), 2)       # f_b / f_l with f_l = 1.0005 Hz
     29.98
+    >>> Gd2 = seed_target(channels=2)                       # eq. (8.5)
+    >>> (Gd2.noutputs, Gd2.ninputs), Gd2.num[0][1].tolist()
+    ((2, 2), [0.0])
     """
     num, den = SEED_TARGET
     if bandwidth_hz is not None:
@@ -91,6 +106,22 @@ def target_loop(bandwidth_hz: float, low_hz: float = 1.0, high_hz: float = 100.0
     the roll-off pole, and ``bandwidth_hz`` the unit-gain frequency of the
     integrator part (the :func:`seed_target` convention: eq. (6.16) is close to
     ``target_loop(60.5, 1.01, 99.0)``). The knobs of the robust design.
+
+    Parameters
+    ----------
+    bandwidth_hz : float
+        ``f_b`` (Hz), the unit-gain frequency of the integrator part.
+    low_hz : float
+        Corner of the leaky integrator (Hz).
+    high_hz : float
+        Roll-off pole (Hz).
+    channels : int
+        Number of actuators: ``channels x channels`` diagonal target.
+
+    Returns
+    -------
+    control.TransferFunction
+        ``Gd(s)``, continuous, with DC gain ``2 pi f_b (w_l + w_r) / (w_l w_r)``.
 
     Examples
     --------
@@ -115,11 +146,27 @@ def lowpass2(cutoff_hz: float, damping: float, channels: int = 1) -> control.Sta
     """Unity-gain second-order low-pass ``w^2 / (s^2 + 2 zeta w s + w^2)`` (``zeta = 1/sqrt 2``:
     the 2nd-order Butterworth).
 
+    Parameters
+    ----------
+    cutoff_hz : float
+        Natural frequency ``w / (2 pi)`` (Hz).
+    damping : float
+        Damping ratio ``zeta``, in ``(0, 5]``.
+    channels : int
+        Copies on the diagonal (one per actuator).
+
+    Returns
+    -------
+    control.StateSpace
+        The filter, ``2 * channels`` states.
+
     Examples
     --------
     >>> Fs = lowpass2(50.0, 2 ** -0.5)
     >>> round(abs(complex(Fs(2j * math.pi * 50.0))), 6)
     0.707107
+    >>> round(abs(complex(lowpass2(50.0, 0.5)(2j * math.pi * 50.0))), 6)     # 1 / (2 zeta)
+    1.0
     """
     wc = 2 * math.pi * check_rate(cutoff_hz, "filter_cutoff_hz")
     if not (isinstance(damping, (int, float)) and math.isfinite(damping) and 0 < damping <= 5):
@@ -131,11 +178,28 @@ def lowpass2(cutoff_hz: float, damping: float, channels: int = 1) -> control.Sta
 def butterworth(cutoff_hz: float, order: int = 2, channels: int = 1) -> control.StateSpace:
     """Unity-gain analog Butterworth low-pass ``Fs`` (``channels`` copies on the diagonal).
 
+    Parameters
+    ----------
+    cutoff_hz : float
+        -3 dB frequency (Hz); seed Sec. 6.3 uses 50 Hz.
+    order : int
+        Filter order (1-8).
+    channels : int
+        Copies on the diagonal (one per actuator).
+
+    Returns
+    -------
+    control.StateSpace
+        The filter, ``order * channels`` states.
+
     Examples
     --------
     >>> Fs = butterworth(50.0)
     >>> round(float(Fs.dcgain()), 12), round(abs(complex(Fs(2j * math.pi * 50.0))), 6)
     (1.0, 0.707107)
+    >>> F4 = butterworth(50.0, order=4)
+    >>> F4.nstates, round(abs(complex(F4(2j * math.pi * 100.0))), 4)        # 1 / sqrt(1 + 2^8)
+    (4, 0.0624)
     """
     wc = 2 * math.pi * check_rate(cutoff_hz, "filter_cutoff_hz")
     if not (isinstance(order, int) and 1 <= order <= 8):
@@ -178,6 +242,20 @@ class LoopShapingDesign:
         exported controller is the bilinear map of the continuous one.
     settings : dict
         The options used (for the controller file's ``design`` record).
+
+    Examples
+    --------
+    Obtained from :func:`loopshape`; the frame plant of seed eq. (6.17):
+
+    >>> import control
+    >>> d = loopshape(control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9]))
+    >>> d.settings["rolloff_hz"], d.settings["filter_cutoff_hz"], round(d.margin, 4), round(d.plant_margin, 4)
+    (400.0, 50.0, 0.5054, 0.0726)
+    >>> d.discrete.input_labels, d.discrete.output_labels, d.discrete.dt == 1 / d.fs
+    (['x_d', 'x_m'], ['x_c'], True)
+    >>> row = d.closed_loop_table([25.0])[0]              # the sampled loop at 25 Hz
+    >>> round(row["magnitude"][0][0], 3), round(row["phase_deg"][0][0], 2)
+    (2.059, -3.5)
     """
 
     plant: control.StateSpace
@@ -202,14 +280,17 @@ class LoopShapingDesign:
 
     @property
     def gamma(self) -> float:
+        """H-inf tolerance used in the NCF synthesis (``gamma_factor * gamma_min``)."""
         return self.ncf.gamma
 
     @property
     def gamma_min(self) -> float:
+        """``1 / epsilon_max`` of the shaped plant ``G W`` (seed eq. (6.7))."""
         return self.ncf.gamma_min
 
     @property
     def epsilon_max(self) -> float:
+        """Largest achievable NCF stability margin of the shaped plant ``G W``."""
         return self.ncf.epsilon_max
 
     @property

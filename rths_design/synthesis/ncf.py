@@ -53,6 +53,17 @@ class NormalizedCoprimeFactors:
         ``1 / epsilon_max`` from eq. (6.7), computed as ``sqrt(1 + rho(X Z))``.
     epsilon_max : float
         ``sqrt(1 - ||[N~, M~]||_H^2)``, the largest achievable NCF stability margin.
+
+    Examples
+    --------
+    Obtained from :func:`ncf_factors`; the target loop of seed eq. (6.16):
+
+    >>> import control
+    >>> f = ncf_factors(control.tf([2.39e5], [1, 628.32, 3.95e3]))
+    >>> (f.NM.noutputs, f.NM.ninputs), f.X.shape, bool(max(f.residual_X, f.residual_Z) < 1e-12)
+    ((1, 2), (2, 2), True)
+    >>> round(f.hankel_norm, 4), round(f.epsilon_max, 4)
+    (0.7972, 0.6037)
     """
 
     NM: control.StateSpace
@@ -88,6 +99,18 @@ class NcfResult:
         The factorization, Riccati solutions and residuals.
     closed_loop_poles : ndarray
         Poles of the loop ``(Gs, K_inf)`` (all in the open left half-plane).
+
+    Examples
+    --------
+    Obtained from :func:`ncfsyn`; Skogestad & Postlethwaite Example 9.3:
+
+    >>> import control
+    >>> s = control.tf('s')
+    >>> res = ncfsyn(200 / ((10 * s + 1) * (0.05 * s + 1) ** 2), W1=(s + 2) / s)
+    >>> res.order, round(res.gamma / res.gamma_min, 6), round(res.margin, 4), round(res.epsilon_max, 4)
+    (5, 1.1, 0.3925, 0.4276)
+    >>> bool(np.all(res.closed_loop_poles.real < 0))
+    True
     """
 
     K: control.StateSpace
@@ -122,6 +145,18 @@ def ncf_factors(G) -> NormalizedCoprimeFactors:
     ----------
     G : control.StateSpace or control.TransferFunction
         Continuous-time plant; ``(A, B)`` stabilizable, ``(C, A)`` detectable.
+
+    Returns
+    -------
+    NormalizedCoprimeFactors
+        ``[N~, M~]``, the Riccati solutions and residuals, ``gamma_min`` and ``epsilon_max``.
+
+    Raises
+    ------
+    InputError
+        A hidden unstable mode (not stabilizable or not detectable).
+    NumericalError
+        A Riccati equation fails, or the two values of ``gamma_min`` disagree.
 
     Examples
     --------
@@ -193,6 +228,32 @@ def four_block(G, K) -> control.StateSpace:
     outputs ``[y; -K y]``; its A matrix holds the closed-loop poles, so the
     loop is internally stable exactly when this system is stable. Its H-inf
     norm is ``1 / b(G, K)`` (Vinnicombe 2001; Skogestad & Postlethwaite Sec. 9.4).
+
+    Parameters
+    ----------
+    G : LTI
+        Continuous plant, ``p`` outputs by ``m`` inputs.
+    K : LTI
+        Controller for negative feedback, ``m`` outputs by ``p`` inputs.
+
+    Returns
+    -------
+    control.StateSpace
+        The closed loop, ``p + m`` inputs and outputs, with the states of ``G`` and ``K``.
+
+    Raises
+    ------
+    ParameterError
+        ``K`` does not fit ``G``.
+    NumericalError
+        The loop is ill-posed (``I - D_G D_K`` singular).
+
+    Examples
+    --------
+    >>> import control
+    >>> loop = four_block(control.tf([1], [1, 1]), control.tf([1], [1]))
+    >>> (loop.ninputs, loop.noutputs), loop.poles().tolist()      # 1/(s+1) with K = 1
+    ((2, 2), [(-2+0j)])
     """
     P = as_statespace(G, "G")
     Kn = as_statespace(K, "K")
@@ -223,11 +284,28 @@ def four_block(G, K) -> control.StateSpace:
 def ncf_margin(G, K) -> float:
     """Achieved NCF stability margin ``b(G, K)`` of ``G`` with ``u = -K y``; 0 if unstable.
 
+    Parameters
+    ----------
+    G : LTI
+        Continuous plant.
+    K : LTI
+        Controller for negative feedback (``control.feedback(G, K)``).
+
+    Returns
+    -------
+    float
+        ``1 / ||four_block(G, K)||_inf`` (between 0 and 1), or 0.0 when the loop is not
+        internally stable.
+
     Examples
     --------
     >>> import control
     >>> round(ncf_margin(control.tf([1], [1, 1]), control.tf([1], [1])), 4)
     0.7071
+    >>> ncf_margin(control.tf([1], [1, -1]), control.tf([0.5], [1]))      # too little gain: unstable
+    0.0
+    >>> round(ncf_margin(control.tf([1], [1, -1]), control.tf([2], [1])), 4)
+    0.3162
     """
     loop = four_block(G, K)
     if loop.nstates and np.max(np.linalg.eigvals(loop.A).real) >= 0:
@@ -261,7 +339,7 @@ def ncfsyn(G, W1=None, W2=None, gamma=None, *, gamma_factor: float = DEFAULT_GAM
     The shaped plant ``Gs = W2 G W1`` is realized minimally, checked for
     stabilizability and detectability, factorized (:func:`ncf_factors`), and the
     central controller of seed eq. (6.9) (Skogestad & Postlethwaite eqs.
-    9.67-9.70, general ``D``) is built for ``gamma``. The result is verified
+    (9.67)-(9.70), general ``D``) is built for ``gamma``. The result is verified
     before it is returned: the loop ``(Gs, K_inf)`` is internally stable, and the
     achieved margin satisfies ``margin >= 1/gamma`` (to 1e-6).
 

@@ -64,6 +64,18 @@ class Precompensator:
         ``k``, the number of roll-off poles.
     reflected_zeros : tuple of complex
         Right half-plane (transmission) zeros of the plant that were reflected, rad/s.
+
+    Examples
+    --------
+    Obtained from :func:`inverse_precompensator`; a plant with a right half-plane zero at
+    1000 rad/s and the target loop of eq. (6.16):
+
+    >>> import control
+    >>> s = control.tf('s')
+    >>> Gd = control.tf([2.39e5], [1, 628.32, 3.95e3])                 # seed eq. (6.16)
+    >>> pre = inverse_precompensator(1e4 * (1 - s / 1000) / (s + 100) ** 2, Gd, 200.0)
+    >>> [round(z.real, 3) for z in pre.reflected_zeros], pre.rolloff_order, pre.W.nstates
+    ([1000.0], 0, 3)
     """
 
     W: control.StateSpace
@@ -76,11 +88,26 @@ class Precompensator:
 def rolloff(rolloff_hz: float, order: int) -> control.TransferFunction:
     """``R(s) = (w_r / (s + w_r))^order`` with unit DC gain.
 
+    Parameters
+    ----------
+    rolloff_hz : float
+        Corner ``w_r / (2 pi)`` (Hz) of each pole.
+    order : int
+        Number of poles ``k``; 0 gives ``R = 1``.
+
+    Returns
+    -------
+    control.TransferFunction
+        ``R(s)``.
+
     Examples
     --------
     >>> R = rolloff(100.0, 2)
     >>> float(R.dcgain())
     1.0
+    >>> R4 = rolloff(400.0, 2)                # its lag at 25 Hz: 2 atan(25 / 400)
+    >>> round(float(np.degrees(np.angle(complex(R4(2j * math.pi * 25.0))))), 2)
+    -7.15
     """
     w = 2 * math.pi * float(rolloff_hz)
     return control.tf([w ** order], np.poly(np.full(order, -w)).real) if order else control.tf(1, 1)

@@ -51,6 +51,24 @@ class CoveringWeight:
     min_ratio : float
         ``min_f |W| / R`` (1: covering, touching).
     order : int
+        Number of poles of ``W``.
+
+    Examples
+    --------
+    Obtained from :func:`cover`; here a first-order weight over the ``Kp`` family of
+    Table 7.2 (0.83-1.17) around eq. (6.17):
+
+    >>> import control
+    >>> from rths_design.lti import frequency_response
+    >>> from rths_design.uncertainty import kp_set
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> f = np.geomspace(1.0, 200.0, 40)
+    >>> samples = [frequency_response(P, f)[0, 0] for P in kp_set(G).plants]
+    >>> cw = cover(f, relative_deviation(frequency_response(G, f)[0, 0], samples), order=1)
+    >>> cw.order, cw.min_ratio, round(cw.excess_db, 2)
+    (1, 1.0, 3.63)
+    >>> cw.W.den[0][0].round(2).tolist()                 # a pole near 10 Hz
+    [1.0, 62.43]
     """
 
     W: control.TransferFunction
@@ -62,7 +80,25 @@ class CoveringWeight:
 
 
 def relative_deviation(nominal, samples) -> np.ndarray:
-    """``max_i |G_i / G - 1|`` per frequency (``nominal``: ``(F,)``; ``samples``: ``(N, F)``)."""
+    """``max_i |G_i / G - 1|`` per frequency (``nominal``: ``(F,)``; ``samples``: ``(N, F)``).
+
+    Parameters
+    ----------
+    nominal : array_like
+        Complex response of the nominal plant, ``F`` frequencies (nonzero).
+    samples : array_like
+        Complex responses of the set, ``N x F`` (one row per member; a single row may be 1-D).
+
+    Returns
+    -------
+    ndarray
+        ``R(f)``, the ``F`` largest relative deviations (the target of :func:`cover`).
+
+    Examples
+    --------
+    >>> relative_deviation([1.0, 2.0], [[1.1, 2.0], [0.8, 2.5j]]).round(4).tolist()
+    [0.2, 1.6008]
+    """
     g = np.asarray(nominal, dtype=complex)
     S = np.atleast_2d(np.asarray(samples, dtype=complex))
     if S.shape[1] != g.size:
@@ -225,6 +261,16 @@ def cover(f_hz, target, order: int = 2, *, search: bool = True,
         Also try structures with damped pole pairs (``zeta`` in 0.02-1; the
         envelope of a resonant plant has peaks that real poles cannot follow)
         and keep the tightest.
+
+    Returns
+    -------
+    CoveringWeight
+        ``W`` scaled to touch the envelope (``min_ratio = 1``) and its excess over it.
+
+    Raises
+    ------
+    NumericalError
+        When no weight of this order covers the target, or the spectral factor fails.
 
     Examples
     --------

@@ -52,7 +52,25 @@ DEFAULT_CHUNK = 2000
 
 
 def default_grid(points: int = 2000) -> np.ndarray:
-    """Frequency grid (Hz): 0.1 Hz to 1 kHz, log-spaced (peaks use its range exactly)."""
+    """Frequency grid (Hz): 0.1 Hz to 1 kHz, log-spaced (peaks use its range exactly).
+
+    Parameters
+    ----------
+    points : int
+        Number of frequencies.
+
+    Returns
+    -------
+    ndarray
+        ``points`` frequencies (Hz), from 0.1 to 1000.
+
+    Examples
+    --------
+    >>> default_grid(5).tolist()
+    [0.1, 1.0, 10.0, 100.0, 1000.0]
+    >>> default_grid().shape
+    (2000,)
+    """
     return np.geomspace(0.1, 1000.0, points)
 
 
@@ -77,14 +95,61 @@ def _bound(b, name="bound") -> float:
 
 
 def scale_interval(bound: float, floor: float = DEFAULT_FLOOR) -> tuple[float, float]:
-    """``(max(1 - b, floor), 1 + b)``: the range of a parameter's scale factor."""
+    """``(max(1 - b, floor), 1 + b)``: the range of a parameter's scale factor.
+
+    Parameters
+    ----------
+    bound : float
+        Normalized uncertainty bound ``b >= 0`` (0.5: the parameter varies by +/- 50%).
+    floor : float
+        Smallest scale factor (default :data:`DEFAULT_FLOOR`, so a parameter never reaches zero).
+
+    Returns
+    -------
+    tuple of float
+        ``(low, high)``, the interval of the scale factor.
+
+    Examples
+    --------
+    >>> scale_interval(0.5)
+    (0.5, 1.5)
+    >>> scale_interval(1.5)                 # the lower end is floored
+    (0.01, 2.5)
+    """
     b = _bound(bound)
     return max(1.0 - b, floor), 1.0 + b
 
 
 def sample_factors(rng: np.random.Generator, n: int, p: int, bound: float,
                    floor: float = DEFAULT_FLOOR) -> np.ndarray:
-    """``n x p`` scale factors, each uniform in :func:`scale_interval`."""
+    """``n x p`` scale factors, each uniform in :func:`scale_interval`.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of the draw (seed it for a reproducible set).
+    n : int
+        Number of realizations.
+    p : int
+        Number of parameters.
+    bound : float
+        Normalized uncertainty bound ``b >= 0``.
+    floor : float
+        Smallest scale factor.
+
+    Returns
+    -------
+    ndarray
+        ``n x p`` factors in ``[max(1 - b, floor), 1 + b)``.
+
+    Examples
+    --------
+    >>> F = sample_factors(np.random.default_rng(0), 3, 2, 0.2)
+    >>> F.shape, bool(np.all((F >= 0.8) & (F <= 1.2)))
+    ((3, 2), True)
+    >>> F[0].round(3).tolist()
+    [1.055, 0.908]
+    """
     lo, hi = scale_interval(bound, floor)
     return lo + (hi - lo) * rng.random((n, p))
 
@@ -109,6 +174,18 @@ class Realizations:
         ``N x p`` scale factors (realization ``i`` scales parameter ``j`` by ``factors[i, j]``).
     num, den : ndarray
         ``N x 1`` and ``N x 5`` monic coefficients.
+
+    Examples
+    --------
+    A set is made by :func:`realize`; here the specimen stiffness ``k`` and the oil bulk
+    modulus ``beta_e`` of Table 4.1, nominal and scaled by 1.2 and 0.8:
+
+    >>> from rths_design.plants import TABLE_4_1
+    >>> r = realize(TABLE_4_1, ["k", "beta_e"], [[1.0, 1.0], [1.2, 0.8]])
+    >>> len(r), r.names, r.num.shape, r.den.shape
+    (2, ('k', 'beta_e'), (2, 1), (2, 5))
+    >>> r.stable().tolist(), r.peak(default_grid()).round(3).tolist()
+    ([True, True], [1.368, 1.565])
     """
 
     names: tuple
@@ -232,7 +309,34 @@ def _companion_roots(den: np.ndarray) -> np.ndarray:
 
 
 def realize(model: ActuatorModel, names, factors: np.ndarray) -> Realizations:
-    """Plants of eq. (4.6) with ``names`` scaled by ``factors`` (``N x p``)."""
+    """Plants of eq. (4.6) with ``names`` scaled by ``factors`` (``N x p``).
+
+    Parameters
+    ----------
+    model : ActuatorModel
+        Nominal physical model (seed Table 4.1; inch, pound-force, second, mA, psi).
+    names : str or sequence of str
+        Parameters to scale (from :data:`PARAMETER_NAMES`), distinct.
+    factors : array_like
+        ``N x p`` positive scale factors, one column per name (a single row may be 1-D).
+
+    Returns
+    -------
+    Realizations
+        The ``N`` plants as stacked monic coefficients.
+
+    Examples
+    --------
+    The inner-loop gain ``Kp`` of Table 4.1 doubled and tripled: the numerator and the
+    constant denominator term of eq. (4.6) scale with it (both in units of 1e9 here):
+
+    >>> from rths_design.plants import TABLE_4_1
+    >>> r = realize(TABLE_4_1, "Kp", [[1.0], [2.0], [3.0]])
+    >>> (r.num[:, 0] / 1e9).round(3).tolist(), (r.den[:, -1] / 1e9).round(3).tolist()
+    ([4.375, 8.751, 13.126], [4.375, 8.751, 13.126])
+    >>> r.stable().tolist()
+    [True, True, False]
+    """
     names = _names(names)
     factors = np.atleast_2d(np.asarray(factors, dtype=float))
     if factors.shape[1] != len(names):
@@ -247,7 +351,33 @@ def realize(model: ActuatorModel, names, factors: np.ndarray) -> Realizations:
 
 
 def peaks_and_stability(r: Realizations, f_hz, chunk: int = DEFAULT_CHUNK) -> tuple[np.ndarray, np.ndarray]:
-    """Peak magnitude over the grid's range (``inf`` where unstable) and stability, by chunks."""
+    """Peak magnitude over the grid's range (``inf`` where unstable) and stability, by chunks.
+
+    Parameters
+    ----------
+    r : Realizations
+        The set (e.g. from :func:`realize`).
+    f_hz : array_like
+        Frequency grid (Hz); only its range ``[min, max]`` is used (the peak is exact, see
+        :meth:`Realizations.peak`).
+    chunk : int
+        Realizations evaluated at once (bounds the memory).
+
+    Returns
+    -------
+    peaks : ndarray
+        Largest ``|x_m / x_c|`` of each realization over the band, ``inf`` where unstable.
+    stable : ndarray of bool
+        Whether each realization is stable.
+
+    Examples
+    --------
+    >>> from rths_design.plants import TABLE_4_1
+    >>> r = realize(TABLE_4_1, "Kp", [[1.0], [2.0], [3.0]])
+    >>> peaks, stable = peaks_and_stability(r, default_grid())
+    >>> peaks.round(3).tolist(), stable.tolist()
+    ([1.368, 12.948, inf], [True, True, False])
+    """
     f = np.asarray(f_hz, dtype=float)
     peaks = np.empty(len(r))
     stable = np.empty(len(r), dtype=bool)
@@ -283,12 +413,27 @@ class PdcResult:
     msg : ndarray
         Maximum system gain per bound (``inf`` where a realization is unstable).
     unstable : ndarray of bool
+        Whether the set of each bound holds an unstable realization.
     unstable_from : float or None
         First bound whose set holds an unstable realization.
     worst_factors : ndarray
         Scale factors of the worst realization per bound (``len(bounds) x p``).
     nominal_peak : float
+        Peak magnitude of the nominal plant over the grid.
     samples_per_bound : int
+        Monte Carlo samples drawn for each bound (corners not counted).
+
+    Examples
+    --------
+    Obtained from :func:`performance_degradation_curve`; the inner-loop gain ``Kp`` of
+    Table 4.1 (Fig. 4.7):
+
+    >>> from rths_design.plants import TABLE_4_1
+    >>> r = performance_degradation_curve(TABLE_4_1, "Kp", [0.5, 1.0, 2.0], samples=100, seed=0)
+    >>> r.msg.round(3).tolist(), r.unstable_from
+    ([2.878, 12.948, inf], 2.0)
+    >>> round(r.nominal_peak, 3), r.as_dict()["msg"][-1] is None
+    (1.368, True)
     """
 
     names: tuple
@@ -333,6 +478,11 @@ def performance_degradation_curve(model: ActuatorModel, names, bounds, samples: 
         Realizations per work item (bounds memory to ``chunk x len(f)`` complex numbers).
     executor : concurrent.futures.Executor, optional
         Runs the chunks (e.g. a ``ProcessPoolExecutor`` or a dask client's executor).
+
+    Returns
+    -------
+    PdcResult
+        The MSG per bound, where the curve turns unstable, and the worst realizations.
 
     Examples
     --------
@@ -392,6 +542,29 @@ def step_responses(r: Realizations, t) -> np.ndarray:
     """Unit-step responses ``N x len(t)`` of the realizations (exact ZOH of each, stacked).
 
     ``t`` must be uniformly spaced from 0. Unstable realizations grow, as they should.
+
+    Parameters
+    ----------
+    r : Realizations
+        The set (e.g. from :func:`realize`).
+    t : array_like
+        Time (s), uniformly spaced, starting at 0.
+
+    Returns
+    -------
+    ndarray
+        ``N x len(t)`` responses ``x_m`` (in) to a unit step of ``x_c`` (1 in) at ``t = 0``.
+
+    Examples
+    --------
+    Fig. 4.10's kind of plot, for ``k`` of Table 4.1 nominal and scaled by 1.2 (with
+    ``beta_e`` by 0.8):
+
+    >>> from rths_design.plants import TABLE_4_1
+    >>> r = realize(TABLE_4_1, ["k", "beta_e"], [[1.0, 1.0], [1.2, 0.8]])
+    >>> y = step_responses(r, np.arange(0, 0.1, 1 / 1024))
+    >>> y.shape, y[:, 0].tolist(), y[:, -1].round(4).tolist()
+    ((2, 103), [0.0, 0.0], [1.0003, 1.0016])
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 2 or t[0] != 0 or not np.allclose(np.diff(t), t[1] - t[0]):

@@ -37,9 +37,12 @@ class PlantSet:
     Attributes
     ----------
     labels, plants : tuple
+        Names of the members and the members themselves (continuous LTI plants
+        ``x_c -> x_m``, in/in), in the same order.
     design_family : callable or None
         One-parameter family the controller may be designed on (``kp_family``).
     design_range : tuple or None
+        ``(low, high)`` range of the family's parameter (the ``Kp`` ratio) for that choice.
     extra_delay_samples : tuple of int
         Extra loop delays applied to the nominal plant as further scenarios.
     requirements : dict
@@ -47,6 +50,20 @@ class PlantSet:
     constraints : dict
         Keyword arguments of :class:`~rths_design.design.DesignConstraints`.
     description : str
+        Free text from the uncertainty file.
+
+    Examples
+    --------
+    Usually read from an uncertainty file (:func:`rths_design.io.read_uncertainty`) or made by
+    :func:`kp_set`; it can also be written directly:
+
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> s = PlantSet(labels=("nominal",), plants=(G,), requirements={"set": 10.0})
+    >>> s.labels, s.design_family, s.extra_delay_samples
+    (('nominal',), None, ())
+    >>> kp_set(G, points=3).design_range
+    (0.83, 1.17)
     """
 
     labels: tuple
@@ -63,12 +80,31 @@ def kp_set(plant, low: float = 0.83, high: float = 1.17, points: int = 5, *,
            design_point: bool = True) -> PlantSet:
     """The ``Kp`` family at ``points`` ratios from ``low`` to ``high`` (the nominal excluded).
 
+    Parameters
+    ----------
+    plant : LTI
+        Identified plant of the eq. (4.6) form (e.g. eq. (6.17)) at the nominal inner-loop gain.
+    low, high : float
+        Smallest and largest ratio ``Kp / Kp_nominal`` (Table 7.2 spans 0.83-1.17).
+    points : int
+        Ratios evenly spaced from ``low`` to ``high`` (2-200); a ratio of 1 is left out.
+    design_point : bool
+        Let the robust design choose the member it designs on (sets ``design_family`` and
+        ``design_range``).
+
+    Returns
+    -------
+    PlantSet
+        Members labelled ``"Kp x 0.830"``, ... (no requirements or constraints).
+
     Examples
     --------
     >>> import control
     >>> s = kp_set(control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9]))
     >>> s.labels
     ('Kp x 0.830', 'Kp x 0.915', 'Kp x 1.085', 'Kp x 1.170')
+    >>> [round(float(P.dcgain()), 4) for P in s.plants]            # nominal: 0.9168
+    [0.9015, 0.9098, 0.9228, 0.928]
     """
     if not (0 < low < high) or not np.isfinite(high):
         raise ParameterError("kp_ratio", f"needs 0 < low < high, got [{low}, {high}]")
