@@ -53,7 +53,35 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 
 
 def figure_format(path) -> str:
-    """The figure format named by ``path``'s suffix, or an :class:`InputError`."""
+    """The figure format named by ``path``'s suffix, or an :class:`InputError`.
+
+    The command line calls it before any computation, so that a bad ``--plot`` name fails
+    at once.
+
+    Parameters
+    ----------
+    path : str or Path
+        A figure file name.
+
+    Returns
+    -------
+    str
+        ``"png"``, ``"pdf"`` or ``"svg"`` (the suffix in any case).
+
+    Raises
+    ------
+    InputError
+        Another suffix, or none.
+
+    Examples
+    --------
+    >>> figure_format("runs/fig_6_10.PNG")
+    'png'
+    >>> figure_format("fig.jpg")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.InputError: fig.jpg: unsupported figure type '.jpg' (use .png, .pdf, .svg)
+    """
     fmt = Path(path).suffix.lower().lstrip(".")
     if fmt not in FIGURE_FORMATS:
         raise InputError(f"{path}: unsupported figure type {('.' + fmt) if fmt else '(none)'!r} "
@@ -62,7 +90,39 @@ def figure_format(path) -> str:
 
 
 def save_figure(fig, path) -> None:
-    """Write ``fig`` (PNG, PDF or SVG by suffix) through a temporary file (never half-written)."""
+    """Write ``fig`` (PNG, PDF or SVG by suffix) through a temporary file (never half-written).
+
+    The figure is rendered at 110 dpi with a tight bounding box, then closed.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (closed afterwards).
+    path : str or Path
+        Destination; the suffix gives the format (:func:`figure_format`).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputError
+        An unsupported suffix (nothing is drawn or written).
+    FileFormatError
+        The file cannot be written.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> plt = pyplot()
+    >>> fig, ax = plt.subplots(figsize=(2, 2))
+    >>> _ = ax.plot([0, 1], [0, 1])
+    >>> path = os.path.join(tempfile.mkdtemp(), "line.png")
+    >>> save_figure(fig, path)
+    >>> open(path, "rb").read(4), plt.fignum_exists(fig.number)
+    (b'\\x89PNG', False)
+    """
     fmt = figure_format(path)
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=110, bbox_inches="tight")
@@ -80,10 +140,29 @@ def design_figure(design, f_hz=None, title: str = ""):
     Parameters
     ----------
     design : rths_design.synthesis.LoopShapingDesign
+        The design (:func:`rths_design.synthesis.loopshape`).
     f_hz : array_like, optional
         Frequency grid (default 0.1 Hz to the Nyquist frequency).
     title : str
         Prefix of the figure title (e.g. the plant file).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Four axes: loop shape (``G``, ``Gd``, ``G H``, ``T_s``, ``S_s`` in dB; singular values
+        for MIMO), closed-loop magnitude and phase ``x_m / x_d`` (with and without ``Fs``,
+        and sampled; MIMO: every entry and the diagonal phase), and the tracking error
+        magnitude (MIMO: the coupling).
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> from rths_design.synthesis import loopshape
+    >>> fig = design_figure(loopshape(G, fs=256.0), f_hz=np.logspace(-1, 2, 100))
+    >>> len(fig.axes), fig.axes[0].get_title()
+    (4, 'loop shape (seed Fig. 6.9)')
+    >>> pyplot().close(fig)
     """
     fs = design.fs
     f = np.logspace(-1, np.log10(0.999 * fs / 2), 500) if f_hz is None else np.asarray(f_hz, float)
@@ -163,7 +242,50 @@ def design_figure(design, f_hz=None, title: str = ""):
 
 def analysis_figure(result, plant, controller, spec, *, integrator: str = "cr",
                     delay_samples: int = 0, title: str = ""):
-    """Seed Figs. 7.3-7.5 (SDOF) or 8.10-8.11 (two floors) for an :func:`rths.analyze` result."""
+    """Seed Figs. 7.3-7.5 (SDOF) or 8.10-8.11 (two floors) for an :func:`rths.analyze` result.
+
+    Parameters
+    ----------
+    result : rths_design.rths.Analysis
+        What :func:`~rths_design.rths.analyze` returned for these arguments.
+    plant : LTI
+        The plant ``x_c -> x_m`` the analysis used.
+    controller : control.StateSpace
+        The controller it used (its ``dt`` sets the highest frequency drawn, 0.45 ``fs``).
+    spec : rths_design.rths.PartitionSpec
+        The partition file's content (:func:`rths_design.io.read_partition`).
+    integrator : {"cr", "newmark"}
+        Integrator of the sampled loop, as in the analysis.
+    delay_samples : int
+        Extra loop delay (samples), as in the analysis.
+    title : str
+        Prefix of the magnitude titles.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Four axes: ``|x_d / a_g|`` (s^2) of the first three shown partitions (reference,
+        and the RTHS loop by each method analyzed; two floors: one axis per floor), the
+        E_SS sweep of eq. (7.1) (SDOF, continuous analysis), the sampled loop's spectral
+        radius over the sweep, and the maximum allowable delay (SDOF) or the reference
+        modes (two floors) over the sweep. Axes without data are left empty.
+
+    Examples
+    --------
+    >>> import control, pathlib, tempfile
+    >>> from rths_design.io import read_partition
+    >>> from rths_design.rths import analyze
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> K = loopshape(G, fs=256.0).discrete
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t71.toml"
+    >>> _ = p.write_text('[partition]\\nfamily = "table_7_1"\\nshow = [5]\\n')
+    >>> spec = read_partition(p)
+    >>> fig = analysis_figure(analyze(G, K, spec, methods=("sampled",)), G, K, spec)
+    >>> len(fig.axes), fig.axes[0].get_title()
+    (4, 'x_d / a_g (seed Fig. 7.4)')
+    >>> pyplot().close(fig)
+    """
     shown = [(lab, p) for lab, p in spec.shown][:3]
     n = shown[0][1].dofs if shown else 1
     fmax = 0.45 / controller.dt if controller.dt else 100.0
@@ -236,7 +358,34 @@ def analysis_figure(result, plant, controller, spec, *, integrator: str = "cr",
 
 
 def pdc_figure(result, model, f_hz=None):
-    """Seed Fig. 4.7 (the PDC) beside the worst realizations' magnitudes (Figs. 4.4-4.6 style)."""
+    """Seed Fig. 4.7 (the PDC) beside the worst realizations' magnitudes (Figs. 4.4-4.6 style).
+
+    Parameters
+    ----------
+    result : PdcResult
+        From :func:`rths_design.uncertainty.performance_degradation_curve`.
+    model : ActuatorModel
+        The nominal physical model the curve was computed for (Table 4.1).
+    f_hz : array_like, optional
+        Frequency grid of the magnitudes (default 1 to 200 Hz).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two axes: the maximum system gain (in/in) against the normalized bound ``b``
+        (log scale; the nominal peak and the first unstable bound marked), and ``|x_m /
+        x_c|`` of the nominal model and of the worst realization at up to about five bounds.
+
+    Examples
+    --------
+    >>> from rths_design.plants import TABLE_4_1
+    >>> from rths_design.uncertainty import performance_degradation_curve
+    >>> r = performance_degradation_curve(TABLE_4_1, "k", [0.0, 0.5], samples=20, seed=1)
+    >>> fig = pdc_figure(r, TABLE_4_1, f_hz=np.geomspace(1, 200, 100))
+    >>> len(fig.axes), fig.axes[0].get_title()
+    (2, 'Seed Fig. 4.7: performance degradation curve')
+    >>> pyplot().close(fig)
+    """
     f = np.geomspace(1.0, 200.0, 600) if f_hz is None else np.asarray(f_hz, float)
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
@@ -267,7 +416,37 @@ def pdc_figure(result, model, f_hz=None):
 
 
 def identify_figure(frf, fit):
-    """Measured FRF against the fit: magnitude, phase and coherence per entry."""
+    """Measured FRF against the fit: magnitude, phase and coherence per entry.
+
+    Parameters
+    ----------
+    frf : Frf
+        The estimated FRF (:func:`rths_design.identify.estimate_frf` or
+        :func:`~rths_design.identify.frf_from_records`), ``p x m`` entries.
+    fit : FitResult
+        Its rational fit (:func:`rths_design.identify.fit_frf`); the fit band is shaded.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Three rows (magnitude, phase in degrees, coherence against frequency in Hz) and one
+        column per entry of the FRF; the title gives chi-square per degree of freedom and
+        the largest magnitude and phase errors in the band.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.diagnose import Model, predict
+    >>> from rths_design.identify import band_limited_noise, estimate_frf, fit_frf
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 4.0, (0.5, 60.0), 0.05, seed=0)
+    >>> x_m = predict(Model(G), x_c, 256.0) + 1e-5 * np.random.default_rng(0).standard_normal(x_c.size)
+    >>> frf = estimate_frf(x_c, x_m, 256.0)
+    >>> fig = identify_figure(frf, fit_frf(frf, 4, band_hz=(1.0, 50.0)))
+    >>> len(fig.axes), fig.axes[0].get_title()
+    (3, 'G: data vs fit')
+    >>> pyplot().close(fig)
+    """
     p, m = frf.H.shape[:2]
     f = frf.f_hz
     model = fit.response(f)
@@ -299,7 +478,36 @@ def identify_figure(frf, fit):
 
 
 def simulation_figure(result, title: str = ""):
-    """Seed Figs. 7.7 / 8.12 style: reference against RTHS, tracking, and the x_d-x_m plot."""
+    """Seed Figs. 7.7 / 8.12 style: reference against RTHS, tracking, and the x_d-x_m plot.
+
+    Parameters
+    ----------
+    result : RthsResult
+        From :func:`rths_design.simulate.simulate_rths` (its ``frame`` and ``metrics``).
+    title : str
+        Prefix of each row's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One row per degree of freedom: the reference, RTHS ``x_d`` and measured ``x_m``
+        (in) against time (s), titled with E_RTHS and E_T; and ``x_m`` against ``x_d``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.rths import Partition
+    >>> from rths_design.simulate import GroundMotion, simulate_rths
+    >>> from rths_design.synthesis import loopshape
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> t = np.arange(256) / 256
+    >>> gm = GroundMotion(t, 50 * np.sin(2 * np.pi * 2 * t), "2 Hz sine")     # in/s^2, 1 s
+    >>> res = simulate_rths(Partition.table_7_1(5.0), G, loopshape(G, fs=256.0).discrete, gm)
+    >>> fig = simulation_figure(res, title="Table 7.1 at 5 Hz: ")
+    >>> len(fig.axes), fig.axes[0].get_title()
+    (2, 'Table 7.1 at 5 Hz: DOF 1: E_RTHS 12.6%, E_T 4.5%')
+    >>> pyplot().close(fig)
+    """
     df = result.frame
     dofs = [c[3:] for c in df.columns if c.startswith("x_d")]
     plt = pyplot()
@@ -326,7 +534,8 @@ def simulation_figure(result, title: str = ""):
     return fig
 
 
-#: Knobs searched on a log scale (frequencies): plotted on log axes.
+#: Axis label of each knob; the knobs named ``*_hz`` (frequencies, searched on a log scale)
+#: are plotted on log axes.
 _KNOB_UNITS = {"bandwidth_hz": "target loop gain f_b (Hz)", "low_hz": "target low pole (Hz)",
                "high_hz": "target high pole (Hz)", "rolloff_hz": "pre-compensator roll-off (Hz)",
                "filter_cutoff_hz": "feedback filter cutoff (Hz)", "filter_damping": "feedback filter damping",
@@ -335,7 +544,36 @@ _KNOB_UNITS = {"bandwidth_hz": "target loop gain f_b (Hz)", "low_hz": "target lo
 
 def knob_figure(sensitivity: dict, labels, parameter: str):
     """The predicted RTHS limit of each scenario against each knob, the others at the optimum
-    (:func:`rths_design.design.knob_sensitivity`); the chosen value is marked."""
+    (:func:`rths_design.design.knob_sensitivity`); the chosen value is marked.
+
+    Parameters
+    ----------
+    sensitivity : dict
+        ``{knob: {"values": [...], "limits": [[per scenario] per value], "chosen": value}}``
+        as :func:`~rths_design.design.knob_sensitivity` returns it; a limit of None (the
+        design is unstable at the first member, or fails) leaves a gap.
+    labels : sequence of str
+        The scenarios' names, in the order of the limits.
+    parameter : str
+        The partition family's parameter with its unit (``PartitionSpec.parameter``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One axis per knob, up to three per row (unused axes hidden); frequency knobs on a
+        log axis.
+
+    Examples
+    --------
+    A hand-written sensitivity of two knobs for one scenario:
+
+    >>> sens = {"bandwidth_hz": {"values": [30.0, 60.0, 120.0], "limits": [[9.0], [10.5], [None]], "chosen": 60.0},
+    ...         "gamma_factor": {"values": [1.05, 1.1, 1.2], "limits": [[10.4], [10.5], [10.3]], "chosen": 1.1}}
+    >>> fig = knob_figure(sens, ["Table 7.1"], "reference frequency (Hz)")
+    >>> [(ax.get_xlabel(), ax.get_xscale()) for ax in fig.axes]
+    [('target loop gain f_b (Hz)', 'log'), ('gamma / gamma_min', 'linear')]
+    >>> pyplot().close(fig)
+    """
     names = list(sensitivity)
     cols = min(3, len(names))
     rows = -(-len(names) // cols)
@@ -365,7 +603,39 @@ def knob_figure(sensitivity: dict, labels, parameter: str):
 
 def diagnosis_figure(model, diagnosis, records):
     """Measured vs model before and after the diagnosis: time (held-out half of the first
-    record) and FRF magnitude of every record, with the localized band shaded."""
+    record) and FRF magnitude of every record, with the localized band shaded.
+
+    Parameters
+    ----------
+    model : rths_design.diagnose.Model
+        The model as given to :func:`~rths_design.diagnose.diagnose`.
+    diagnosis : rths_design.diagnose.Diagnosis
+        Its result (the fixed model, the gaps, the localized bands).
+    records : sequence of rths_design.diagnose.Measured
+        The records it was diagnosed on.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two axes: ``x_m`` (in) measured, by the model and by the fixed model on the held-out
+        half of the first record; and the measured FRF magnitudes (where coherence exceeds
+        0.5) against the linear parts of both models.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.diagnose import Measured, Model, diagnose, predict
+    >>> from rths_design.identify import band_limited_noise
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)
+    >>> x_m = predict(Model(G), x_c, 256.0) + 1e-4 * np.random.default_rng(1).standard_normal(x_c.size)
+    >>> records = [Measured(x_c, x_m, 256.0, "noisy")]
+    >>> model = Model(G, noise_rms=2e-5)
+    >>> fig = diagnosis_figure(model, diagnose(model, records, candidates=["sensor_noise"]), records)
+    >>> len(fig.axes), fig.axes[0].get_title()
+    (2, 'Diagnosis: noisy')
+    >>> pyplot().close(fig)
+    """
     plt = pyplot()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7))
     r = records[0]

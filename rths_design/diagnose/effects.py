@@ -67,8 +67,35 @@ class Model:
     actuator : ActuatorModel or None
         The physical model behind ``G`` (needed by the specimen effects).
     effects : dict
+        Effect name of :data:`rths_design.plants.EFFECTS` -> tuple of its parameters in the
+        registry's order and units (e.g. ``{"time_delay": (0.004,)}``, s); a scalar is
+        taken as a one-parameter tuple. Checked on construction.
     noise_rms : float or None
         The sensor noise of ``x_m`` the model declares (in), if known.
+
+    Raises
+    ------
+    InputError
+        ``G`` is not a continuous SISO system.
+    ParameterError
+        An unknown effect, a wrong number of parameters, or a physical effect (specimen
+        mass or damping) without an ``actuator``.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> m = Model(G, noise_rms=2e-5)
+    >>> m2 = m.with_effect("unmodeled_mode", (40.0, 0.2, 0.05))        # Hz, zeta_n, zeta_d
+    >>> m.effects, m2.effects, m2.physical
+    ({}, {'unmodeled_mode': (40.0, 0.2, 0.05)}, False)
+    >>> L = m2.linear_plant()
+    >>> len(L.den[0][0]) - 1, round(float(L.dcgain()), 4)             # two more poles; DC gain kept
+    (6, 0.9168)
+    >>> Model(G, effects={"time_delay": (1e-3, 2e-3)})
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.ParameterError: effects: time_delay takes 1 parameter(s) ('tau_s',)
     """
 
     G: control.TransferFunction
@@ -100,6 +127,7 @@ class Model:
         return self.actuator is not None
 
     def with_effect(self, name: str, params) -> "Model":
+        """A new model with effect ``name`` added (or replaced) at ``params``."""
         return Model(self.G, self.actuator, {**self.effects, name: tuple(params)}, self.noise_rms)
 
     def linear_plant(self) -> control.TransferFunction:
@@ -186,7 +214,53 @@ def _linear_response(G: control.TransferFunction, x_c: np.ndarray, fs: float, ta
 
 
 def predict(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
-    """The model's ``x_m`` for the command ``x_c`` at ``fs`` (from rest, command held per sample)."""
+    """The model's ``x_m`` for the command ``x_c`` at ``fs`` (from rest, command held per sample).
+
+    The effects act in the order of the module docstring: specimen changes and linear
+    factors (:meth:`Model.linear_plant`), the delay (exact for any fraction of a tick), then
+    the nonlinear ones stepped at the record rate. ``sensor_noise`` does not change it.
+
+    Parameters
+    ----------
+    model : Model
+        The plant and its effects.
+    x_c : array_like
+        Command (in), one sample per tick, held between samples.
+    fs : float
+        Sample rate (Hz).
+
+    Returns
+    -------
+    ndarray
+        The predicted ``x_m`` (in) at the same samples; ``x_m[k]`` responds to commands
+        before sample ``k`` (a strictly proper plant).
+
+    Raises
+    ------
+    InputError
+        The plant is not strictly proper, the model diverges on this command, or the
+        physical friction / flow forms are combined with effects they cannot carry.
+
+    Examples
+    --------
+    Step response of eq. (6.17) at 1024 Hz, and the same with a delay of two samples:
+
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])
+    >>> x_c = np.ones(256)
+    >>> y = predict(Model(G), x_c, 1024.0)
+    >>> float(y[0]), round(float(y[-1]), 4)                 # from rest to the DC gain
+    (0.0, 0.9168)
+    >>> y2 = predict(Model(G, effects={"time_delay": (2 / 1024,)}), x_c, 1024.0)
+    >>> bool(np.allclose(y2[2:], y[:-2]))
+    True
+
+    A deadband of 0.01 in in the servo error: a 0.1 in step acts as 0.09 in (0.9168 x 0.09 = 0.0825 in):
+
+    >>> y3 = predict(Model(G, effects={"deadband": (0.01,)}), 0.1 * x_c, 1024.0)
+    >>> round(float(y3[-1]), 4), round(0.1 * float(G.dcgain()), 4)
+    (0.0825, 0.0917)
+    """
     x_c = np.asarray(x_c, dtype=float)
     e = model.effects
     G = model.linear_plant()

@@ -68,7 +68,34 @@ UNEXPLAINED_SHARE = 0.05
 
 @dataclass(frozen=True)
 class Measured:
-    """One record: command, measured displacement (in), rate (Hz), and a label."""
+    """One record: command, measured displacement (in), rate (Hz), and a label.
+
+    Parameters
+    ----------
+    x_c, x_m : array_like
+        Command and measured displacement (in), 1-D, of equal length, at least 64 samples,
+        finite; the command must not be constant.
+    fs : float
+        Sample rate (Hz).
+    label : str
+        Name used in the messages and the diagnosis (``where["amplitude"]``).
+
+    Raises
+    ------
+    InputError
+        The arrays do not meet the conditions above.
+
+    Examples
+    --------
+    >>> t = np.arange(256) / 256
+    >>> r = Measured(0.05 * np.sin(2 * np.pi * 4 * t), 0.049 * np.sin(2 * np.pi * 4 * t - 0.1), 256.0, "4 Hz")
+    >>> r.x_c.size, r.fs, r.label
+    (256, 256.0, '4 Hz')
+    >>> Measured(np.ones(256), np.ones(256), 256.0, "dc")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.InputError: record 'dc': the command is constant
+    """
 
     x_c: np.ndarray
     x_m: np.ndarray
@@ -122,7 +149,43 @@ class Measured:
 
 @dataclass(frozen=True)
 class Candidate:
-    """A fitted candidate: parameters, held-out evidence and what it explains."""
+    """A fitted candidate: parameters, held-out evidence and what it explains.
+
+    Attributes
+    ----------
+    effect : str
+        Name of the effect (:data:`rths_design.plants.EFFECTS`).
+    params : tuple of float
+        Least-squares parameters on the fitting halves, in the registry's order and units.
+    ci : tuple of (float, float)
+        95% interval of each parameter (effective sample size of the colored residual).
+    dll : float
+        Held-out evidence ``dLL = (N_eff / 2) ln(SSR_0 / SSR_1)``.
+    threshold : float
+        Half the chi-square quantile it must exceed (Bonferroni over the candidates of the
+        round; infinite for a ``sensor_noise`` whose residual is not white noise).
+    explained : float
+        Share of the excess held-out residual (above the noise floor) it removes.
+    gap_after : float
+        Held-out gap (percent, :func:`gap_percent`) with it added; NaN for ``sensor_noise``.
+    significant : bool
+        ``dll > threshold`` (a property).
+
+    Examples
+    --------
+    The ranking of a :class:`Diagnosis` holds them, best first:
+
+    >>> import control
+    >>> from rths_design.identify import band_limited_noise
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)
+    >>> x_m = predict(Model(G), x_c, 256.0) + 1e-4 * np.random.default_rng(1).standard_normal(x_c.size)
+    >>> records = [Measured(x_c, x_m, 256.0, "noisy")]     # the sensor is 5 times noisier than declared
+    >>> d = diagnose(Model(G, noise_rms=2e-5), records, candidates=["sensor_noise"])
+    >>> c = d.ranking[0]
+    >>> c.effect, round(c.params[0] * 1e6, 1), bool(c.significant)         # sigma in micro-inches
+    ('sensor_noise', 92.1, True)
+    """
 
     effect: str
     params: tuple
@@ -139,7 +202,50 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Diagnosis:
-    """Result of :func:`diagnose` (``as_dict`` is the JSON of interfaces.md section 4)."""
+    """Result of :func:`diagnose` (``as_dict`` is the JSON of interfaces.md section 4).
+
+    Attributes
+    ----------
+    effect : str
+        The verdict: the first effect named, ``"none"`` or ``"unexplained"``.
+    effects : tuple of dict
+        Every effect named, in turn (``effect``, ``parameters``, ``ci95``, ``evidence``,
+        ``threshold``, ``explained``), then ``{"effect": "unexplained"}`` if so.
+    parameters : dict
+        The first effect's parameters (``{name: value}``, the registry's units).
+    ranking : tuple of Candidate
+        The first round's candidates, by ``dll - threshold``, best first.
+    gap_before, gap_after : float
+        Held-out gap (percent NRMS of ``x_m``) of the given and of the fixed model.
+    where : dict
+        :func:`localize` of the given model.
+    model : Model
+        The fixed model (the effects found, refitted together).
+    noise_rms : float
+        The noise floor (in): declared, or estimated from the residual between 0.3 and 0.45 ``fs``.
+    noise_declared : bool
+        Whether ``noise_rms`` was declared by the model.
+    rounds : tuple of tuple of Candidate
+        The ranking of every round.
+    residual_rms : float
+        RMS (in) of the fixed model's held-out residual.
+
+    Examples
+    --------
+    A record whose sensor is noisier than the model declares (a cheap case: no fit needed):
+
+    >>> import control
+    >>> from rths_design.identify import band_limited_noise
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)
+    >>> x_m = predict(Model(G), x_c, 256.0) + 1e-4 * np.random.default_rng(1).standard_normal(x_c.size)
+    >>> records = [Measured(x_c, x_m, 256.0, "noisy")]     # the sensor is 5 times noisier than declared
+    >>> d = diagnose(Model(G, noise_rms=2e-5), records, candidates=["sensor_noise"])
+    >>> d.effect, round(d.parameters["sigma_in"] * 1e6, 1), d.noise_declared
+    ('sensor_noise', 92.1, True)
+    >>> round(d.gap_before, 3), list(d.model.effects), [c.effect for c in d.ranking]
+    (0.313, ['sensor_noise'], ['sensor_noise'])
+    """
 
     effect: str
     effects: tuple
@@ -201,6 +307,7 @@ class Diagnosis:
         return lines
 
     def as_dict(self) -> dict:
+        """The JSON record of interfaces.md section 4 (``diagnose --json``); non-finite scores are None."""
         return {"effect": self.effect, "parameters": self.parameters,
                 "ranking": [{"effect": c.effect, "score": _finite(c.dll - c.threshold)} for c in self.ranking],
                 "gap_before": self.gap_before, "gap_after": self.gap_after, "where": self.where,
@@ -214,7 +321,38 @@ def _finite(x):
 
 
 def gap_percent(model: Model, records, part: str = "held_out") -> float:
-    """Normalized RMS error (percent) of the model's ``x_m`` on every record's held-out half."""
+    """Normalized RMS error (percent) of the model's ``x_m`` on every record's held-out half.
+
+    ``100 sqrt(sum e^2 / sum x_m^2)`` over the second halves of all the records together,
+    ``e`` the measured minus the predicted ``x_m``.
+
+    Parameters
+    ----------
+    model : Model
+    records : sequence of Measured
+    part : {"held_out", "fit"}
+        The second halves (default), or ``"fit"`` for the first halves (any other value
+        means the second halves).
+
+    Returns
+    -------
+    float
+        The gap, percent.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.identify import band_limited_noise
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)   # 1 s at 256 Hz, 0.05 in RMS
+    >>> rig = Model(G, effects={"time_delay": (4e-3,)})                 # the "test": 4 ms late
+    >>> x_m = predict(rig, x_c, 256.0) + 2e-5 * np.random.default_rng(0).standard_normal(x_c.size)
+    >>> records = [Measured(x_c, x_m, 256.0, "wn 0.05 in")]
+    >>> round(gap_percent(Model(G), records), 2), round(gap_percent(rig, records), 3)
+    (35.73, 0.071)
+    >>> round(gap_percent(Model(G), records, "fit"), 2)
+    37.45
+    """
     num = den = 0.0
     for r in records:
         e = r.x_m - predict(model, r.x_c, r.fs)
@@ -391,7 +529,37 @@ def _refit(model: Model, found: list, records, fit_idx):
 
 
 def localize(model: Model, records) -> dict:
-    """Where the model and the records disagree (module docstring, step 2)."""
+    """Where the model and the records disagree (module docstring, step 2).
+
+    Parameters
+    ----------
+    model : Model
+    records : sequence of Measured
+
+    Returns
+    -------
+    dict
+        ``band_hz``: per record, ``[low, high]`` (Hz) of the bins where the measured FRF is
+        more than 3 standard errors from the model's linear part (coherence above 0.5), or
+        None; ``amplitude``: per record, its label, command RMS (in) and gap (percent, whole
+        record); ``residual_vs_velocity_sign`` and ``residual_vs_x_m_cubed``: correlations of
+        the residual; ``whiteness_p``: Ljung-Box p-value (20 lags) of the residual;
+        ``max_input_residual_correlation``: the largest normalized cross-correlation of
+        residual and command.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.identify import band_limited_noise
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)   # 1 s at 256 Hz, 0.05 in RMS
+    >>> rig = Model(G, effects={"time_delay": (4e-3,)})                 # the "test": 4 ms late
+    >>> x_m = predict(rig, x_c, 256.0) + 2e-5 * np.random.default_rng(0).standard_normal(x_c.size)
+    >>> records = [Measured(x_c, x_m, 256.0, "wn 0.05 in")]
+    >>> w = localize(Model(G), records)
+    >>> w["band_hz"], round(w["amplitude"][0]["gap_pct"], 1), round(w["max_input_residual_correlation"], 2)
+    ([[8.0, 36.0]], 36.9, 0.8)
+    """
     out = {}
     bands, amps = [], []
     for r in records:
@@ -443,6 +611,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     Parameters
     ----------
     model : Model
+        The plant model to check (its ``noise_rms``, if declared, is the noise floor).
     records : sequence of Measured
         Ideally white-noise and chirp tests at two or more amplitudes.
     alpha : float
@@ -450,12 +619,39 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     min_explained : float
         Fraction of the excess held-out residual a named effect must explain.
     max_effects : int
+        Most rounds of the search (effects named in turn).
     candidates : sequence of str, optional
-        Restrict the library (default: every effect the model can take).
+        Restrict the library (default: every effect the model can take; the physical ones
+        only with an ``actuator``).
 
     Returns
     -------
     Diagnosis
+
+    Raises
+    ------
+    InputError
+        No records.
+    ParameterError
+        ``alpha`` outside (0, 0.5) or an unknown candidate.
+
+    Examples
+    --------
+    Records of a loop 4 ms later than its model; the search, restricted to the delay so
+    that the example is quick, names it and recovers it:
+
+    >>> import control
+    >>> from rths_design.identify import band_limited_noise
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)   # 1 s at 256 Hz, 0.05 in RMS
+    >>> rig = Model(G, effects={"time_delay": (4e-3,)})                 # the "test": 4 ms late
+    >>> x_m = predict(rig, x_c, 256.0) + 2e-5 * np.random.default_rng(0).standard_normal(x_c.size)
+    >>> records = [Measured(x_c, x_m, 256.0, "wn 0.05 in")]
+    >>> d = diagnose(Model(G, noise_rms=2e-5), records, candidates=["time_delay"])
+    >>> d.effect, round(d.parameters["tau_s"] * 1e3, 3)
+    ('time_delay', 4.0)
+    >>> round(d.gap_before, 2), round(d.gap_after, 3)                   # percent
+    (35.73, 0.071)
     """
     records = list(records)
     if not records:

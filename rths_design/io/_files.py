@@ -17,7 +17,37 @@ MAX_FILE_BYTES = 64 * 1024 * 1024
 
 
 def read_bytes(path) -> bytes:
-    """Read a whole file, turning OS errors into a :class:`FileFormatError`."""
+    """Read a whole file, turning OS errors into a :class:`FileFormatError`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file; at most :data:`MAX_FILE_BYTES` (64 MiB).
+
+    Returns
+    -------
+    bytes
+        Its content.
+
+    Raises
+    ------
+    FileFormatError
+        The path is a directory, the file is too large, or it cannot be read
+        (the message names the file and the OS reason).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> p = os.path.join(d, "r.csv")
+    >>> _ = open(p, "w").write("t,x_c,x_m\\n")
+    >>> read_bytes(p)
+    b't,x_c,x_m\\n'
+    >>> read_bytes(d)
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: ...: is a directory, not a file
+    """
     p = Path(path)
     try:
         size = p.stat().st_size
@@ -33,6 +63,34 @@ def read_bytes(path) -> bytes:
 
 
 def decode(path, data: bytes) -> str:
+    """UTF-8 text of ``data`` read from ``path``, a leading byte-order mark dropped.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file the bytes came from (named in the error).
+    data : bytes
+        The content, e.g. from :func:`read_bytes`.
+
+    Returns
+    -------
+    str
+        The text, without a UTF-8 byte-order mark (spreadsheets write one).
+
+    Raises
+    ------
+    FileFormatError
+        The bytes are not UTF-8 (the message gives the first bad byte and its offset).
+
+    Examples
+    --------
+    >>> decode("r.csv", b"\\xef\\xbb\\xbft,x_c")
+    't,x_c'
+    >>> decode("r.csv", b"t,\\xb5m")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: r.csv: is not UTF-8 text (byte 0xb5 at offset 2)
+    """
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -59,7 +117,41 @@ def _reject_constant(path):
 
 
 def read_document(path, suffix: str | None = None) -> dict:
-    """Parse a TOML or JSON file into a dict (JSON: duplicates and NaN/Infinity rejected)."""
+    """Parse a TOML or JSON file into a dict (JSON: duplicates and NaN/Infinity rejected).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    suffix : {".toml", ".json"}, optional
+        The format; default the file's own suffix (any case).
+
+    Returns
+    -------
+    dict
+        The parsed document, not yet validated (the readers of ``rths_design.io`` do that).
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is not UTF-8, not valid TOML/JSON, nested too deeply, has a
+        duplicate JSON key or a non-finite JSON number, is not a JSON object at the top level,
+        or has another suffix.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> p = os.path.join(d, "k.json")
+    >>> _ = open(p, "w").write('{"fs": 1024, "kind": "none"}')
+    >>> read_document(p)
+    {'fs': 1024, 'kind': 'none'}
+    >>> _ = open(p, "w").write('{"fs": 1024, "fs": 512}')
+    >>> read_document(p)
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: ...k.json: [fs] is given twice
+    """
     suffix = (suffix or Path(path).suffix).lower()
     text = decode(path, read_bytes(path))
     if suffix == ".toml":
@@ -137,7 +229,35 @@ def atomic_write(path, data: bytes | str) -> None:
 
 
 def json_dumps(doc: dict) -> str:
-    """JSON text with finite numbers only, two-space indented, newline-terminated."""
+    """JSON text with finite numbers only, two-space indented, newline-terminated.
+
+    Parameters
+    ----------
+    doc : dict
+        JSON-serializable.
+
+    Returns
+    -------
+    str
+        The text that :func:`write_json` writes.
+
+    Raises
+    ------
+    ValueError
+        ``doc`` holds NaN or an infinity.
+
+    Examples
+    --------
+    >>> print(json_dumps({"fs": 1024.0, "kind": "none"}), end="")
+    {
+      "fs": 1024.0,
+      "kind": "none"
+    }
+    >>> json_dumps({"gamma": float("nan")})
+    Traceback (most recent call last):
+    ...
+    ValueError: Out of range float values are not JSON compliant...
+    """
     return json.dumps(doc, indent=2, allow_nan=False) + "\n"
 
 

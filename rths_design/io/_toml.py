@@ -34,7 +34,46 @@ def _key(k: str) -> str:
 
 
 def dumps(doc: dict, header: str | None = None) -> str:
-    """TOML text for ``doc``; ``header`` lines are written as ``#`` comments."""
+    """TOML text for ``doc``; ``header`` lines are written as ``#`` comments.
+
+    Parameters
+    ----------
+    doc : dict
+        Keys to booleans, integers, finite floats, strings, lists of these (nested lists
+        too) or sub-tables (dicts, written as ``[a.b]`` sections). Floats keep ``repr``
+        precision, so reading the text back with ``tomllib`` gives the same numbers.
+    header : str, optional
+        Comment lines written first (one ``#`` line per line of the text).
+
+    Returns
+    -------
+    str
+        The TOML text, newline-terminated.
+
+    Raises
+    ------
+    ValueError
+        A non-finite number, or a string holding control characters (other than tab).
+    TypeError
+        A value of another type.
+
+    Examples
+    --------
+    >>> doc = {"plant": {"num": [4.52e9], "den": [1.0, 577.0, 2.68e5, 6.28e7, 4.93e9]},
+    ...        "effects": {"time_delay": {"tau_s": 0.004}}}
+    >>> print(dumps(doc, header="written by rths-design"), end="")
+    # written by rths-design
+    <BLANKLINE>
+    [plant]
+    num = [4520000000.0]
+    den = [1.0, 577.0, 268000.0, 62800000.0, 4930000000.0]
+    <BLANKLINE>
+    [effects.time_delay]
+    tau_s = 0.004
+    >>> import tomllib
+    >>> tomllib.loads(dumps(doc)) == doc
+    True
+    """
     lines: list[str] = []
     if header:
         lines += [f"# {line}".rstrip() for line in header.splitlines()]

@@ -17,6 +17,19 @@ _NAME_OK = re.compile(r"^[^\x00-\x1f\x7f.]{1,200}$")  # python-control forbids "
 def entry_key(r: int, c: int, p: int, m: int) -> str:
     """File key of MIMO entry (r, c), 0-based, of a p x m system: ``G12``, or ``G10_2`` above 9.
 
+    Parameters
+    ----------
+    r, c : int
+        Row (output) and column (input) of the entry, counted from 0.
+    p, m : int
+        Outputs and inputs of the system; with 10 or more of either, every key of the
+        system takes the ``G<row>_<col>`` form.
+
+    Returns
+    -------
+    str
+        The key of docs/interfaces.md section 1, indices counted from 1.
+
     Examples
     --------
     >>> entry_key(0, 1, 2, 2), entry_key(9, 1, 10, 2)
@@ -26,20 +39,47 @@ def entry_key(r: int, c: int, p: int, m: int) -> str:
 
 
 class Validator:
-    """Validates parsed file data once, where it enters; every error names file and key."""
+    """Validates parsed file data once, where it enters; every error names file and key.
+
+    Each method checks one value of a parsed document (``key`` is its dotted key, e.g.
+    ``"plant.den"``) and returns it converted (floats, float arrays), or raises the
+    :class:`~rths_design.exceptions.FileFormatError` naming the file, the key and the reason.
+
+    Parameters
+    ----------
+    path : str
+        The file being read (named in every error).
+
+    Examples
+    --------
+    >>> v = Validator("plant.toml")
+    >>> v.vector([1, 577.0], "plant.den").tolist()
+    [1.0, 577.0]
+    >>> v.number(True, "plant.den[0]")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: plant.toml: [plant.den[0]] must be a number, not a boolean
+    >>> A, B, C, D = v.state_space(v.matrix([], "plant.A"), v.matrix([], "plant.B"),
+    ...                            v.matrix([], "plant.C"), v.matrix([[2.0]], "plant.D"))
+    >>> B.shape, C.shape                          # a static gain: no states
+    ((0, 1), (1, 0))
+    """
 
     def __init__(self, path: str):
         self.path = path
 
     def fail(self, key, reason) -> FileFormatError:
+        """The error (to be raised) for ``key``, or for the whole file when ``key`` is None."""
         return FileFormatError(self.path, key, reason)
 
     def table(self, value, key) -> dict:
+        """``value`` if it is a table (dict)."""
         if not isinstance(value, dict):
             raise self.fail(key, f"must be a table, not {_kind(value)}")
         return value
 
     def number(self, value, key) -> float:
+        """``value`` as a finite float (booleans are not numbers)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.fail(key, f"must be a number, not {_kind(value)}")
         try:
@@ -51,6 +91,7 @@ class Validator:
         return x
 
     def vector(self, value, key) -> np.ndarray:
+        """A non-empty list of numbers as a float array."""
         if not isinstance(value, list):
             raise self.fail(key, f"must be a list of numbers, not {_kind(value)}")
         if not value:
@@ -58,6 +99,7 @@ class Validator:
         return np.array([self.number(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float)
 
     def matrix(self, value, key) -> np.ndarray:
+        """A list of equally long rows of numbers as a 2-D float array (``[]`` gives 0 x 0)."""
         if not isinstance(value, list):
             raise self.fail(key, f"must be a list of rows, not {_kind(value)}")
         if not value:
@@ -73,6 +115,7 @@ class Validator:
         return np.array(rows, dtype=float)
 
     def names(self, value, key) -> list[str]:
+        """A non-empty list of distinct signal names (1-200 characters, no ``.``, no control characters)."""
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a non-empty list of signal names")
         out = []
@@ -86,6 +129,7 @@ class Validator:
         return out
 
     def text(self, value, key) -> str:
+        """``value`` if it is a string."""
         if not isinstance(value, str):
             raise self.fail(key, f"must be a string, not {_kind(value)}")
         return value

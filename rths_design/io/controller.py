@@ -45,8 +45,22 @@ class ControllerFile:
     fs : float
         Sample rate (Hz).
     design : dict
-        Design figures (``gamma``, ``epsilon_max``, ...), JSON values.
+        Design figures (``gamma``, ``epsilon_max``, ...), JSON values (empty for a ``.mat``
+        file, which does not store them).
     description : str or None
+        Free text of the file.
+
+    Examples
+    --------
+    :func:`read_controller` returns one:
+
+    >>> import control, os, tempfile
+    >>> K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    >>> path = os.path.join(tempfile.mkdtemp(), "k.json")
+    >>> save_controller(path, K, kind="inverse", fs=1024, design={"gamma": 2.0})
+    >>> f = read_controller(path)
+    >>> f.kind, f.fs, f.design, f.system.nstates
+    ('inverse', 1024.0, {'gamma': 2.0}, 1)
     """
 
     system: control.StateSpace
@@ -111,10 +125,33 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
 def read_controller(path) -> ControllerFile:
     """Read a controller file (``.json`` or ``.mat``) with its design record.
 
+    Parameters
+    ----------
+    path : str or Path
+        A ``.json`` or ``.mat`` controller file (docs/interfaces.md section 2).
+
+    Returns
+    -------
+    ControllerFile
+        The discrete-time system (``dt = 1/fs``, the file's signal names, ``name`` the kind),
+        its kind, rate (Hz), design record and description.
+
     Raises
     ------
     FileFormatError
         Anything that does not follow docs/interfaces.md section 2.
+
+    Examples
+    --------
+    >>> import control, os, tempfile
+    >>> K = control.ss([], [], [], [[2.0, 0.0, -2.0, 0.0], [0.0, 2.0, 0.0, -2.0]], 1 / 512)
+    >>> path = os.path.join(tempfile.mkdtemp(), "k2.json")
+    >>> save_controller(path, K, kind="none", fs=512, description="two actuators, gain 2")
+    >>> f = read_controller(path)
+    >>> list(f.system.input_labels), list(f.system.output_labels)
+    (['x_d1', 'x_d2', 'x_m1', 'x_m2'], ['x_c1', 'x_c2'])
+    >>> f.system.dt, f.description
+    (0.001953125, 'two actuators, gain 2')
     """
     suffix = Path(path).suffix.lower()
     if suffix == ".json":
@@ -131,6 +168,31 @@ def load_controller(path) -> control.StateSpace:
 
     The system has ``dt = 1/fs`` and the file's signal names; its ``name`` is
     the controller kind. Use :func:`read_controller` for the design record.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.json`` or ``.mat`` controller file.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``[x_d; x_m]``, outputs ``x_c``.
+
+    Raises
+    ------
+    FileFormatError
+        Anything that does not follow docs/interfaces.md section 2.
+
+    Examples
+    --------
+    >>> import control, os, tempfile
+    >>> K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    >>> path = os.path.join(tempfile.mkdtemp(), "k.mat")
+    >>> save_controller(path, K, kind="inverse", fs=1024)
+    >>> Kf = load_controller(path)
+    >>> Kf.name, Kf.dt, Kf.A.tolist()
+    ('inverse', 0.0009765625, [[0.5]])
     """
     return read_controller(path).system
 
@@ -178,8 +240,21 @@ def save_controller(path, K: control.StateSpace, *, kind: str, fs: float, design
     fs : float
         Sample rate (Hz).
     design : dict, optional
-        Design figures to record (JSON-serializable, finite numbers).
+        Design figures to record (JSON-serializable, finite numbers); a ``.mat`` file does not
+        store them (docs/interfaces.md section 2a), nor the description.
     description : str, optional
+        Free text kept in the file.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputError
+        ``K`` is not a discrete ``StateSpace`` at ``dt = 1/fs`` with twice as many inputs as
+        outputs, a matrix is not finite, ``kind`` is empty, the design record is not JSON, or
+        the suffix is neither ``.json`` nor ``.mat``.
 
     Examples
     --------

@@ -73,7 +73,28 @@ _NAMES = {"s": (np.array([1.0, 0.0]), np.ones(1)),
 
 
 class ExpressionError(InputError):
-    """A malformed expression; ``position`` is the 0-based character offset."""
+    """A malformed expression; ``position`` is the 0-based character offset.
+
+    An :class:`~rths_design.exceptions.InputError` (so also a ``ValueError``); the message
+    gives the position counted from 1. The system-file readers turn it into a
+    :class:`~rths_design.exceptions.FileFormatError` naming the ``expr`` key.
+
+    Parameters
+    ----------
+    reason : str
+        What is wrong.
+    position : int or None
+        0-based offset of the offending character in the text, None when the problem
+        concerns the whole expression.
+
+    Examples
+    --------
+    >>> try:
+    ...     parse_rational("1/(s+1")
+    ... except ExpressionError as exc:
+    ...     print(exc.reason, exc.position, "|", exc)
+    missing ')' 6 | missing ')' at character 7
+    """
 
     def __init__(self, reason: str, position: int | None = None):
         self.reason = reason
@@ -272,10 +293,11 @@ def parse_rational(text: str) -> tuple[np.ndarray, np.ndarray]:
     >>> num, den = parse_rational("(s + 2)/s")
     >>> num.tolist(), den.tolist()
     ([1.0, 2.0], [1.0, 0.0])
-    >>> parse_rational("1/2s")
-    Traceback (most recent call last):
-    ...
-    rths_design.io.expression.ExpressionError: ambiguous implicit product after '/': write a/(b c) or (a/b) c at character 2
+    >>> try:
+    ...     parse_rational("1/2s")
+    ... except ExpressionError as exc:
+    ...     print(exc)
+    ambiguous implicit product after '/': write a/(b c) or (a/b) c at character 2
     """
     if not isinstance(text, str):
         raise ExpressionError(f"expression must be a string, not {type(text).__name__}")

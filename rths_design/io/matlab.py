@@ -26,7 +26,33 @@ __all__ = ["read_mat_document", "write_mat_document", "read_mat_variables"]
 
 
 def read_mat_variables(path) -> dict:
-    """All variables of a ``.mat`` file (header entries dropped)."""
+    """All variables of a ``.mat`` file (header entries dropped).
+
+    Parameters
+    ----------
+    path : str or Path
+        A MATLAB v4-v7 file (not v7.3, which is HDF5).
+
+    Returns
+    -------
+    dict
+        Variable name -> array as ``scipy.io.loadmat`` gives it (not squeezed: a row vector
+        is ``1 x n``, a cell array an object array).
+
+    Raises
+    ------
+    FileFormatError
+        The file cannot be read, is a v7.3 (HDF5) file, or is not a MATLAB file.
+
+    Examples
+    --------
+    >>> import os, tempfile, scipy.io
+    >>> path = os.path.join(tempfile.mkdtemp(), "ws.mat")
+    >>> scipy.io.savemat(path, {"num": [4.52e9], "den": [1, 577, 2.68e5, 6.28e7, 4.93e9], "fs": 1024.0})
+    >>> v = read_mat_variables(path)
+    >>> sorted(v), v["den"].shape
+    (['den', 'fs', 'num'], (1, 5))
+    """
     data = read_bytes(path)
     if data[:128].find(b"MATLAB 7.3") >= 0 or data[:8] == b"\x89HDF\r\n\x1a\n":
         raise FileFormatError(str(path), None,
@@ -60,7 +86,35 @@ def _numeric(path, name, value, *, matrix=False):
 
 
 def read_mat_document(path) -> dict:
-    """Turn the variables of a ``.mat`` file into a system document (see module doc)."""
+    """Turn the variables of a ``.mat`` file into a system document (see module doc).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.mat`` file holding ``num`` and ``den`` (row vectors, or cell arrays for MIMO)
+        or ``A``, ``B``, ``C``, ``D``; other variables are ignored.
+
+    Returns
+    -------
+    dict
+        ``{"plant": {...}}`` with the keys of a TOML system file (``num``/``den``,
+        ``G<row><col>`` entries or ``A``..``D``) as lists of floats, for
+        :func:`~rths_design.io.parse_system_document` to validate.
+
+    Raises
+    ------
+    FileFormatError
+        Both forms or neither, a missing variable, a non-numeric, complex or wrongly
+        shaped one, or num and den cell arrays of different sizes.
+
+    Examples
+    --------
+    >>> import os, tempfile, scipy.io
+    >>> path = os.path.join(tempfile.mkdtemp(), "ws.mat")
+    >>> scipy.io.savemat(path, {"A": [[-1.0]], "B": [[1.0]], "C": [[2.0]], "D": [[0.0]], "fs": 1024.0})
+    >>> read_mat_document(path)
+    {'plant': {'A': [[-1.0]], 'B': [[1.0]], 'C': [[2.0]], 'D': [[0.0]]}}
+    """
     v = read_mat_variables(path)
     tf_form = "num" in v or "den" in v
     ss_form = any(k in v for k in "ABCD")
@@ -98,7 +152,36 @@ def read_mat_document(path) -> dict:
 
 
 def write_mat_document(path, doc: dict) -> None:
-    """Write the ``[plant]`` of a system document as MATLAB variables."""
+    """Write the ``[plant]`` of a system document as MATLAB variables.
+
+    Only the plant is written: a ``[target]``, the text keys and the signal names of the
+    document are not stored in ``.mat`` files (docs/interfaces.md section 1a).
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination, written atomically (MATLAB v5 format, uncompressed).
+    doc : dict
+        A system document as :func:`~rths_design.io.system_document` builds it.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputError
+        The document holds no ``[plant]`` (e.g. a physical ``[actuator]`` model or only a
+        ``[target]``).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "g.mat")
+    >>> write_mat_document(path, {"plant": {"num": [4.52e9], "den": [1.0, 577.0, 2.68e5, 6.28e7, 4.93e9]}})
+    >>> read_mat_document(path)["plant"]["den"]
+    [1.0, 577.0, 268000.0, 62800000.0, 4930000000.0]
+    """
     plant = doc.get("plant")
     if plant is None:
         raise InputError(f"{path}: only a [plant] can be written to a .mat file")

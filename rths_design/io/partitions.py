@@ -99,6 +99,26 @@ def _build(v: Validator, key: str, fn):
 def read_partition(path) -> PartitionSpec:
     """Read and validate a partition file (errors name the file and the key).
 
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml`` or ``.json`` partition file (docs/interfaces.md section 6a).
+
+    Returns
+    -------
+    PartitionSpec
+        The family, the swept parameter (with its unit), ``member`` (value -> Partition;
+        None for an explicit partition), the ``sweep`` values and the ``shown`` partitions
+        as ``(label, Partition)`` pairs. Every member of the sweep has been built once, so
+        a bad value fails here.
+
+    Raises
+    ------
+    FileFormatError
+        An unknown or missing key, a wrong type, a sweep of more than
+        :data:`MAX_SWEEP_POINTS` values or one that does not move toward its stop, or a
+        partition that cannot be built (the message names the key).
+
     Examples
     --------
     >>> import pathlib, tempfile
@@ -107,6 +127,16 @@ def read_partition(path) -> PartitionSpec:
     >>> spec = read_partition(p)
     >>> spec.sweep.tolist(), [label for label, _ in spec.shown]
     ([1.0, 2.0, 3.0], ['Table 7.1 at 1 Hz', 'Table 7.1 at 5 Hz', 'Table 7.1 at 8 Hz'])
+
+    An explicit SDOF partition (lb-s^2/in, lb-s/in, lb/in), the specimen of Table 7.1:
+
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "sdof.toml"
+    >>> _ = p.write_text('[partition]\\nfamily = "explicit"\\n'
+    ...                  '[partition.numerical]\\nM = 0.5\\nC = 1.0\\nK = 100.0\\n'
+    ...                  '[partition.experimental]\\nM = 0.0855\\nC = 5.42\\nK = 8600.0\\n')
+    >>> spec = read_partition(p)
+    >>> spec.member is None, [round(f, 2) for f in spec.shown[0][1].frequencies_hz]
+    (True, [19.4])
     """
     path = str(path)
     doc = read_document(path)

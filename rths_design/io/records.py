@@ -29,6 +29,26 @@ _JITTER = 1e-6
 def read_record(path) -> Record:
     """Read and validate a CSV record.
 
+    Parameters
+    ----------
+    path : str or Path
+        A CSV file of docs/interfaces.md section 3: a header row with ``t`` (s) and
+        ``x_c``, ``x_m`` (in; or ``x_c1..x_cn``, ``x_m1..x_mn``), optional ``f_m`` (lbf) and
+        any other columns, then at least :data:`MIN_ROWS` rows.
+
+    Returns
+    -------
+    Record
+        ``t`` made exactly uniform (the jitter of up to 1e-6 of the step is removed) and every
+        other column by name.
+
+    Raises
+    ------
+    FileFormatError
+        Names the file and the row and/or column: a missing column, a cell that is not a
+        finite number, a short row, fewer than 16 rows, or time that does not increase
+        uniformly.
+
     Examples
     --------
     >>> import os, tempfile
@@ -39,6 +59,18 @@ def read_record(path) -> Record:
     >>> r = read_record(p)
     >>> r.fs, r.actuators
     (1024.0, 1)
+
+    Two actuators, and a time step that is not uniform:
+
+    >>> write_record(p, t, {"x_c1": t, "x_c2": -t, "x_m1": t, "x_m2": -t})
+    >>> read_record(p).measured().shape
+    (2, 32)
+    >>> t[5] += 1e-4
+    >>> write_record(p, t, {"x_c": t, "x_m": t})
+    >>> read_record(p)
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: ...r.csv: [row 7, t] is not uniformly sampled (step 0.0010765625 s, ...)
     """
     path = str(path)
     text = decode(path, read_bytes(path))
@@ -93,7 +125,30 @@ def read_record(path) -> Record:
 
 
 def write_record(path, t, columns: dict) -> None:
-    """Write a record as CSV (``repr`` precision, atomically)."""
+    """Write a record as CSV (``repr`` precision, atomically).
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination.
+    t : array_like
+        Time (s).
+    columns : dict of str -> array_like
+        The other columns in order (``x_c``, ``x_m``, ``f_m``, ...), each as long as ``t``.
+        Nothing is checked here: :func:`read_record` validates when the file is read.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "r.csv")
+    >>> write_record(p, [0.0, 1 / 3], {"x_c": [0.1, 0.2]})
+    >>> open(p).read().splitlines()
+    ['t,x_c', '0.0,0.1', '0.3333333333333333,0.2']
+    """
     t = np.asarray(t, dtype=float)
     names = ["t"] + list(columns)
     arr = np.column_stack([t] + [np.asarray(columns[k], dtype=float) for k in columns])

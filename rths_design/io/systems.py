@@ -66,6 +66,18 @@ class SystemFile:
     effects : dict
         The ``[effects]`` table (interfaces.md section 1b): effect name -> tuple of its
         parameter values in the order of :data:`rths_design.plants.EFFECTS` (validated there).
+
+    Examples
+    --------
+    :func:`read_system_file` (or :func:`parse_system_document`) returns one; a physical model
+    (Table 4.1) gives its plant through :attr:`system`, eq. (4.6):
+
+    >>> from rths_design.plants import TABLE_4_1
+    >>> f = parse_system_document(system_document(TABLE_4_1, description="seed Table 4.1"), "table4_1.toml")
+    >>> f.plant is None, f.description, f.actuator.k        # k in lb/in
+    (True, 'seed Table 4.1', 200.32)
+    >>> len(f.system.den[0][0]) - 1                         # eq. (4.6) is of order 4
+    4
     """
 
     path: str
@@ -300,6 +312,17 @@ def _effects(ctx: Validator, table, physical: bool) -> dict:
 def read_system_file(path) -> SystemFile:
     """Read a system file (``.toml``, ``.json`` or ``.mat``).
 
+    Parameters
+    ----------
+    path : str or Path
+        The file; its suffix (any case) gives the type.
+
+    Returns
+    -------
+    SystemFile
+        Everything the file holds: ``plant``, ``target``, the physical ``actuator`` model,
+        the ``[effects]`` and the text keys (what is absent is None).
+
     Raises
     ------
     FileFormatError
@@ -453,7 +476,49 @@ def _effects_table(effects: dict, physical: bool) -> dict:
 
 def system_document(plant=None, *, target=None, description=None, source=None, units=None,
                     effects: dict | None = None) -> dict:
-    """The document (dict) that :func:`save_system` writes; see it for parameters."""
+    """The document (dict) that :func:`save_system` writes; see it for parameters.
+
+    Parameters
+    ----------
+    plant : control.TransferFunction, control.StateSpace or ActuatorModel, optional
+        The plant (a ``[plant]`` table), or a physical model (``[actuator]``, ``[specimen]``
+        and the ``[nonlinear]`` options that differ from the defaults).
+    target : control.TransferFunction or control.StateSpace, optional
+        The ``[target]`` loop shape ``Gd``.
+    description, source, units : str, optional
+        Free text.
+    effects : dict, optional
+        Effect name -> parameters (tuple in the registry's order, or dict), the ``[effects]``
+        table.
+
+    Returns
+    -------
+    dict
+        The TOML/JSON document: coefficients and matrices as lists of floats; signal names
+        only where they differ from the file defaults (``x_c``, ``x_m`` for a plant, ``u``,
+        ``y`` for a target); python-control's generic names (``u[0]``, ``y[0]`` of a plain
+        ``control.tf``) are names too and are kept. :func:`parse_system_document` reads it back.
+
+    Raises
+    ------
+    InputError
+        Nothing to write, a discrete-time system, an unknown effect or wrong parameters,
+        a text that is not a string.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9], inputs="x_c", outputs="x_m")
+    >>> doc = system_document(G, description="seed eq. (6.17)", effects={"time_delay": (0.004,)})
+    >>> doc["plant"]
+    {'num': [4520000000.0], 'den': [1.0, 577.0, 268000.0, 62800000.0, 4930000000.0]}
+    >>> doc["description"], doc["effects"]
+    ('seed eq. (6.17)', {'time_delay': {'tau_s': 0.004}})
+    >>> from rths_design.plants import TABLE_4_1
+    >>> doc = system_document(TABLE_4_1)
+    >>> sorted(doc), doc["specimen"]
+    (['actuator', 'specimen'], {'m': 0.06, 'c': 17.45, 'k': 200.32})
+    """
     doc: dict = {}
     for k, v in (("description", description), ("source", source), ("units", units)):
         if v is not None:

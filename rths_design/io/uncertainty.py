@@ -58,7 +58,52 @@ def _constraint(v: Validator):
 
 
 def read_uncertainty(path, nominal) -> PlantSet:
-    """Read and validate an uncertainty file for the nominal plant (errors name file and key)."""
+    """Read and validate an uncertainty file for the nominal plant (errors name file and key).
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.toml`` or ``.json`` uncertainty file (docs/interfaces.md section 7a). System
+        and model files it names are read relative to its folder.
+    nominal : control.TransferFunction or control.StateSpace
+        The nominal plant ``x_c -> x_m`` (in/in): the ``kp_family`` is built on it, and every
+        member must have its numbers of inputs and outputs.
+
+    Returns
+    -------
+    PlantSet
+        The members and their labels, the design family and range (``kp_family`` with
+        ``design_point``), the extra loop delays (samples), the ``[requirements]`` (limits in
+        the partition family's unit, e.g. Hz) and the ``[constraints]``.
+
+    Raises
+    ------
+    FileFormatError
+        An unknown or missing key, a wrong type or value, a member file that cannot be
+        read, or a member of another size than ``nominal``.
+
+    Examples
+    --------
+    >>> import control, os, tempfile
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> d = tempfile.mkdtemp()
+    >>> path = os.path.join(d, "kp.toml")
+    >>> _ = open(path, "w").write('[uncertainty]\\nkind = "kp_family"\\npoints = 3\\n'
+    ...                           'extra_delay_samples = [1]\\n[requirements]\\nset = 20.0\\n')
+    >>> s = read_uncertainty(path, G)
+    >>> s.labels, s.extra_delay_samples, s.requirements       # the ratio 1 is the nominal: left out
+    (('Kp x 0.830', 'Kp x 1.170'), (1,), {'set': 20.0})
+
+    Members given as system files, beside the uncertainty file:
+
+    >>> from rths_design.io import save_system
+    >>> save_system(os.path.join(d, "soft.toml"), control.tf([4.0e9], [1, 577, 2.68e5, 6.28e7, 4.93e9]))
+    >>> _ = open(path, "w").write('[uncertainty]\\nkind = "plants"\\nfiles = ["soft.toml"]\\n'
+    ...                           '[constraints]\\nmin_margin = 0.3\\n')
+    >>> s = read_uncertainty(path, G)
+    >>> s.labels, s.constraints
+    (('soft.toml',), {'min_margin': 0.3})
+    """
     path = str(path)
     doc = read_document(path)
     v = Validator(path)

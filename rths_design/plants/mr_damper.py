@@ -155,9 +155,8 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
     -------
     ndarray
         Force (lbf) at each sample, ``(N,)`` when ``x``, ``xd`` and ``volts`` are
-        all at most 1-D, else ``(tests, N)``. With a parameter matrix, give
-        ``(1, N)`` signals to get one row per parameter set: with ``(N,)``
-        signals only the first set's force is returned.
+        all at most 1-D and one parameter set is given, else ``(tests, N)`` (one
+        row per parameter set and per test, broadcast together).
 
     Raises
     ------
@@ -181,10 +180,10 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
     >>> F4.shape, np.max(F4[:, -410:], axis=1).round(0).tolist()
     ((4, 1229), [24.0, 101.0, 176.0, 250.0])
 
-    Two parameter sets against one test (``(1, N)`` signals):
+    Two parameter sets against one test:
 
     >>> P = np.stack([TABLE_9_1.as_array(), TABLE_9_1.with_(c0a=7.44).as_array()])
-    >>> np.max(simulate_damper(P, t, x[None], xd[None], 0.0)[:, -410:], axis=1).round(0).tolist()
+    >>> np.max(simulate_damper(P, t, x, xd, 0.0)[:, -410:], axis=1).round(0).tolist()
     [24.0, 27.0]
     """
     t = np.asarray(t, dtype=float)
@@ -204,6 +203,7 @@ def simulate_damper(p, t, x, xd, volts, *, substeps: int = 4, state0=None) -> np
             raise ParameterError("p", f"a parameter matrix needs {len(_NAMES)} columns")
     x, xd, v = np.broadcast_arrays(x, xd, v, np.zeros((P.shape[0], 1)))[:3]
     P = np.broadcast_to(P, (x.shape[0], P.shape[1]))
+    one = one and P.shape[0] == 1
     dt = np.diff(t)
     tests = x.shape[0]
     if state0 is None:
