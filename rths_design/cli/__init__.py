@@ -13,6 +13,6 @@ Entry point (``rths_design.cli.main``)
 main             the parser, dispatch to one command module, exit codes
 """
 
-from .main import main, run
+from .main import main, run  # noqa: F401 - run is the console script
 
 __all__ = ["main"]

@@ -17,7 +17,8 @@ from ..rths.sweep import stability_limit
 from ..signals import chirp
 from ..simulate.tracking import simulate_tracking
 from ..synthesis.discretize import zoh
-from ..synthesis.loopshape import LoopShapingDesign, loopshape, target_loop
+from ..synthesis.loopshape import LoopShapingDesign, loopshape
+from ..synthesis.shapes import target_loop
 from .problem import SEED_SETTINGS, RobustDesignProblem
 
 __all__ = ["Evaluation", "evaluate", "scenario_limits", "chirp_tracking_error", "hf_command_gain",

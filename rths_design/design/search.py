@@ -218,6 +218,8 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
     nk = len(problem.names)
     if nk == 0:
         raise ParameterError("knobs", "nothing to search: every setting is fixed")
+    if popsize is not None and not (isinstance(popsize, int) and popsize >= 5):
+        raise ParameterError("popsize", f"must be an integer >= 5 (differential evolution's least), got {popsize!r}")
     pop = popsize or max(8, 2 * nk)
     generations = max(1, budget // pop - 1)
     bounds = [problem.knobs[n].bounds for n in problem.names]

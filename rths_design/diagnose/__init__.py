@@ -8,12 +8,16 @@ Model, predict                      a plant with effects, and its predicted x_m 
 
 The workflow (``rths_design.diagnose.workflow``)
 ------------------------------------------------
-diagnose, Diagnosis                 compare, localize, name (held-out evidence), fix, repeat
-Measured, Candidate                 one record; one candidate effect's fit and evidence
+diagnose                            compare, localize, name (held-out evidence), fix, repeat
 localize, gap_percent               where the gap lives; NRMS gap of x_m
+
+Records and results (``rths_design.diagnose.results``)
+------------------------------------------------------
+Measured, Candidate, Diagnosis      one record; one candidate effect's fit and evidence; the result
 """
 
 from .effects import Model, predict
-from .workflow import Candidate, Diagnosis, Measured, diagnose, gap_percent, localize
+from .results import Candidate, Diagnosis, Measured
+from .workflow import diagnose, gap_percent, localize
 
 __all__ = ["Model", "predict", "diagnose", "Diagnosis", "Measured", "Candidate", "localize", "gap_percent"]

@@ -47,8 +47,8 @@ class FitResult:
     ----------
     G : control.TransferFunction
         The fit without its delay (SISO or MIMO). :func:`fit_rational` given
-        several responses puts a list of SISO fits here instead, for which
-        :meth:`response` does not work.
+        ``E`` responses returns them as one ``E x 1`` column over the common
+        denominator.
     delay_s : float
         Fitted input delay (s; 0 when not fitted).
     f_hz : ndarray
@@ -311,8 +311,8 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
     ratio = Gm / Hs
     if E == 1:
         G = control.tf(nums[0] / lead, den / lead)
-    else:
-        G = [control.tf(n / lead, den / lead) for n in nums]
+    else:                                       # one column of E entries over the common denominator
+        G = control.tf([[n / lead] for n in nums], [[den / lead] for _ in nums])
     return FitResult(G=G, delay_s=tau, f_hz=f, chi2_dof=chi2,
                      max_magnitude_error=float(np.max(np.abs(np.abs(ratio) - 1))),
                      max_phase_error_deg=float(np.degrees(np.max(np.abs(np.angle(ratio))))))
@@ -341,10 +341,10 @@ def fit_frf(frf: Frf, poles, zeros=0, *, band_hz=None, common_denominator: bool 
     use_coherence : bool
         Weight by the FRF's relative standard errors; else every bin equally.
     dc_gain : float, optional
-        Fix ``G(0)`` (SISO only; ignored for MIMO fits).
+        Fix ``G(0)`` (SISO only; refused for MIMO fits).
     delay_max_s : float
         Fit an input delay in ``[0, delay_max_s]`` (s); SISO or common
-        denominator (ignored entry by entry).
+        denominator (refused entry by entry).
 
     Returns
     -------
@@ -401,16 +401,20 @@ def fit_frf(frf: Frf, poles, zeros=0, *, band_hz=None, common_denominator: bool 
     if p == m == 1:
         return fit_rational(f, H[0, 0], int(P[0, 0]), int(Z[0, 0]), weights=eps[0, 0], dc_gain=dc_gain,
                             delay_max_s=delay_max_s)
+    if dc_gain is not None:
+        raise ParameterError("dc_gain", "is fitted for SISO plants only")
     if common_denominator:
         if len(set(P.ravel().tolist())) != 1 or len(set(Z.ravel().tolist())) != 1:
             raise ParameterError("poles", "a common denominator needs one pole and one zero count")
         r = fit_rational(f, H.reshape(p * m, -1), int(P[0, 0]), int(Z[0, 0]),
                          weights=eps.reshape(p * m, -1), delay_max_s=delay_max_s)
-        nums = [[r.G[i * m + j].num[0][0] for j in range(m)] for i in range(p)]
-        dens = [[r.G[i * m + j].den[0][0] for j in range(m)] for i in range(p)]
+        nums = [[r.G.num[i * m + j][0] for j in range(m)] for i in range(p)]
+        dens = [[r.G.den[i * m + j][0] for j in range(m)] for i in range(p)]
         return FitResult(G=control.tf(nums, dens), delay_s=r.delay_s, f_hz=f, chi2_dof=r.chi2_dof,
                          max_magnitude_error=r.max_magnitude_error,
                          max_phase_error_deg=r.max_phase_error_deg)
+    if delay_max_s:
+        raise ParameterError("delay_max_s", "an input delay is fitted for SISO plants or with common_denominator")
     fits = [[fit_rational(f, H[i, j], int(P[i, j]), int(Z[i, j]), weights=eps[i, j])
              for j in range(m)] for i in range(p)]
     nums = [[fits[i][j].G.num[0][0] for j in range(m)] for i in range(p)]

@@ -4,8 +4,8 @@ No other package reads or writes files; they take and return objects. Reading
 is strict: a bad file is a :class:`~rths_design.exceptions.FileFormatError`
 naming the file, the key and the reason. Writing is atomic.
 
-System files, section 1 (``rths_design.io.systems``)
-----------------------------------------------------
+System files, section 1 (``rths_design.io.systems``, ``.systems_write``)
+-----------------------------------------------------------------------
 load_system                 plant or target of a .toml/.json/.mat file, as python-control objects
 read_system_file, SystemFile   everything the file holds, effects included
 read_plant_file             a file that must hold a plant or a physical model
@@ -56,16 +56,8 @@ from .expression import ExpressionError, parse_rational
 from .ground_motion import el_centro, read_at2, read_ground_csv, read_ground_motion
 from .partitions import MAX_SWEEP_POINTS, read_partition
 from .records import MIN_ROWS, read_record, write_frame, write_record
-from .systems import (
-                      SYSTEM_SUFFIXES,
-                      SystemFile,
-                      load_system,
-                      parse_system_document,
-                      read_plant_file,
-                      read_system_file,
-                      save_system,
-                      system_document,
-)
+from .systems import SYSTEM_SUFFIXES, SystemFile, load_system, parse_system_document, read_plant_file, read_system_file
+from .systems_write import save_system, system_document
 from .uncertainty import read_uncertainty
 
 __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "parse_system_document",

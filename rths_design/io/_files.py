@@ -172,7 +172,7 @@ def read_document(path, suffix: str | None = None) -> dict:
         if not isinstance(doc, dict):
             raise FileFormatError(str(path), None, "must hold a JSON object at the top level")
     else:
-        raise FileFormatError(str(path), None, f"has an unsupported type {suffix or '(none)'!r}")
+        raise FileFormatError(str(path), None, f"has an unsupported type {repr(suffix) if suffix else '(none)'}")
     return doc
 
 

@@ -159,7 +159,8 @@ def read_controller(path) -> ControllerFile:
     elif suffix == ".mat":
         doc = _mat_to_document(path)
     else:
-        raise FileFormatError(str(path), None, f"has an unsupported type {suffix or '(none)'!r} (use .json or .mat)")
+        kind = repr(suffix) if suffix else "(none)"
+        raise FileFormatError(str(path), None, f"has an unsupported type {kind} (use .json or .mat)")
     return _from_document(doc, str(path))
 
 
@@ -276,7 +277,8 @@ def save_controller(path, K: control.StateSpace, *, kind: str, fs: float, design
     elif suffix == ".mat":
         _write_mat(path, doc)
     else:
-        raise InputError(f"{path}: unsupported controller type {suffix or '(none)'!r} (use .json or .mat)")
+        kind = repr(suffix) if suffix else "(none)"
+        raise InputError(f"{path}: unsupported controller type {kind} (use .json or .mat)")
 
 
 def _write_mat(path, doc):

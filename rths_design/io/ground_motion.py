@@ -81,7 +81,7 @@ def read_ground_csv(path, units: str = "in/s^2") -> GroundMotion:
         Fewer than two rows, a row that is not two numbers, non-finite values, or time
         that is not uniform and increasing.
     ParameterError
-        Other ``units`` (checked after the file is read).
+        Other ``units`` (checked before the file is read).
 
     Examples
     --------
@@ -92,6 +92,9 @@ def read_ground_csv(path, units: str = "in/s^2") -> GroundMotion:
     >>> gm.name, gm.dt, gm.a_g.round(2).tolist()
     ('pulse.csv', 0.01, [0.0, 38.61, -19.3])
     """
+    scale = {"in/s^2": 1.0, "g": G_IN_S2}.get(units)
+    if scale is None:
+        raise ParameterError("units", f"must be 'in/s^2' or 'g', got {units!r}")
     path = str(path)
     text = decode(path, read_bytes(path))
     rows = [r.strip() for r in text.splitlines() if r.strip()]
@@ -108,9 +111,6 @@ def read_ground_csv(path, units: str = "in/s^2") -> GroundMotion:
             raise FileFormatError(path, f"row {i}", f"is not numeric: {r!r}") from None
     arr = np.array(data)
     _check(arr[:, 0], arr[:, 1], path)
-    scale = {"in/s^2": 1.0, "g": G_IN_S2}.get(units)
-    if scale is None:
-        raise ParameterError("units", f"must be 'in/s^2' or 'g', got {units!r}")
     return GroundMotion(arr[:, 0] - arr[0, 0], arr[:, 1] * scale, Path(path).name)
 
 

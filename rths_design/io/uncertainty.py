@@ -185,7 +185,7 @@ def read_uncertainty(path, nominal) -> PlantSet:
         raise v.fail("uncertainty.extra_delay_samples", "must be a list of integers 1-100")
     req = _keyed(v, doc, "requirements", REQUIREMENT_KEYS, lambda k, x, key: v.number(x, key))
     cons = _keyed(v, doc, "constraints", CONSTRAINT_KEYS, _constraint(v))
-    desc = doc.get("description", "")
+    desc = v.text(doc["description"], "description") if "description" in doc else ""
     return PlantSet(labels=tuple(labels), plants=tuple(plants), design_family=fam, design_range=rng,
                     extra_delay_samples=tuple(delays), requirements=req, constraints=cons,
-                    description=desc if isinstance(desc, str) else "")
+                    description=desc)

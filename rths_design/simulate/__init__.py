@@ -7,9 +7,12 @@ GroundMotion, G_IN_S2                 a_g in in/s^2, scaling and resampling; 1 g
 The RTHS loop (``rths_design.simulate.loop``)
 ---------------------------------------------
 simulate_rths, RthsResult             linear, linear+damper or tick back end; E_T, E_RTHS, J1-J9
-metrics                               the indices of one degree of freedom
-reference_response_time               the reference structure for a ground motion
 ring_down                             time-domain stability verdict (free-vibration tail)
+
+Indices (``rths_design.simulate.indices``)
+------------------------------------------
+metrics                               E_T, E_RTHS, J1-J9 of one degree of freedom
+reference_response_time               the reference structure for a ground motion
 
 Tracking tests (``rths_design.simulate.tracking``)
 --------------------------------------------------
@@ -23,7 +26,8 @@ semi_active_rths, PhaseResult           Sec. 9.3 Phases II and III (Tables 9.3, 
 """
 
 from .ground_motion import G_IN_S2, GroundMotion
-from .loop import RthsResult, metrics, reference_response_time, ring_down, simulate_rths
+from .indices import metrics, reference_response_time
+from .loop import RthsResult, ring_down, simulate_rths
 from .phases import PhaseResult, semi_active_rths
 from .semiactive import ClippedOptimalLQG, PhaseOneResult, clipped_optimal, semi_active_phase_one
 from .tracking import TrackingResult, simulate_tracking

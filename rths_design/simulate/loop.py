@@ -1,13 +1,15 @@
-"""The time-domain RTHS loop (seed Ch. 7-9) and its metrics.
+"""The time-domain RTHS loop (seed Ch. 7-9).
 
 Timing is that of :mod:`rths_design.rths.sampled` ("CR next-step x_d, ZOH
 command, f_m at kT-"), so a simulation and the sampled prediction describe
-the same loop. Two back ends:
+the same loop. Three back ends:
 
 - **linear** (LTI plant, linear controller, linear specimen, no noise,
   quantization, saturation or damper): the whole loop is assembled into one
   discrete system (:func:`~rths_design.rths.sampled.sampled_rths_loop`) and
   run by its plain recursion, compiled (:func:`~rths_design.lti.dlsim`);
+- **linear+damper**: with an MR damper as the only nonlinearity, the assembled
+  loop with the damper stepped beside it (compiled);
 - **tick**: a step-by-step loop with any :class:`~rths_design.compensators.Controller`
   (adaptive ones included), the physical actuator model (nonlinear options
   included, sub-stepped), seeded measurement noise on ``x_m`` and
@@ -21,14 +23,9 @@ held over each step. A response exceeding ``divergence_factor`` times the
 reference's peak stops the run with
 :class:`~rths_design.exceptions.SimulationDiverged` ("unstable at t = ...").
 
-Metrics (per degree of freedom, percent unless noted): ``E_T`` (eq. (6.15),
-``x_d`` against ``x_m``), ``E_RTHS`` (eq. (7.2), ``x_ref`` against ``x_d``),
-and the benchmark indices ``J1`` (tracking delay, ms: the lag that maximizes
-the cross-correlation of ``x_d`` and ``x_m``, parabolic refinement), ``J2``/``J3``
-(RMS/peak tracking error normalized by ``x_d``), ``J4``/``J5`` (RMS/peak error of
-``x_d`` against ``x_ref``), ``J6``/``J7`` (the same for ``x_m``) and ``J8``/``J9``
-(RMS/peak error of the measured force against the reference's experimental
-restoring force ``K_e x + C_e x' + M_e x''``).
+The metrics of every run (``E_T``, ``E_RTHS``, ``J1``-``J9``) are defined in
+:mod:`rths_design.simulate.indices`; the damper fast path is
+:mod:`rths_design.simulate.damper_loop`.
 """
 
 from __future__ import annotations
@@ -38,21 +35,19 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 import pandas as pd
-import scipy.signal
-from numba import njit
 
 from ..compensators.base import Controller, LinearController
 from ..exceptions import ParameterError, SimulationDiverged
 from ..lti import dlsim as _dlsim
-from ..lti import zoh_matrices
 from ..plants.actuator import ActuatorModel
 from ..plants.actuator_nonlinear import NonlinearActuator
-from ..plants.mr_damper import DamperState, _bw_advance, _bw_force
+from ..plants.mr_damper import DamperState
 from ..rths.partition import Partition
-from ..rths.sampled import SampledLoop, cr_parameters, sampled_rths_loop
+from ..rths.sampled import cr_parameters, sampled_rths_loop
 from ..synthesis.discretize import zoh
+from .damper_loop import damper_loop
 from .ground_motion import GroundMotion
-from .semiactive import clipped_optimal
+from .indices import _npeak, _nrms, metrics, reference_response_time
 
 __all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
 
@@ -91,106 +86,6 @@ class RthsResult:
     metrics: dict = field(default_factory=dict)
     backend: str = ""
 
-
-
-def reference_response_time(p: Partition, motion: GroundMotion) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``x, x', x''`` (each ``n x N``) of the reference structure for ``a_g`` held over each step.
-
-    Parameters
-    ----------
-    p : Partition
-        Its totals ``M_t, C_t, K_t`` are the reference structure.
-    motion : GroundMotion
-        Ground acceleration (in/s^2), used at its own sampling (no resampling here).
-
-    Returns
-    -------
-    x, v, acc : ndarray
-        Relative displacement (in), velocity (in/s) and acceleration (in/s^2), each
-        ``n x len(motion.t)``.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from rths_design.io import el_centro
-    >>> from rths_design.rths import Partition
-    >>> gm = el_centro()
-    >>> quake = GroundMotion(gm.t[:51], gm.a_g[:51], gm.name).scaled(0.1).resample(1024.0)
-    >>> x, v, acc = reference_response_time(Partition.table_7_1(5.0), quake)
-    >>> x.shape, round(float(np.abs(x).max()), 5)
-    ((1, 1025), 0.00373)
-    """
-    n = p.dofs
-    Mi = np.linalg.inv(p.Mt)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ p.Kt, -Mi @ p.Ct]])
-    B = np.vstack([np.zeros((n, 1)), -np.ones((n, 1))])
-    Ad, Bd = zoh_matrices(A, B, motion.dt)
-    X = _dlsim(Ad, Bd, np.eye(2 * n), np.zeros((2 * n, 1)), motion.a_g[None, :])
-    x, v = X[:n], X[n:]
-    acc = -Mi @ (p.Kt @ x + p.Ct @ v) - motion.a_g[None, :]
-    return x, v, acc
-
-
-def _delay_ms(a, b, dt):
-    a, b = a - a.mean(), b - b.mean()
-    n = a.size
-    c = scipy.signal.correlate(b, a, mode="full", method="fft")
-    lags = np.arange(-n + 1, n)
-    k = int(np.argmax(c))
-    if 0 < k < c.size - 1:
-        y0, y1, y2 = c[k - 1], c[k], c[k + 1]
-        den = y0 - 2 * y1 + y2
-        frac = 0.5 * (y0 - y2) / den if den != 0 else 0.0
-    else:
-        frac = 0.0
-    return float((lags[k] + frac) * dt * 1e3)
-
-
-def _nrms(err, ref):
-    r = np.sqrt(np.mean(ref ** 2))
-    return float(100 * np.sqrt(np.mean(err ** 2)) / r) if r > 0 else float("nan")
-
-
-def _npeak(err, ref):
-    r = np.max(np.abs(ref))
-    return float(100 * np.max(np.abs(err)) / r) if r > 0 else float("nan")
-
-
-def metrics(x_d, x_m, x_ref, f_m, f_ref, dt: float) -> dict:
-    """``E_T, E_RTHS, J1..J9`` of one degree of freedom (module docstring).
-
-    Parameters
-    ----------
-    x_d, x_m, x_ref : ndarray
-        Desired, measured and reference displacement (in), same length.
-    f_m, f_ref : ndarray
-        Measured specimen force and the reference's experimental restoring force (lbf).
-    dt : float
-        Sampling interval (s).
-
-    Returns
-    -------
-    dict
-        ``E_T`` (eq. (6.15)), ``E_RTHS`` (eq. (7.2)), ``J2``-``J9`` in percent and ``J1`` (the
-        tracking delay of ``x_m`` behind ``x_d``) in ms.
-
-    Examples
-    --------
-    A 2 Hz sine tracked 10 ms late, against a reference 5% larger:
-
-    >>> import numpy as np
-    >>> t = np.arange(1024) / 1024.0
-    >>> x_d = np.sin(2 * np.pi * 2 * t)
-    >>> x_m = np.sin(2 * np.pi * 2 * (t - 0.01))
-    >>> m = metrics(x_d, x_m, 1.05 * x_d, 100 * x_m, 105 * x_d, 1 / 1024.0)
-    >>> {k: round(m[k], 2) for k in ("E_T", "E_RTHS", "J1", "J3")}
-    {'E_T': 12.56, 'E_RTHS': 4.76, 'J1': 9.89, 'J3': 12.56}
-    """
-    return {"E_T": _nrms(x_d - x_m, x_d), "E_RTHS": _nrms(x_ref - x_d, x_ref),
-            "J1": _delay_ms(x_d, x_m, dt), "J2": _nrms(x_d - x_m, x_d), "J3": _npeak(x_d - x_m, x_d),
-            "J4": _nrms(x_d - x_ref, x_ref), "J5": _npeak(x_d - x_ref, x_ref),
-            "J6": _nrms(x_m - x_ref, x_ref), "J7": _npeak(x_m - x_ref, x_ref),
-            "J8": _nrms(f_m - f_ref, f_ref), "J9": _npeak(f_m - f_ref, f_ref)}
 
 
 def _as_controller(controller, fs) -> Controller:
@@ -344,7 +239,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         xd = np.hstack([np.zeros((n, 1)), xd_next[:, :-1]])
         be = "linear"
     elif damper_fast:
-        xd, xc, xm, fm, volts = _damper_loop(partition, plant, ctrl, gm, integrator, delay_samples, damper,
+        xd, xc, xm, fm, volts = damper_loop(partition, plant, ctrl, gm, integrator, delay_samples, damper,
                                              damper_volts, limit, semi_active)
         be = "linear+damper"
     else:
@@ -369,91 +264,6 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
             met[f"dof{i + 1}"] = {"E_RTHS": _nrms(xr[i] - xd[i], xr[i]), "J4": _nrms(xd[i] - xr[i], xr[i]),
                                   "J5": _npeak(xd[i] - xr[i], xr[i])}
     return RthsResult(frame=frame, metrics=met, backend=be)
-
-
-@njit(cache=True)
-def _damper_kernel(Phi, forced, g1, cx, cv, pv, volts, T, sub, a_g, Ca, dag, daf, Kg, Ad, Bd, v_max, lqg):
-    """The loop of :func:`_damper_loop`, compiled: the states (row ``k`` at tick ``k``), the damper
-    force and voltage. With ``lqg`` the clipped-optimal LQG (eqs. (9.10)-(9.15)) sets the voltage from
-    the absolute accelerations ``Ca z + dag a_g + daf f + a_g`` and the force, for the next tick.
-    A non-finite force ends the run (the caller reports it)."""
-    N, m = forced.shape
-    Z = np.full((N, m), np.nan)
-    Fd = np.full(N, np.nan)
-    V = np.full(N, np.nan)
-    z = np.zeros(m)
-    ze = np.zeros(Ad.shape[0])
-    y = np.zeros(Bd.shape[1])
-    dz, dy, du = 0.0, 0.0, 0.0
-    xm_prev, vm_prev = 0.0, 0.0
-    for k in range(N):
-        xm1 = 0.0
-        vm1 = 0.0
-        for i in range(m):
-            xm1 += cx[i] * z[i]
-            vm1 += cv[i] * z[i]
-        if k:
-            dz, dy, du = _bw_advance(pv, dz, dy, du, xm_prev, xm1, vm_prev, vm1, volts, T, sub)
-        f = _bw_force(pv, dz, dy, du, xm1, vm1)
-        if not np.isfinite(f):
-            break
-        if lqg:
-            acc = Ca @ z + dag * a_g[k] + daf * f
-            for i in range(acc.size):
-                y[i] = acc[i] + a_g[k]
-            y[acc.size] = f
-            f_d = -(Kg @ ze)
-            volts = clipped_optimal(f_d, f, v_max)                   # eq. (9.15)
-            ze = Ad @ ze + Bd @ y
-        Z[k] = z
-        Fd[k] = f
-        V[k] = volts
-        z = Phi @ z + forced[k] + g1 * f
-        xm_prev, vm_prev = xm1, vm1
-    return Z, Fd, V, ze
-
-
-def _damper_loop(p, plant, ctrl, gm, integrator, delay, damper, volts, limit, semi_active):
-    """The loop with an MR damper as its only nonlinearity, at the tick loop's timing.
-
-    The plant, controller, numerical substructure and delay line are one discrete system with
-    the damper force as an extra input (:meth:`~rths_design.rths.sampled.SampledLoop.matrices`
-    with ``force_inputs``); per tick only the damper and one matrix-vector product run, and
-    the outputs are formed at the end in one product. The whole loop, with the clipped-optimal
-    LQG when ``semi_active`` is given, is one compiled kernel (numba).
-    """
-    n = p.dofs
-    T = gm.dt
-    Phi, Gam, Cout, Dout = SampledLoop(plant, ctrl.K, 1.0 / T, integrator=integrator, delay_samples=delay,
-                                       dofs=n).matrices(p, force_inputs=True)
-    N = gm.t.size
-    cx, cv, ca = Cout[n], Cout[4 * n], Cout[5 * n:6 * n]          # x_m1, x_m1' at kT-, accelerations
-    da_g, da_f = Dout[5 * n:6 * n, 0], Dout[5 * n:6 * n, 1]
-    g0, g1 = Gam[:, 0].copy(), Gam[:, 1].copy()
-    dmp = DamperState(damper)
-    a_g = gm.a_g
-    forced = np.outer(a_g, g0)                                      # the ground's part of every step
-    if semi_active is None:
-        Kg, Ad, Bd, v_max = np.zeros(1), np.zeros((1, 1)), np.zeros((1, n + 1)), 0.0
-    else:
-        semi_active.reset()
-        Kg, Ad, Bd, v_max = semi_active.Kgain[0], semi_active._Ad, semi_active._Bd, semi_active.v_max
-    Z, Fd, V, ze = _damper_kernel(*(np.ascontiguousarray(a, dtype=float) for a in (Phi, forced, g1, cx, cv)),
-                                  dmp.pv, float(volts), float(T), dmp.sub, np.ascontiguousarray(a_g, dtype=float),
-                                  *(np.ascontiguousarray(a, dtype=float) for a in (ca, da_g, da_f, Kg, Ad, Bd)),
-                                  float(v_max), semi_active is not None)
-    if semi_active is not None:
-        semi_active.z = ze
-    U = np.zeros((Gam.shape[1], N))
-    U[0], U[1] = a_g, Fd
-    Y = Cout[:4 * n] @ Z.T + Dout[:4 * n] @ U
-    xd_next, xm, xc, fm = Y[:n], Y[n:2 * n], Y[2 * n:3 * n], Y[3 * n:4 * n]
-    bad = np.flatnonzero(~np.isfinite(xd_next).all(axis=0) | (np.max(np.abs(xd_next), axis=0) > limit))
-    if bad.size:
-        raise SimulationDiverged(float(gm.t[bad[0]]), f"response exceeded {limit:.3g} in")
-    fm[0] += Fd
-    xd = np.hstack([np.zeros((n, 1)), xd_next[:, :-1]])
-    return xd, xc, xm, fm, V
 
 
 def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit,

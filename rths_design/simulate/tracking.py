@@ -41,7 +41,8 @@ from ..rths.partition import Partition
 from ..signals import tracking_error
 from ..synthesis.discretize import zoh
 from .ground_motion import GroundMotion
-from .loop import _as_controller, _delay_ms, _npeak, _tick
+from .indices import _delay_ms, _npeak
+from .loop import _as_controller, _tick
 
 __all__ = ["TrackingResult", "simulate_tracking"]
 

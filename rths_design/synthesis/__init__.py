@@ -10,10 +10,15 @@ ncf_margin, four_block             achieved NCF stability margin b(G, K)
 Loop shaping for tracking (``rths_design.synthesis.loopshape``)
 ----------------------------------------------------------------
 loopshape, LoopShapingDesign       the verified Sec. 6.2 design, exported at fs
-seed_target, butterworth           target loop eq. (6.16)/(8.5), feedback filter Fs
-target_loop, lowpass2              the same shapes with every corner free (robust-design knobs)
 DEFAULT_ROLLOFF_HZ                 the pre-compensator roll-off default
 DEFAULT_FILTER_CUTOFF_HZ           the feedback filter default
+REPORT_HZ                          where a design reports its sampled closed loop
+
+Loop shapes (``rths_design.synthesis.shapes``)
+----------------------------------------------
+seed_target, butterworth           target loop eq. (6.16) (diagonal for MIMO), feedback filter Fs
+target_loop, lowpass2              the same shapes with every corner free (robust-design knobs)
+SEED_TARGET                        eq. (6.16)'s numerator and denominator
 
 Pre-compensator (``rths_design.synthesis.precompensator``)
 -----------------------------------------------------------
@@ -34,21 +39,13 @@ tustin, zoh                        controller (bilinear) and plant (D/A hold) at
 
 from .compensators import inverse_compensator, model_based_compensator, model_based_filter, no_compensation
 from .discretize import tustin, zoh
-from .loopshape import (
-                        DEFAULT_FILTER_CUTOFF_HZ,
-                        DEFAULT_ROLLOFF_HZ,
-                        LoopShapingDesign,
-                        butterworth,
-                        loopshape,
-                        lowpass2,
-                        seed_target,
-                        target_loop,
-)
+from .loopshape import DEFAULT_FILTER_CUTOFF_HZ, DEFAULT_ROLLOFF_HZ, REPORT_HZ, LoopShapingDesign, loopshape
 from .ncf import NcfResult, NormalizedCoprimeFactors, four_block, ncf_factors, ncf_margin, ncfsyn
 from .precompensator import Precompensator, inverse_precompensator, rolloff
+from .shapes import SEED_TARGET, butterworth, lowpass2, seed_target, target_loop
 
 __all__ = ["ncfsyn", "NcfResult", "ncf_factors", "NormalizedCoprimeFactors", "ncf_margin", "four_block",
            "loopshape", "LoopShapingDesign", "seed_target", "butterworth", "target_loop", "lowpass2",
-           "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "inverse_precompensator", "Precompensator",
+           "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "REPORT_HZ", "SEED_TARGET", "inverse_precompensator", "Precompensator",
            "rolloff", "inverse_compensator", "model_based_compensator", "model_based_filter",
            "no_compensation", "tustin", "zoh"]

@@ -12,7 +12,7 @@ Three kinds of set (interfaces.md section 7a):
 - ``plants``: other system files (e.g. the MR damper plant at 0 V and at 3 V of
   eq. (9.5)), relative to the uncertainty file.
 - ``parametric``: Monte Carlo realizations of a physical model (Table 4.1
-  parameters scaled uniformly within ``bound``, seeded; seed Sec. 4.3).
+  parameters scaled uniformly within ``bound``, seeded; seed Sec. 4.2).
 
 The file also holds the required limits (``[requirements]``: ``nominal``,
 ``set``, ``delay``) and the constraints (``[constraints]``) of the design.
