@@ -30,6 +30,11 @@ class Record:
     columns : dict of str -> ndarray
         Every column but ``t``: ``x_c`` command and ``x_m`` measured displacement
         (in), optional ``f_m``; ``x_c1, x_c2, ..., x_m1, ...`` for several actuators.
+    sample_rate : float, optional
+        The rate (Hz) the reader found or was declared (else :attr:`fs` takes the first step).
+    meta : dict
+        What the reader read: rows, rate and where it came from, duration, the source and unit
+        of every channel (:func:`rths_design.io.records.describe`).
 
     Examples
     --------
@@ -47,10 +52,14 @@ class Record:
     path: str
     t: np.ndarray
     columns: dict = field(default_factory=dict)
+    sample_rate: float | None = None
+    meta: dict = field(default_factory=dict)
 
     @property
     def fs(self) -> float:
-        """Sample rate (Hz)."""
+        """Sample rate (Hz): the one the reader found or was told, else from the first step."""
+        if self.sample_rate is not None:
+            return float(self.sample_rate)
         return 1.0 / float(self.t[1] - self.t[0])
 
     @property

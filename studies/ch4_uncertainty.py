@@ -10,6 +10,7 @@ how the seed-configuration H-infinity design holds up over the gain set.
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import control
@@ -37,6 +38,18 @@ from rths_design.uncertainty import (
 from ._report import save_figure, write_page
 
 LABELS = {"m": "specimen mass m", "k": "specimen stiffness k", "Kp": "inner-loop gain Kp"}
+#: Bound of the Monte Carlo realizations (Figs. 4.4-4.6, 4.8-4.10) and of the covering set.
+BOUND = 0.5
+#: Seed of the performance degradation curves.
+PDC_SEED = 20121
+#: The bound at which the mass set's MSG is quoted.
+MASS_AT = 1.5
+#: eq. (4.7): |B(0)|, the crossover frequency (Hz) where |B| = 1, |B(inf)|.
+B_DC, B_CROSSOVER_HZ, B_HF = 0.01, 100.0, 1.5
+#: Kp samples and order of the covering weight.
+COVER_SAMPLES, COVER_ORDER = 200, 3
+#: Bound of the Kp set over which the seed-configuration H-infinity design is checked.
+HINF_BOUND = 0.17
 
 
 def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
@@ -52,7 +65,7 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     nominal = realize(TABLE_4_1, "m", np.ones((1, 1)))
     for k, name in enumerate(("m", "k", "Kp")):
         rng = np.random.default_rng(100 + k)
-        r = realize(TABLE_4_1, name, sample_factors(rng, nreal, 1, 0.5))
+        r = realize(TABLE_4_1, name, sample_factors(rng, nreal, 1, BOUND))
         H = np.abs(r.frequency_response(f))
         worst = int(np.argmax(np.max(H, axis=1)))
         ax, axs = axes[k], axes_s[k]
@@ -60,7 +73,7 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
             ax.loglog(f, H[i], ":", color="C0", lw=0.7)
         ax.loglog(f, np.abs(nominal.frequency_response(f)[0]), "k", lw=2, label="nominal (Table 4.1)")
         ax.loglog(f, H[worst], "-.", color="C3", lw=1.5, label=f"worst case ({name} x {r.factors[worst, 0]:.2f})")
-        ax.set_title(f"Seed Fig. 4.{4 + k}: {LABELS[name]}, 50% bound")
+        ax.set_title(f"Seed Fig. 4.{4 + k}: {LABELS[name]}, {100 * BOUND:g}% bound")
         ax.set_xlabel("frequency (Hz)")
         y = step_responses(r, t)
         for i in range(len(r)):
@@ -73,13 +86,13 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
             a.grid(True, which="both", alpha=0.3)
             a.legend(fontsize=8)
     axes[0].set_ylabel("|x_m / x_c| (in/in)")
-    axes_s[0].set_ylabel("x_m (in), 1 in step")
+    axes_s[0].set_ylabel("x_m (in), unit step")
     figs.append(save_figure(fig, out / "fig4_4_6_realizations.png"))
     figs.append(save_figure(fig_s, out / "fig4_8_10_steps.png"))
 
     bounds = np.round(np.arange(0.0, 2.0001, 0.25 if quick else 0.1), 2)
     samples = 300 if quick else 2000
-    pdcs = {n: performance_degradation_curve(TABLE_4_1, n, bounds, samples=samples, seed=20121,
+    pdcs = {n: performance_degradation_curve(TABLE_4_1, n, bounds, samples=samples, seed=PDC_SEED,
                                                 executor=executor)
             for n in ("m", "k", "Kp")}
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -95,7 +108,7 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     figs.append(save_figure(fig, out / "fig4_7_pdc.png"))
 
     G = TABLE_4_1.transfer_function()
-    B = makeweight(0.01, 100.0, 1.5)
+    B = makeweight(B_DC, B_CROSSOVER_HZ, B_HF)
     fb = np.geomspace(1.0, 1000.0, 400)
     g, up, low = multiplicative_bounds(G, B, fb)
     reals = random_realizations(G, B, 10 if quick else 30, seed=4)
@@ -114,7 +127,8 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     am.set_ylabel("|x_m / x_c| (in/in)")
     ap.set_ylabel("phase (deg)")
     ap.set_xlabel("frequency (Hz)")
-    am.set_title("Seed Fig. 4.11: non-parametric uncertainty, |B(0)| = 0.01, |B(j2pi100)| = 1, |B(inf)| = 1.5")
+    am.set_title(f"Seed Fig. 4.11: non-parametric uncertainty, |B(0)| = {B_DC:g}, "
+                 f"|B(j2pi{B_CROSSOVER_HZ:g})| = 1, |B(inf)| = {B_HF:g}")
     ax_s.set_title("Seed Fig. 4.12: step responses within the non-parametric bounds")
     ax_s.set_xlabel("time (ms)")
     ax_s.set_ylabel("x_m (in)")
@@ -125,17 +139,17 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     figs.append(save_figure(fig_s, out / "fig4_12_nonparametric_steps.png"))
 
     rng = np.random.default_rng(0)
-    rk = realize(TABLE_4_1, "Kp", sample_factors(rng, 200, 1, 0.5))
+    rk = realize(TABLE_4_1, "Kp", sample_factors(rng, COVER_SAMPLES, 1, BOUND))
     fc = np.geomspace(0.1, 200, 200)
     env = relative_deviation(nominal.frequency_response(fc)[0], rk.frequency_response(fc))
-    cw = cover(fc, env, order=3)
+    cw = cover(fc, env, order=COVER_ORDER)
     fig, ax = plt.subplots(figsize=(7, 3.8))
     dev = np.abs(rk.frequency_response(fc) / nominal.frequency_response(fc) - 1)
-    for i in range(0, 200, 10):
+    for i in range(0, COVER_SAMPLES, 10):
         ax.loglog(fc, dev[i], ":", color="C0", lw=0.6)
-    ax.loglog(fc, env, "k", label="envelope of 200 Kp realizations (50%)")
+    ax.loglog(fc, env, "k", label=f"envelope of {len(rk)} Kp realizations ({100 * BOUND:g}%)")
     ax.loglog(fc, np.abs(frequency_response(cw.W, fc)[0, 0]), "C3--",
-              label=f"order-3 covering weight (+{cw.excess_db:.2f} dB at worst)")
+              label=f"order-{cw.order} covering weight (+{cw.excess_db:.2f} dB at worst)")
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel("|G_i / G - 1|")
     ax.set_title("Covering weight (cvxpy + Clarabel), MATLAB ucover's job")
@@ -144,28 +158,33 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     figs.append(save_figure(fig, out / "cover_kp.png"))
 
     K = loopshape(G).discrete
-    r17 = realize(TABLE_4_1, "Kp", sample_factors(np.random.default_rng(7), 400 if quick else 2000, 1, 0.17))
+    r17 = realize(TABLE_4_1, "Kp", sample_factors(np.random.default_rng(7), 400 if quick else 2000, 1, HINF_BOUND))
     rob = controller_over_set(r17, K)
 
     m_at = dict(zip(pdcs["m"].bounds.tolist(), pdcs["m"].msg))
     rows = [
         ("Kp set: unstable from bound", "between 1.0 and 1.5", f"{pdcs['Kp'].unstable_from}", "Fig. 4.7"),
-        ("mass set: MSG at 1.5 / unstable from", "stable at 1.5 (peak near 30) / by 2.0",
-         f"{m_at.get(1.5, float('nan')):.1f} / {pdcs['m'].unstable_from}", "Fig. 4.7"),
+        (f"mass set: MSG at {MASS_AT:g} / unstable from", "stable at 1.5 (peak near 30) / by 2.0",
+         f"{m_at.get(MASS_AT, float('nan')):.1f} / {pdcs['m'].unstable_from}", "Fig. 4.7"),
         ("stiffness set: largest MSG / nominal peak", "within 10% (nominal about 1.37)",
-         f"{np.max(pdcs['k'].msg):.3f} / {pdcs['k'].nominal_peak:.3f}", "up to b = 2"),
-        ("B(s): |B(0)|, |B(j 2 pi 100)|, |B(inf)|", "0.01, 1, 1.5",
-         ", ".join(f"{abs(complex(B(x))):.3f}" for x in (0.0, 2j * np.pi * 100, 1e12j)), "eq. 4.7, first order"),
-        ("covering weight, 200 Kp samples: excess over the envelope", "issue: within 3 dB",
-         f"{cw.excess_db:.2f} dB, order 3", "covers every sample at every grid frequency"),
-        ("H-inf (seed settings, on eq. 4.6) over Kp +/-17%: fraction stable", "-",
-         f"{rob.fraction_stable:.3f}", f"{len(r17)} realizations, sampled loop at 1024 Hz"),
+         f"{np.max(pdcs['k'].msg):.3f} / {pdcs['k'].nominal_peak:.3f}", f"up to b = {pdcs['k'].bounds[-1]:g}"),
+        (f"|B| of eq. 4.7 at DC, at {B_CROSSOVER_HZ:g} Hz, at infinite frequency", "0.01, 1, 1.5",
+         ", ".join(f"{abs(complex(B(x))):.3f}" for x in (0.0, 2j * np.pi * B_CROSSOVER_HZ, 1e12j)),
+         "eq. 4.7, first order"),
+        (f"covering weight, {len(rk)} Kp samples: excess over the envelope", "issue: within 3 dB",
+         f"{cw.excess_db:.2f} dB, order {cw.order}",
+         "covers every sample at every grid frequency" if cw.min_ratio >= 1.0 - 1e-9 else
+         "does not cover every sample"),
+        (f"H-inf (seed settings, on eq. 4.6) over Kp +/-{100 * HINF_BOUND:g}%: fraction stable", "-",
+         f"{rob.fraction_stable:.3f}", f"{len(r17)} realizations, sampled loop at {1 / K.dt:g} Hz"),
     ]
+    floor = inspect.signature(performance_degradation_curve).parameters["floor"].default
     report = out / "README.md"
     write_page(report, "Seed Sec. 4.2: uncertainty of the actuator plant",
                "python -m studies ch4_uncertainty" + (" --quick" if quick else ""), rows, figs,
-               notes=[f"Monte Carlo: {samples} samples per bound plus the interval ends, seed 20121; "
-                      "each parameter uniform in [max(1 - b, 0.01), 1 + b] x nominal; sets nested "
+               notes=[f"Monte Carlo: {samples} samples per bound plus the interval ends, seed {PDC_SEED}; "
+                      "each parameter is its nominal value times a factor uniform within b of unity "
+                      f"(the lower end at least {floor:g}); sets nested "
                       "so the curves never decrease (rths_design.uncertainty.parametric).",
                       "Units: in, lbf, s."])
     return {"report": str(report), "pdc": {n: r.as_dict() for n, r in pdcs.items()},

@@ -9,6 +9,7 @@ then the inner-loop gain sweep of Table 6.2 without redesign.
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,13 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 LAB_6_1 = {"PID": 56.43, "MRAC": 20.26, "inverse": 18.86, "model-based": 3.08, "H-inf": 2.83}
 LAB_6_3 = {"PID": 44.07, "inverse": 7.70, "model-based": 7.57, "H-inf": 4.59}
 LAB_6_2 = {"model-based": [20.05, 10.73, 3.08, 4.73, 10.23], "H-inf": [6.25, 3.99, 2.83, 3.05, 3.60]}
+#: The seed's chirp-optimal alpha of the inverse compensator (Figs. 6.4, 6.8), used for Tables 6.1/6.3.
+SEED_ALPHA_INV = {"spring": 18, "frame": 15}
+#: Loop rates (Hz): the lab's MRAC rate (Ch. 5) and the default loop rate.
+FS_LAB, FS = 5120.0, 1024.0
+#: Table 6.2: the inner-loop gains of the spring plant, the gain it was designed at, and the
+#: alternative feedback-filter cutoff (Hz).
+KPS, KP_DESIGN, ALT_CUTOFF_HZ = [5.0, 6.0, 7.0, 8.0, 9.0], 7.0, 70.0
 
 
 def _et(G, c, t, xd):
@@ -48,12 +56,13 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     spring = load_system(EXAMPLES / "spring_eq6_14.toml")
     frame = load_system(EXAMPLES / "frame_eq6_17.toml")
     dur = 10.0 if quick else 20.0
-    t, xd = chirp(duration=dur, fs=1024.0)
-    t5, x5 = chirp(duration=dur, fs=5120.0)
+    t, xd = chirp(duration=dur, fs=FS)
+    t5, x5 = chirp(duration=dur, fs=FS_LAB)
     res = {"spring": {}, "frame": {}}
-    res["spring"]["PID"] = _et(spring, LinearController(no_compensation(5120.0)), t5, x5)
-    res["spring"]["MRAC"] = _et(spring, GeneralizedMRAC(5120.0, gamma=100.0), t5, x5)
-    res["frame"]["PID"] = _et(frame, LinearController(no_compensation()), t, xd)
+    rate = {("spring", "PID"): FS_LAB, ("spring", "MRAC"): FS_LAB}     # every other run at FS
+    res["spring"]["PID"] = _et(spring, LinearController(no_compensation(FS_LAB)), t5, x5)
+    res["spring"]["MRAC"] = _et(spring, GeneralizedMRAC(FS_LAB, gamma=100.0), t5, x5)
+    res["frame"]["PID"] = _et(frame, LinearController(no_compensation(FS)), t, xd)
     alphas = np.arange(8, 26, 2 if quick else 1)
     curves = {}
     for name, G in (("spring", spring), ("frame", frame)):
@@ -61,7 +70,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         mb = tune(G, lambda a, G=G: LinearController(model_based_compensator(G, a)), alphas, t, xd)
         curves[name] = (inv, mb)
         a_mb = 16 if name == "spring" else 17
-        a_inv = 18 if name == "spring" else 15
+        a_inv = SEED_ALPHA_INV[name]
         res[name]["inverse"] = _et(G, InverseCompensator(a_inv), t, xd)
         res[name]["model-based"] = _et(G, LinearController(model_based_compensator(G, a_mb)), t, xd)
         res[name]["H-inf"] = _et(G, LinearController(loopshape(G).discrete), t, xd)
@@ -76,12 +85,13 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         ax.legend(fontsize=8)
     figs = [save_figure(fig, out / "fig6_4_6_8_alpha_curves.png")]
 
-    kps = [5.0, 6.0, 7.0, 8.0, 9.0]
-    sweep = {"model-based": [], "H-inf": [], "H-inf, Fs 70 Hz": []}
+    kps = KPS
+    alt = f"H-inf, Fs {ALT_CUTOFF_HZ:g} Hz"
+    sweep = {"model-based": [], "H-inf": [], alt: []}
     Ks = {"model-based": model_based_compensator(spring, 16), "H-inf": loopshape(spring).discrete,
-          "H-inf, Fs 70 Hz": loopshape(spring, filter_cutoff_hz=70.0).discrete}
+          alt: loopshape(spring, filter_cutoff_hz=ALT_CUTOFF_HZ).discrete}
     for kp in kps:
-        G = kp_family(spring, kp, 7.0)
+        G = kp_family(spring, kp, KP_DESIGN)
         for k, K in Ks.items():
             sweep[k].append(_et(G, LinearController(K), t, xd))
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -91,7 +101,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         ax.semilogy(np.array(kps)[ok], v[ok], "o-", label=k + ("" if ok.all() else " (unstable beyond)"))
     for k, v in LAB_6_2.items():
         ax.semilogy(kps, v, "k:" if k == "H-inf" else "k--", lw=0.8, label=f"lab {k} (Table 6.2)")
-    ax.set_xlabel("inner-loop proportional gain Kp (nominal 7)")
+    ax.set_xlabel(f"inner-loop proportional gain Kp (nominal {KP_DESIGN:g})")
     ax.set_ylabel("E_T (%)")
     ax.set_title("Seed Table 6.2: robustness to the inner-loop gain, spring, no redesign")
     ax.grid(True, which="both", alpha=0.3)
@@ -99,20 +109,25 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     figs.append(save_figure(fig, out / "table6_2_kp_sweep.png"))
 
     fmt = lambda v: "unstable" if not np.isfinite(v) or v > 1000 else f"{v:.2f}"  # noqa: E731
-    rows = [(f"Table 6.1 {k}, spring eq. 6.14 (E_T %)", f"lab {LAB_6_1[k]}", fmt(v),
-             "5120 Hz" if k in ("PID", "MRAC") else "1024 Hz") for k, v in res["spring"].items()]
-    rows += [(f"Table 6.3 {k}, frame eq. 6.17 (E_T %)", f"lab {LAB_6_3[k]}", fmt(v), "1024 Hz")
+    hz = lambda plant, k: f"{rate.get((plant, k), FS):g} Hz"  # noqa: E731
+    rows = [(f"Table 6.1 {k}, spring eq. 6.14 (E_T %)", f"lab {LAB_6_1[k]}", fmt(v), hz("spring", k))
+            for k, v in res["spring"].items()]
+    rows += [(f"Table 6.3 {k}, frame eq. 6.17 (E_T %)", f"lab {LAB_6_3[k]}", fmt(v), hz("frame", k))
              for k, v in res["frame"].items()]
-    rows += [(f"chirp-optimal alpha_inv, {n}", "18 (spring), 15 (frame)", f"{c[0].best:g}", "Figs. 6.4, 6.8")
+    seed_alpha = ", ".join(f"{a} ({n})" for n, a in SEED_ALPHA_INV.items())
+    rows += [(f"chirp-optimal alpha_inv, {n}", seed_alpha, f"{c[0].best:g}", "Figs. 6.4, 6.8")
              for n, c in curves.items()]
     for k, v in sweep.items():
         lab = LAB_6_2.get(k.split(",")[0], None)
-        rows.append((f"Table 6.2 {k}, Kp 5/6/7/8/9 (E_T %)", " / ".join(map(str, lab)) if lab else "-",
-                     " / ".join(fmt(x) for x in v), "spring, designed at Kp 7"))
+        rows.append((f"Table 6.2 {k}, Kp {'/'.join(f'{x:g}' for x in kps)} (E_T %)",
+                     " / ".join(map(str, lab)) if lab else "-",
+                     " / ".join(fmt(x) for x in v), f"spring, designed at Kp {KP_DESIGN:g}"))
+    chirp_at = inspect.signature(chirp).parameters
     report = out / "README.md"
     write_page(report, "Seed Ch. 5-6: actuator tracking by PID, MRAC, inverse, model-based and H-infinity",
                "python -m studies ch6_tracking" + (" --quick" if quick else ""), rows, figs,
-               notes=[f"Chirp 0.3 in, 0-10 Hz over {dur:g} s; plants behind a zero-order hold at the "
+               notes=[f"Chirp {chirp_at['amplitude'].default:g} in, {chirp_at['f0'].default:g}-"
+                      f"{chirp_at['f1'].default:g} Hz over {dur:g} s; plants behind a zero-order hold at the "
                       "loop rate; E_T of eq. 6.15. Lab values are from hardware; the simulation uses "
                       "the identified models, which leave out what the lab had (noise, nonlinearity)."])
     return {"report": str(report), "spring": res["spring"], "frame": res["frame"],

@@ -35,6 +35,12 @@ from ._report import save_figure, write_page
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SEED_TABLE_8_4 = {1: (1.38, 7.92), 2: (1.95, 11.21), 3: (2.41, 12.79), 4: (2.75, 15.85)}
+#: The compensators' alpha (the seed's Sec. 7.1 choices for the frame).
+ALPHA_INV, ALPHA_MB = 15, 17
+#: Reference frequencies (Hz) of Fig. 7.4 and of the E_SS rows; of the delta_t_max row.
+AT_HZ, DELAY_AT_HZ = (1.0, 5.0, 8.0), (1.0, 25.0)
+#: The extra command latency (samples) of the timing-convention rows.
+EXTRA_SAMPLES = 1
 
 
 def run(out_dir: Path, quick: bool = False) -> dict:
@@ -42,8 +48,9 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     out = Path(out_dir) / "ch7_prediction"
     out.mkdir(parents=True, exist_ok=True)
     G = load_system(EXAMPLES / "frame_eq6_17.toml")
-    ctrls = {"none (PID only)": no_compensation(), "inverse, alpha 15": inverse_compensator(15),
-             "model-based, alpha 17": model_based_compensator(G, 17),
+    inv, mb = f"inverse, alpha {ALPHA_INV}", f"model-based, alpha {ALPHA_MB}"
+    ctrls = {"none (PID only)": no_compensation(), inv: inverse_compensator(ALPHA_INV),
+             mb: model_based_compensator(G, ALPHA_MB),
              "H-inf, seed settings": loopshape(G).discrete}
     sweep = np.arange(1.0, 30.0, 1.0 if quick else 0.5)
     figs = []
@@ -62,7 +69,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     # Fig. 7.4
     f = np.geomspace(0.3, 60, 400 if quick else 1500)
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
-    for ax, fr in zip(axes, (1.0, 5.0, 8.0)):
+    for ax, fr in zip(axes, AT_HZ):
         p = Partition.table_7_1(fr)
         ax.loglog(f, np.abs(reference_response(p, f)[0]), "k:", label="reference")
         for name, K in list(ctrls.items())[1:]:
@@ -103,29 +110,32 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     mass_c = stability_sweep(G2, d2.discrete, masses, fam, method="continuous",
                              parameter="mass per floor (kg)")
 
-    fmt = lambda x: "unstable at 1 Hz" if x is None else f"{x:.2f}"  # noqa: E731
-    rows = [("delta_t_max at 1 Hz / 25 Hz (ms)", "about 6.4 / 0.34",
-             f"{max_allowable_delay(Partition.table_7_1(1.0)) * 1e3:.2f} / "
-             f"{max_allowable_delay(Partition.table_7_1(25.0)) * 1e3:.3f}", "Fig. 7.3")]
-    seed_limits = {"none (PID only)": "unstable at 1 Hz", "inverse, alpha 15": "stable 8, unstable 9",
-                   "model-based, alpha 17": "stable 8, unstable 9", "H-inf, seed settings": "lab: 25"}
+    fmt = lambda x: f"unstable at {sweep[0]:g} Hz" if x is None else f"{x:.2f}"  # noqa: E731
+    lo, hi = DELAY_AT_HZ
+    rows = [(f"delta_t_max at {lo:g} Hz / {hi:g} Hz (ms)", "about 6.4 / 0.34",
+             f"{max_allowable_delay(Partition.table_7_1(lo)) * 1e3:.2f} / "
+             f"{max_allowable_delay(Partition.table_7_1(hi)) * 1e3:.3f}", "Fig. 7.3")]
+    seed_limits = {"none (PID only)": "unstable at 1 Hz", inv: "stable 8, unstable 9",
+                   mb: "stable 8, unstable 9", "H-inf, seed settings": "lab: 25"}
     for name, (c, s) in limits.items():
         rows.append((f"stability limit (Hz), {name}: continuous / sampled", seed_limits[name],
                      f"{fmt(c)} / {fmt(s)}", "continuous = the seed's Fig. 7.5 analysis"))
-    for name in ("inverse, alpha 15", "model-based, alpha 17"):
+    for name in (inv, mb):
         K = ctrls[name]
-        alt = [stability_sweep(G, K, sweep, delay_samples=1).limit,
+        alt = [stability_sweep(G, K, sweep, delay_samples=EXTRA_SAMPLES).limit,
                stability_sweep(G, K, sweep, integrator="newmark").limit]
-        rows.append((f"sampled limit (Hz), {name}: +1 sample latency / Newmark", "-",
+        rows.append((f"sampled limit (Hz), {name}: +{EXTRA_SAMPLES} sample latency / Newmark", "-",
                      " / ".join(fmt(x) for x in alt), "the timing convention moves the answer"))
-    for name in ("inverse, alpha 15", "model-based, alpha 17", "H-inf, seed settings"):
+    for name in (inv, mb, "H-inf, seed settings"):
         es = dict(zip(sweep, e_ss[name]))
-        rows.append((f"E_SS at 1 / 5 / 8 Hz, {name}", "H-inf smallest (Fig. 7.5)",
-                     " / ".join(f"{es.get(x, np.nan):.3f}" for x in (1.0, 5.0, 8.0)), "continuous"))
+        rows.append((f"E_SS at {' / '.join(f'{x:g}' for x in AT_HZ)} Hz, {name}", "H-inf smallest (Fig. 7.5)",
+                     " / ".join(f"{es.get(x, np.nan):.3f}" for x in AT_HZ), "continuous"))
     for c, m in modes.items():
+        pc = Partition.table_8_3(c)
         rows.append((f"Table 8.4 config {c} modes (Hz)", " / ".join(f"{x:g}" for x in SEED_TABLE_8_4[c]),
-                     " / ".join(f"{x:.2f}" for x in m), "K_t = 1.01 K_s (eq. 8.9)"))
-    rows.append(("two floors, H-inf: configs 1-4 stable", "yes (lab, Table 8.5)",
+                     " / ".join(f"{x:.2f}" for x in m), f"K_t = {pc.Kt[0, 0] / pc.Ke[0, 0]:g} K_s (eq. 8.9)"))
+    rows.append((f"two floors, H-inf: configs {min(SEED_TABLE_8_4)}-{max(SEED_TABLE_8_4)} stable",
+                 "yes (lab, Table 8.5)",
                  "yes" if all(stability_sweep(G2, d2.discrete, [1.0], lambda _, c=c: Partition.table_8_3(c)
                                               ).stable[0] for c in SEED_TABLE_8_4) else "NO", "sampled"))
     rows.append(("two floors: lowest stable mass per floor (kg), sampled / continuous",

@@ -13,10 +13,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import control
 import numpy as np
 
 from rths_design.exceptions import SimulationDiverged
 from rths_design.io import load_system
+from rths_design.lti import tracking_loop
 from rths_design.plants import kp_family
 from rths_design.plotting import pyplot
 
@@ -31,7 +33,7 @@ from rths_design.simulate import (
     semi_active_rths,
     simulate_rths,
 )
-from rths_design.synthesis import loopshape
+from rths_design.synthesis import loopshape, zoh
 from rths_design.synthesis.compensators import inverse_compensator, model_based_compensator
 
 from ._report import save_figure, write_page
@@ -47,6 +49,23 @@ TABLE_9_4_RMS = {2: [(65.74, 67.19), (37.30, 37.92), (36.78, 37.10), (38.30, 38.
                  3: [(50.76, 53.07), (30.76, 32.42), (31.24, 32.57), (32.84, 35.09)]}
 TABLE_8_6 = [(16.52, 16.51), (21.54, 21.56), (18.70, 18.74), (15.76, 15.73)]
 INTENSITY = {1: 0.07, 2: 0.1, 3: 0.15, 4: 0.15}
+#: Seed Table 9.5: the configurations whose Phase III test was unstable.
+TABLE_9_5_UNSTABLE = (4,)
+#: The compensators' alpha (the seed's Sec. 7.1 choices for the frame).
+ALPHA_INV, ALPHA_MB = 15, 17
+#: El Centro scale of the Table 7.1 runs and of the two-floor ring-down test.
+SCALE_7_1, SCALE_RING_DOWN = 0.1, 0.07
+#: Table 7.2: the inner-loop P gains, the nominal gain and the reference frequency (Hz).
+P_GAINS, P_NOMINAL, TABLE_7_2_HZ = (2.5, 3.0, 3.5), 3.0, 6.0
+#: Reference frequencies (Hz) of the quoted Fig. 7.6 errors, of the Fig. 7.11 row and of the
+#: Table 7.1 cost of the unit-DC-gain scaling.
+QUOTED_HZ, FIG_7_11_HZ, UNIT_DC_AT_HZ = (1.0, 5.0), 10.0, 5.0
+#: Damper voltages (V) at which it is linearized into the Phase III split, and the configurations.
+VOLTS, RADIUS_CONFIGS = (0.0, 1.0, 3.0), (1, 4)
+#: The H-infinity controller's name in the rows.
+HINF = "H-inf, seed settings"
+#: A perfect actuator: a first-order lag this fast (Hz) settles within the tick, x_m = x_c.
+PERFECT_HZ = 1e4
 
 
 def run(out_dir: Path, quick: bool = False) -> dict:
@@ -54,10 +73,11 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     out = Path(out_dir) / "ch7_simulation"
     out.mkdir(parents=True, exist_ok=True)
     G = load_system(EXAMPLES / "frame_eq6_17.toml")
-    ctrls = {"inverse, alpha 15": inverse_compensator(15), "model-based, alpha 17": model_based_compensator(G, 17),
-             "H-inf, seed settings": loopshape(G).discrete}
+    inv, mb, hinf = f"inverse, alpha {ALPHA_INV}", f"model-based, alpha {ALPHA_MB}", HINF
+    ctrls = {inv: inverse_compensator(ALPHA_INV), mb: model_based_compensator(G, ALPHA_MB),
+             hinf: loopshape(G).discrete}
     freqs = np.arange(1.0, 21.0, 2.0 if quick else 1.0)
-    gm = el_centro().scaled(0.1)
+    gm = el_centro().scaled(SCALE_7_1)
     curves, agree = {}, {}
     for name, K in ctrls.items():
         pred = stability_sweep(G, K, freqs)
@@ -80,7 +100,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     for name, (er, et, lim) in curves.items():
         a1.semilogy(freqs, er, "o-", ms=3, label=f"{name} (predicted limit {lim:.1f} Hz)")
         a2.semilogy(freqs, et, "o-", ms=3, label=name)
-    a1.set_title("Seed Fig. 7.6: E_RTHS, El Centro x 0.1, Table 7.1 (simulated)")
+    a1.set_title(f"Seed Fig. 7.6: E_RTHS, El Centro x {SCALE_7_1:g}, Table 7.1 (simulated)")
     a2.set_title("tracking error E_T (simulated)")
     for a in (a1, a2):
         a.set_xlabel("reference frequency (Hz)")
@@ -89,16 +109,20 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         a.legend(fontsize=8)
     figs = [save_figure(fig, out / "fig7_6_errors.png")]
 
-    # Table 7.2: the inner-loop P gain 2.5 / 3 / 3.5 (of 3.0) at 6 Hz, the controllers not redesigned
+    # Table 7.2: the inner-loop P gains P_GAINS (of P_NOMINAL) at 6 Hz, the controllers not redesigned
     t72 = {}
     for name, K in ctrls.items():
         t72[name] = []
-        for kp in (2.5, 3.0, 3.5):
+        for kp in P_GAINS:
             try:
-                t72[name].append(simulate_rths(Partition.table_7_1(6.0), kp_family(G, kp, 3.0), K, gm)
+                t72[name].append(simulate_rths(Partition.table_7_1(TABLE_7_2_HZ), kp_family(G, kp, P_NOMINAL), K, gm)
                                  .metrics["dof1"]["E_RTHS"])
             except SimulationDiverged:
                 t72[name].append(np.inf)
+    # the H-inf tracking loop alone (no RTHS) on each P-gain plant: largest closed-loop pole magnitude
+    K_h = ctrls[hinf]
+    track_rho = {kp: float(np.max(np.abs(tracking_loop(zoh(kp_family(G, kp, P_NOMINAL), 1 / K_h.dt), K_h).poles())))
+                 for kp in P_GAINS}
     # Fig. 7.11: the experimental mass and damping subtracted from the numerical part (solid) or not
     f711 = np.arange(2.0, 16.0, 4.0 if quick else 1.0)
     e711 = {}
@@ -121,7 +145,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         c = f"C{i}"
         ax.semilogy(f711, e711[(name, True)], "o-", color=c, ms=3, label=f"{name}, M_e and C_e subtracted")
         ax.semilogy(f711, e711[(name, False)], "--", color=c, alpha=0.6, label=f"{name}, not subtracted")
-    ax.set_title("Seed Fig. 7.11: effect of the experimental mass and damping (simulated, El Centro x 0.1)")
+    ax.set_title(f"Seed Fig. 7.11: effect of the experimental mass and damping (simulated, El Centro x {SCALE_7_1:g})")
     ax.set_xlabel("reference frequency (Hz)")
     ax.set_ylabel("E_RTHS (%)")
     ax.grid(True, which="both", alpha=0.3)
@@ -129,8 +153,10 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     figs.append(save_figure(fig, out / "fig7_11_mass_damping.png"))
 
     G2 = load_system(EXAMPLES / "two_floor_eq8_4.toml")
-    K2 = loopshape(G2, load_system(EXAMPLES / "target_eq8_5.toml", "target")).discrete
-    K2u = loopshape(G2, load_system(EXAMPLES / "target_eq8_5.toml", "target"), unit_dc_gain=True).discrete
+    target = load_system(EXAMPLES / "target_eq8_5.toml", "target")
+    d2 = loopshape(G2, target)
+    K2 = d2.discrete
+    K2u = loopshape(G2, target, unit_dc_gain=True).discrete
     rows8, rows8u = [], []
     for c in (1, 2, 3, 4):
         for K_, acc in ((K2, rows8), (K2u, rows8u)):
@@ -138,28 +164,31 @@ def run(out_dir: Path, quick: bool = False) -> dict:
             m1, m2 = r.metrics["dof1"], r.metrics["dof2"]
             acc.append((c, m1["E_RTHS"], m2["E_RTHS"], m1["E_T"], m2["E_T"]))
     masses = np.arange(2000.0, 999.0, -250.0 if quick else -100.0)
-    grows = [m for m in masses if not ring_down(Partition.two_floor(m, m), G2, K2, el_centro().scaled(0.07))[0]]
+    grows = [m for m in masses
+             if not ring_down(Partition.two_floor(m, m), G2, K2, el_centro().scaled(SCALE_RING_DOWN))[0]]
     first_growing = float(max(grows)) if grows else None
 
     rows = []
     for name, (er, et, lim) in curves.items():
         at = dict(zip(freqs.tolist(), er))
         rows.append((f"{name}: sampled limit / time-domain mismatches", "Fig. 7.5",
-                     f"{lim:.2f} Hz / {agree[name] or 'none'}", "1 Hz grid" if not quick else "2 Hz grid"))
-        rows.append((f"{name}: E_RTHS at 1 / 5 Hz (%)", "Fig. 7.6 (lab)",
-                     f"{at.get(1.0, np.nan):.1f} / {at.get(5.0, np.nan):.1f}", "El Centro x 0.1"))
-    names72 = {"model-based, alpha 17": "Model Based", "inverse, alpha 15": "Inverse", "H-inf, seed settings": "H_inf"}
+                     f"{lim:.2f} Hz / {agree[name] or 'none'}", f"{freqs[1] - freqs[0]:g} Hz grid"))
+        rows.append((f"{name}: E_RTHS at {' / '.join(f'{x:g}' for x in QUOTED_HZ)} Hz (%)", "Fig. 7.6 (lab)",
+                     " / ".join(f"{at.get(x, np.nan):.1f}" for x in QUOTED_HZ), f"El Centro x {SCALE_7_1:g}"))
+    names72 = _names_7_2()
     for name, errs in t72.items():
-        rows.append((f"Table 7.2, {name}: E_RTHS at 6 Hz, P gain 2.5 / 3 / 3.5 (%)",
+        rows.append((f"Table 7.2, {name}: E_RTHS at {TABLE_7_2_HZ:g} Hz, "
+                     f"P gain {' / '.join(f'{x:g}' for x in P_GAINS)} (%)",
                      " / ".join(f"{v:g}" for v in TABLE_7_2[names72[name]]) + " (lab)",
                      " / ".join("diverged" if not np.isfinite(v) else f"{v:.1f}" for v in errs),
                      "eq. 6.17 moved by eq. 4.6's Kp terms; not redesigned"))
-    i5 = int(np.argmin(np.abs(f711 - 10.0)))
+    i5 = int(np.argmin(np.abs(f711 - FIG_7_11_HZ)))
     for name in ctrls:
         a, b = e711[(name, True)][i5], e711[(name, False)][i5]
         rows.append((f"Fig. 7.11, {name}: E_RTHS at {f711[i5]:g} Hz, subtracted / not (%)",
                      "H-inf: subtracting helps; others: worse",
-                     " / ".join(f"{x:.1f}" if np.isfinite(x) else "diverged" for x in (a, b)), "El Centro x 0.1"))
+                     " / ".join(f"{x:.1f}" if np.isfinite(x) else "diverged" for x in (a, b)),
+                     f"El Centro x {SCALE_7_1:g}"))
     for c, r1, r2, t1, t2 in rows8:
         rows.append((f"config {c}: E_RTHS floor 1 / 2 (%)",
                      f"lab {TABLE_8_5['E_RTHS'][c - 1][0]} / {TABLE_8_5['E_RTHS'][c - 1][1]}; "
@@ -171,7 +200,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     for c, r1, r2, t1, t2 in rows8u:
         rows.append((f"config {c}, unit-DC-gain design: E_RTHS / E_T floor 1 (%)",
                      f"sim {TABLE_8_6[c - 1][0]} / -", f"{r1:.2f} / {t1:.2f}",
-                     "loopshape(unit_dc_gain=True): reference scaled by T(0)^-1"))
+                     "loopshape(unit_dc_gain=True): reference scaled by the inverse DC gain of T"))
     phase1 = {}
     for c in (1, 2, 3, 4):
         pc = Partition.table_8_3(c)
@@ -205,55 +234,130 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     # c0 and pre-yield stiffness alpha*A at 0 / 1 / 3 V, added to floor 1 of the Phase III split
     d = TABLE_9_1
     radius = {}
-    for c in (1, 4):
+    for c in RADIUS_CONFIGS:
         pc = Partition.table_8_3(c)
-        for v in (0.0, 1.0, 3.0):
+        for v in VOLTS:
             Ce, Ke = pc.Ce.copy(), pc.Ke.copy()
             Ce[0, 0] += d.c0a + d.c0b * v
             Ke[0, 0] += (d.alpha_a + d.alpha_b * v) * d.A
             loop = sampled_rths_loop(Partition(pc.Mn, pc.Cn, pc.Kn, pc.Me, Ce, Ke), G2, K2, 1024.0)
             radius[(c, v)] = float(np.max(np.abs(np.linalg.eigvals(loop.A))))
-        rows.append((f"config {c}, Phase III, damper linearized at 0 / 1 / 3 V: spectral radius of the sampled loop",
-                     "config 4 unstable (Table 9.5)" if c == 4 else "stable (Table 9.5)",
-                     " / ".join(f"{radius[(c, v)]:.5f}" for v in (0.0, 1.0, 3.0)), "> 1: unstable"))
+        rows.append((f"config {c}, Phase III, damper linearized at {' / '.join(f'{v:g}' for v in VOLTS)} V: "
+                     "spectral radius of the sampled loop",
+                     f"config {c} unstable (Table 9.5)" if c in TABLE_9_5_UNSTABLE else "stable (Table 9.5)",
+                     " / ".join(f"{radius[(c, v)]:.5f}" for v in VOLTS), "outside the unit circle: unstable"))
     rows.append(("two floors: largest mass per floor that grows (kg)", "unstable at 1500",
-                 f"{first_growing:.0f}" if first_growing else "none", "ring-down test, El Centro x 0.07"))
+                 f"{first_growing:.0f}" if first_growing else "none",
+                 f"ring-down test, El Centro x {SCALE_RING_DOWN:g}"))
+    notes = _notes(G, ctrls, gm, t72, track_rho, rows8, d2, target, G2, radius)
     report = out / "README.md"
     write_page(report, "Seed Ch. 7.3 and 8.3 in the time domain", "python -m studies ch7_simulation"
                + (" --quick" if quick else ""), rows, figs,
-               notes=["Simulated with the identified plants and no sensor noise: the lab's E_T includes "
-                      "noise-excited oscillation (seed Fig. 7.9) that the model lacks. Timing: CR next-step "
-                      "x_d, ZOH command, f_m at kT-.",
-                      "Table 7.2: the P-gain family is eq. 6.17 moved by eq. 4.6's Kp terms (numerator and "
-                      "constant term). On that model the seed's H-inf tracking loop itself is unstable at P "
-                      "gain 3.5 (ratio 1.167; the robust-design study finds the same), while the lab's was "
-                      "stable: the real plant's Kp dependence is not exactly eq. 4.6's on an identified fit. "
-                      "The feed-forward compensators diverge at 2.5 where the lab measured 585-1261%.",
-                      "Fig. 7.11: both curves against the intended reference (M_t = K_t / w^2). In the "
-                      "noise-free model the correction changes the H-inf error little (E_RTHS here is set by "
-                      "the tracking loop's magnitude error, below), and makes the feed-forward "
-                      "compensators worse, as in the seed.",
-                      "Why our Table 8.6 E_RTHS is about twice the seed's: not the loop timing (with a "
-                      "perfect actuator, x_m = x_c within the tick, E_RTHS is 0.4-0.9%) but the seed loop's DC "
-                      "gain. Eq. 8.5 is a leaky integrator (Gd(0) = 60.5), so x_m/x_d = 0.971 at DC; with 99% "
-                      "of the stiffness experimental (Table 8.3) the specimen reads 2.9% soft and the lightly "
-                      "damped (2%) modes at 1.4-2.8 Hz drift in phase against the reference. Scaling the "
-                      "reference for unit DC gain (rows 'unit-DC-gain design') brings E_RTHS to the seed's "
-                      "level; the seed's own design evidently tracked closer to 1 at low frequency than "
-                      "eq. 6.13 with eq. 8.5 gives. The scaling is an option, not the default: it raises |T| "
-                      "by 2.9% at every frequency, which costs where the structure responds near the loop's "
-                      "overshoot band (Table 7.1 at 5 Hz: 30.7 -> 38.4%).",
-                      "Phases II/III (Sec. 9.3): the RTHS errors are against Phase I, as in the seed. Phase III "
-                      "uses the eq. 8.4 plant and its design: the seed identified the plant with the damper "
-                      "installed (Fig. 9.12) but did not print it, so our Phase III is the seed's Table 9.5 "
-                      "robustness case (controller designed without the damper). The damper's viscous and "
-                      "pre-yield stiffness act as extra experimental damping and stiffness on floor 1; in "
-                      "config 4 they take the sampled loop past its limit at 1 V and above (spectral radius "
-                      "row), the simulated loop then limit-cycles (large E_T), as the seed's config 4 was "
-                      "unstable in Table 9.5. The lab's 9-16% Phase II errors come from sensor noise and "
-                      "identification error that the noise-free model lacks."])
+               notes=notes)
     return {"report": str(report), "mismatches": agree, "config_errors": rows8, "config_errors_unit_dc": rows8u,
             "first_growing_mass_kg": first_growing, "hybrid": hybrid,
             "table_7_2": t72, "fig_7_11": {f"{n} {'subtracted' if sub else 'not'}": v.tolist()
                                            for (n, sub), v in e711.items()},
             "damper_radius": {f"{c}@{v:g}V": r for (c, v), r in radius.items()}, "phase1_rms_pct": {c: v[0].tolist() for c, v in phase1.items()}}
+
+
+def _names_7_2() -> dict:
+    """Our controller names -> the keys of TABLE_7_2."""
+    return {f"model-based, alpha {ALPHA_MB}": "Model Based", f"inverse, alpha {ALPHA_INV}": "Inverse", HINF: "H_inf"}
+
+
+def _span(values, digits: int) -> str:
+    """``lo-hi`` of the values to ``digits`` decimals (one value when they agree at that precision)."""
+    lo, hi = f"{min(values):.{digits}f}", f"{max(values):.{digits}f}"
+    return lo if lo == hi else f"{lo}-{hi}"
+
+
+def _gains(gains) -> str:
+    return " and ".join(f"{g:g}" for g in gains)
+
+
+def _notes(G, ctrls, gm, t72, track_rho, rows8, d2, target, G2, radius) -> list:
+    """The notes under the table, every figure in them computed here or above."""
+    # Table 7.2: which P gains the H-inf tracking loop alone fails at; where both feed-forward
+    # compensators diverge, and what the lab measured there
+    unstable = [kp for kp in P_GAINS if track_rho[kp] > 1.0]
+    ff = [n for n in ctrls if n != HINF]
+    names72 = _names_7_2()
+    div = [i for i in range(len(P_GAINS)) if all(not np.isfinite(t72[n][i]) for n in ff)]
+    lab_div = [TABLE_7_2[names72[n]][i] for n in ff for i in div]
+    t72_note = ("Table 7.2: the P-gain family is eq. 6.17 moved by eq. 4.6's Kp terms (numerator and "
+                "constant term). ")
+    if unstable:
+        t72_note += ("On that model the seed's H-inf tracking loop itself is unstable at P gain "
+                     + " and ".join(f"{kp:g} (a ratio of {kp / P_NOMINAL:.3f} to the nominal gain)" for kp in unstable)
+                     + "; the robust-design study finds the same, while the lab's was stable: the real plant's "
+                     "Kp dependence is not exactly eq. 4.6's on an identified fit.")
+    else:
+        t72_note += "On that model the seed's H-inf tracking loop is stable at every P gain here."
+    if div:
+        t72_note += (f" The feed-forward compensators diverge at {_gains(P_GAINS[i] for i in div)} where the lab "
+                     f"measured {_span(lab_div, 0)}%.")
+
+    # Table 8.6: our E_RTHS against the seed's simulation; a perfect actuator; the seed loop's DC gain
+    ratio = [ours / theirs for c, r1, r2, *_ in rows8 for ours, theirs in zip((r1, r2), TABLE_8_6[c - 1])]
+    w = 2 * np.pi * PERFECT_HZ
+    n = G2.ninputs
+    perfect = control.ss(-w * np.eye(n), w * np.eye(n), np.eye(n), np.zeros((n, n)))
+    pass_through = control.ss([], [], [], np.hstack([np.eye(n), np.zeros((n, n))]), d2.discrete.dt)
+    e_perfect, share, zeta, f1 = [], [], [], []
+    for c, *_ in rows8:
+        pc = Partition.table_8_3(c)
+        stiffness_only = Partition(pc.Mn + pc.Me, pc.Cn + pc.Ce, pc.Kn, np.zeros((n, n)), np.zeros((n, n)), pc.Ke)
+        m = simulate_rths(stiffness_only, perfect, pass_through, el_centro().scaled(INTENSITY[c])).metrics
+        e_perfect += [m[f"dof{k + 1}"]["E_RTHS"] for k in range(n)]
+        share += list(100 * np.diag(pc.Ke) / np.diag(pc.Kt))
+        zeta += [100 * z for z in pc.damping_ratios]
+        f1.append(pc.frequencies_hz[0])
+    t0 = np.real(np.diag(d2.closed_loop([0.0])[:, :, 0]))
+    gd0 = np.diag(np.atleast_2d(np.asarray(control.dcgain(target), dtype=float)))
+    p5 = Partition.table_7_1(UNIT_DC_AT_HZ)
+    e5 = [simulate_rths(p5, G, K, gm).metrics["dof1"]["E_RTHS"]
+          for K in (ctrls[HINF], loopshape(G, unit_dc_gain=True).discrete)]
+    t86_note = (f"Why our Table 8.6 E_RTHS is {_span(ratio, 1)} times the seed's: not the loop timing (with a "
+                f"perfect actuator, a {PERFECT_HZ:g} Hz lag so that x_m = x_c within the tick, and the frame's "
+                f"mass and damping moved into the numerical part, E_RTHS is {_span(e_perfect, 1)}%) but the "
+                f"seed loop's DC gain. Eq. 8.5 is a leaky integrator (DC gain {_span(gd0, 2)}), so x_m/x_d = "
+                f"{_span(t0, 3)} at DC; with {_span(share, 0)}% of the stiffness experimental (Table 8.3) "
+                f"the specimen reads {_span(100 * (1 - t0), 1)}% soft and the lightly damped "
+                f"({_span(zeta, 0)}%) modes at {_span(f1, 1)} Hz drift in phase against the reference. "
+                "Scaling the reference for unit DC gain (rows 'unit-DC-gain design') brings E_RTHS to the seed's "
+                "level; the seed's own design evidently tracked closer to unity at low frequency than eq. 6.13 "
+                "with eq. 8.5 gives. The scaling is an option, not the default: it raises |T| by "
+                f"{_span(100 * (1 / t0 - 1), 1)}% at every frequency, which costs where the structure responds "
+                f"near the loop's overshoot band (Table 7.1 at {UNIT_DC_AT_HZ:g} Hz: {e5[0]:.1f} -> {e5[1]:.1f}%).")
+
+    # Phases II/III: where the linearized damper takes the sampled loop past its limit
+    past = {c: [v for v in VOLTS if radius[(c, v)] > 1.0] for c in RADIUS_CONFIGS}
+    where = []
+    for c, vs in past.items():
+        if vs:
+            above = vs == [v for v in VOLTS if v >= vs[0]]
+            where.append(f"in config {c} they take the sampled loop past its limit at "
+                         + (f"{vs[0]:g} V and above" if above else f"{_gains(vs)} V"))
+    lab_phase2 = [x for row in TABLE_9_3[2] for x in row[:2]]
+    phase_note = ("Phases II/III (Sec. 9.3): the RTHS errors are against Phase I, as in the seed. Phase III "
+                  "uses the eq. 8.4 plant and its design: the seed identified the plant with the damper "
+                  "installed (Fig. 9.12) but did not print it, so our Phase III is the seed's Table 9.5 "
+                  "robustness case (controller designed without the damper). The damper's viscous and "
+                  "pre-yield stiffness act as extra experimental damping and stiffness on floor 1; "
+                  + ("; ".join(where) + " (spectral radius row), the simulated loop then limit-cycles (large "
+                     f"E_T), as the seed's config {_gains(TABLE_9_5_UNSTABLE)} was unstable in Table 9.5"
+                     if where else "they keep the sampled loop within its limit in every configuration checked, "
+                     f"unlike the seed's config {_gains(TABLE_9_5_UNSTABLE)} in Table 9.5")
+                  + ". The lab's "
+                  f"{_span(lab_phase2, 0)}% Phase II errors come from sensor noise and identification error "
+                  "that the noise-free model lacks.")
+    return ["Simulated with the identified plants and no sensor noise: the lab's E_T includes "
+            "noise-excited oscillation (seed Fig. 7.9) that the model lacks. Timing: CR next-step "
+            "x_d, ZOH command, f_m at kT-.",
+            t72_note,
+            "Fig. 7.11: both curves against the intended reference (M_t = K_t / w^2). In the "
+            "noise-free model the correction changes the H-inf error little (E_RTHS here is set by "
+            "the tracking loop's magnitude error, below), and makes the feed-forward "
+            "compensators worse, as in the seed.",
+            t86_note, phase_note]

@@ -11,6 +11,7 @@ the stability limits are in the ``ch7_prediction`` study; Tables 8.5 and 8.6
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import control
@@ -34,6 +35,13 @@ from ._report import save_figure, write_page
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 TABLE_8_1 = {"H-inf": (7.41, 5.99), "PID": (45.9, 49.43)}
 TABLE_8_2_IMPULSE = (24.68, 129.03)
+#: Upper ends (Hz) of the tracking band and of the coupling band of the closed-loop row.
+BAND_HZ, COUPLING_HZ = 10.0, 20.0
+#: The simulated hammer test: frame masses (lb-s^2/in), sensor noise (fraction of the response's
+#: standard deviation) and the start of the stiffness updating (factor on eq. 8.9).
+FRAME_MASS, NOISE_FRACTION, START_FACTOR = (0.18, 0.16), 0.002, 1.2
+#: eq. (8.8): the quasi-static test's story stiffnesses K1, K2 (kip/in).
+QUASI_STATIC_KIP_IN = (10.64, 4.75)
 
 
 def _tracking_errors(G, K, x_d) -> np.ndarray:
@@ -54,8 +62,11 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     none = control.ss([], [], [], np.hstack([np.eye(2), np.zeros((2, 2))]), K2.dt)   # x_c = x_d: PID only
     _, xd = chirp(duration=10.0 if quick else 20.0)
     e_h, e_p = _tracking_errors(G2, K2, xd), _tracking_errors(G2, none, xd)
+    ch = inspect.signature(chirp).parameters
+    chirp_note = (f"chirp {ch['amplitude'].default:g} in, {ch['f0'].default:g}-{ch['f1'].default:g} Hz on both "
+                  "floors; no sensor noise")
     rows = [(f"Table 8.1 E_T floor 1 / 2, {name} (%)", f"{TABLE_8_1[name][0]} / {TABLE_8_1[name][1]} (lab)",
-             f"{e[0]:.2f} / {e[1]:.2f}", "chirp 0.3 in, 0-10 Hz on both floors; no sensor noise")
+             f"{e[0]:.2f} / {e[1]:.2f}", chirp_note)
             for name, e in (("H-inf", e_h), ("PID", e_p))]
 
     # Figs. 8.2 and 8.4: the plant and the sampled closed loop, entry by entry
@@ -76,10 +87,10 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     axes[0, 0].legend(fontsize=8)
     fig.suptitle("Seed Figs. 8.2 and 8.4: two-floor plant and H-inf closed loop")
     figs = [save_figure(fig, out / "fig8_2_8_4_transfer_matrix.png")]
-    band = f <= 10.0
-    coupling = float(np.max(np.abs(Tf[[0, 1], [1, 0]][:, f <= 20.0])))
+    band = f <= BAND_HZ
+    coupling = float(np.max(np.abs(Tf[[0, 1], [1, 0]][:, f <= COUPLING_HZ])))
     diag = np.abs(Tf[[0, 1], [0, 1]][:, band])
-    rows.append(("closed loop |T11|, |T22| over 0.1-10 Hz / max |T12|, |T21| to 20 Hz",
+    rows.append((f"closed loop |T11|, |T22| over {f[0]:g}-{BAND_HZ:g} Hz / max |T12|, |T21| to {COUPLING_HZ:g} Hz",
                  "near 1 / near 0 (Fig. 8.4)", f"{diag.min():.3f}-{diag.max():.3f} / {coupling:.1e}", "sampled"))
 
     # Fig. 8.3: the controller's poles (continuous H, before Tustin)
@@ -102,11 +113,11 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     figs.append(save_figure(fig, out / "fig8_3_controller_poles.png"))
     rows.append(("H-inf controller: states / slowest pole (Hz) / all poles stable", "31 states (Fig. 8.3)",
                  f"{d.order} / {np.min(np.abs(ph)) / (2 * np.pi):.3g} / {bool(np.all(ph.real < 0))}",
-                 "H 28 + Fs 4"))
+                 f"H {d.H.nstates} + Fs {d.Fs.nstates}"))
 
     # Sec. 8.2: a simulated hammer test of the frame, ERA, and stiffness updating (eq. 8.6)
     K = np.asarray(EQ_8_9_LB_PER_IN)
-    M = np.diag([0.18, 0.16])
+    M = np.diag(FRAME_MASS)
     C = rayleigh(M, K, (0.01, 0.01))
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
     dt = 1 / 2048
@@ -117,24 +128,25 @@ def run(out_dir: Path, quick: bool = False) -> dict:
         Y[k] = z[:2]
         z = Ad @ z
     rng = np.random.default_rng(0)
-    Y = Y + 0.002 * np.std(Y) * rng.standard_normal(Y.shape)
+    Y = Y + NOISE_FRACTION * np.std(Y) * rng.standard_normal(Y.shape)
     r = era(Y, dt, order=4)
     f_true, V = modal_frequencies(M, K)
     shapes = r.shapes / np.max(np.abs(r.shapes), axis=0)
     rows.append(("Table 8.2 impulse test: f1 / f2 (Hz)", f"{TABLE_8_2_IMPULSE[0]} / {TABLE_8_2_IMPULSE[1]} (lab)",
                  f"{r.frequencies_hz[0]:.2f} / {r.frequencies_hz[1]:.2f}",
-                 "ERA on a simulated top-floor impulse, eq. 8.9 frame, 0.2% noise"))
-    rows.append(("Table 8.2 mode shapes (floor 1, floor 2), modes 1 / 2", "(0.42, 1) / (1, -0.94) (lab)",
+                 f"ERA on a simulated top-floor impulse, eq. 8.9 frame, {100 * NOISE_FRACTION:g}% noise"))
+    rows.append(("Table 8.2 mode shapes (floor 1, floor 2), first / second mode", "(0.42, 1) / (1, -0.94) (lab)",
                  f"({shapes[0, 0]:.2f}, {shapes[1, 0]:.2f}) / ({shapes[0, 1]:.2f}, {shapes[1, 1]:.2f})",
                  f"MAC against the model {min(mac(r.shapes[:, i], V[:, i]) for i in range(2)):.4f}"))
-    Ku, obj = update_stiffness(M, r.frequencies_hz, r.shapes, 1.2 * K)
+    Ku, obj = update_stiffness(M, r.frequencies_hz, r.shapes, START_FACTOR * K)
     rows.append(("eq. 8.6: stiffness updated from the ERA modes (lb/in) vs eq. 8.9",
                  f"{K[0, 0]:g}, {K[0, 1]:g}, {K[1, 1]:g}", f"{Ku[0, 0]:.1f}, {Ku[0, 1]:.1f}, {Ku[1, 1]:.1f}",
-                 f"start 20% off; objective {obj:.1e}"))
-    Kc = 1e3 * condense_static(10.64, 4.75)                               # kip/in -> lb/in
+                 f"start {100 * (START_FACTOR - 1):.0f}% off; objective {obj:.1e}"))
+    Kc = 1e3 * condense_static(*QUASI_STATIC_KIP_IN)                      # kip/in -> lb/in
     rows.append(("eq. 8.8: condensed stiffness from the quasi-static test (lb/in)",
                  f"{K[0, 0]:g}, {K[0, 1]:g}, {K[1, 1]:g} (eq. 8.9)",
-                 f"{Kc[0, 0]:.1f}, {Kc[0, 1]:.1f}, {Kc[1, 1]:.1f}", "K1 10.64, K2 4.75 kip/in"))
+                 f"{Kc[0, 0]:.1f}, {Kc[0, 1]:.1f}, {Kc[1, 1]:.1f}",
+                 f"K1 {QUASI_STATIC_KIP_IN[0]:g}, K2 {QUASI_STATIC_KIP_IN[1]:g} kip/in"))
 
     # Figs. 8.10 / 8.11: RTHS transfer functions, configurations 1 and 3
     fr = np.linspace(0.2, 25.0, 150 if quick else 600)
@@ -160,7 +172,7 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     axes[0, 0].legend(fontsize=8)
     figs.append(save_figure(fig, out / "fig8_10_8_11_rths_transfer.png"))
     for c, (e1, e2, f12) in peaks.items():
-        rows.append((f"config {c}: RTHS transfer-function error at mode 1 / mode 2 "
+        rows.append((f"config {c}: RTHS transfer-function error at the first / second mode "
                      f"({f12[0]:.2f} / {f12[1]:.2f} Hz)", "error magnified near the 2nd mode (Fig. 8.11)",
                      f"{e1:.3f} / {e2:.3f}", "|x_RTHS - x_ref| / |x_ref|, worse floor"))
     report = out / "README.md"
@@ -170,7 +182,8 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                       "Table 8.1: the lab's H-inf error includes sensor noise and the identification error of "
                       "eq. 8.4, which the simulation of eq. 8.4 against itself does not have; the PID-only "
                       "error is the plant's own lag and is reproduced.",
-                      "Table 8.2: the frame model (eq. 8.9 with 0.18 / 0.16 lb-s^2/in) is the one the "
+                      f"Table 8.2: the frame model (eq. 8.9 with {' / '.join(f'{m:g}' for m in FRAME_MASS)} "
+                      "lb-s^2/in) is the one the "
                       "partitions use; its ERA frequencies are compared with the lab's impulse test."])
     return {"report": str(report), "e_t_hinf": e_h.tolist(), "e_t_pid": e_p.tolist(), "coupling": coupling,
             "era_hz": r.frequencies_hz.tolist(), "true_hz": f_true.tolist(), "updated_K": Ku.tolist(),

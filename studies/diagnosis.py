@@ -21,13 +21,20 @@ import numpy as np
 from rths_design.diagnose import Measured, Model, diagnose, predict
 from rths_design.identify.excitation import band_limited_noise
 from rths_design.io import load_system
-from rths_design.plants import TABLE_4_1
+from rths_design.plants import EFFECTS, TABLE_4_1
+from rths_design.rths.partition import TABLE_7_1
 from rths_design.plotting import diagnosis_figure
 
 from ._report import save_figure, write_page
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 FS, NOISE = 1024.0, 2e-5
+#: Fig. 7.10 case: the zero / pole (Hz) of the pair the records carry and eq. 6.17 lacks.
+ZERO_POLE_HZ = (2.0, 2.2)
+#: Sec. 7.4 case: the extra specimen damping (lb-s/in) of the records, the seed's C_e (Table 7.1).
+EXTRA_DAMPING = TABLE_7_1["Ce"]
+#: The key of the diagnosis' confidence intervals (95%).
+CI = "ci95"
 
 
 def _records(truth: Model, duration: float, seed: int):
@@ -48,15 +55,16 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     rows, figs, result = [], [], {}
     G = load_system(EXAMPLES / "frame_eq6_17.toml")
     nominal = Model(G, None, {}, NOISE)
-    recs = _records(nominal.with_effect("unmodeled_zero", (2.0, 2.2)), duration, 1)
+    recs = _records(nominal.with_effect("unmodeled_zero", ZERO_POLE_HZ), duration, 1)
     d = diagnose(nominal, recs)
     p = d.effects[0]["parameters"] if d.effects else {}
-    rows.append(("Fig. 7.10: effect named (eq. 6.17 against records with a 2.0 / 2.2 Hz zero-pole pair)",
-                 "a missed low-frequency slope change", d.effect, "held-out evidence, Bonferroni over 8 "
-                 "candidates (no specimen effects for a transfer-function model)"))
+    pair = " / ".join(f"{x:.1f}" for x in ZERO_POLE_HZ)
+    rows.append((f"Fig. 7.10: effect named (eq. 6.17 against records with a {pair} Hz zero-pole pair)",
+                 "a missed low-frequency slope change", d.effect, f"held-out evidence, Bonferroni over "
+                 f"{len(d.ranking)} candidates (no specimen effects for a transfer-function model)"))
     if p:
-        ci = d.effects[0]["ci95"]
-        rows.append(("Fig. 7.10: fitted zero / pole (Hz), 95% CI", "2.0 / 2.2 (injected)",
+        ci = d.effects[0][CI]
+        rows.append((f"Fig. 7.10: fitted zero / pole (Hz), {CI[2:]}% CI", f"{pair} (injected)",
                      f"{p['f_zero_hz']:.3f} [{ci['f_zero_hz'][0]:.3f}, {ci['f_zero_hz'][1]:.3f}] / "
                      f"{p['f_pole_hz']:.3f} [{ci['f_pole_hz'][0]:.3f}, {ci['f_pole_hz'][1]:.3f}]", ""))
     rows.append(("Fig. 7.10: gap before / after, held-out (%)", "after: the noise floor",
@@ -65,14 +73,16 @@ def run(out_dir: Path, quick: bool = False) -> dict:
     result["fig7_10"] = {"effect": d.effect, "parameters": p, "gap": (d.gap_before, d.gap_after)}
 
     phys = Model(TABLE_4_1.transfer_function(), TABLE_4_1, {}, NOISE)
-    recs = _records(phys.with_effect("specimen_damping", (5.42,)), duration, 2)
+    recs = _records(phys.with_effect("specimen_damping", (EXTRA_DAMPING,)), duration, 2)
     d = diagnose(phys, recs)
     p = d.effects[0]["parameters"] if d.effects else {}
-    rows.append(("Sec. 7.4: effect named (Table 4.1 model against 5.42 lb-s/in more specimen damping)",
-                 "the C_e assumption", d.effect, "physical model: all 10 candidates"))
+    rows.append((f"Sec. 7.4: effect named (Table 4.1 model against {EXTRA_DAMPING:g} lb-s/in more specimen damping)",
+                 "the C_e assumption", d.effect,
+                 f"physical model: {'all ' if len(d.ranking) == len(EFFECTS) else ''}{len(d.ranking)} candidates"))
     if p:
-        ci = d.effects[0]["ci95"]["dc_lbf_s_in"]
-        rows.append(("Sec. 7.4: fitted extra damping (lb-s/in), 95% CI", "5.42 (injected; the seed's C_e)",
+        ci = d.effects[0][CI]["dc_lbf_s_in"]
+        rows.append((f"Sec. 7.4: fitted extra damping (lb-s/in), {CI[2:]}% CI",
+                     f"{EXTRA_DAMPING:g} (injected; the seed's C_e)",
                      f"{p['dc_lbf_s_in']:.3f} [{ci[0]:.3f}, {ci[1]:.3f}]", ""))
     rows.append(("Sec. 7.4: gap before / after, held-out (%)", "after: the noise floor",
                  f"{d.gap_before:.3f} / {d.gap_after:.3f}", ""))

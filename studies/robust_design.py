@@ -19,6 +19,7 @@ scaled El Centro record and 20 s of free vibration):
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import numpy as np
@@ -36,12 +37,23 @@ from rths_design.design import DesignConstraints, knob_sensitivity, optimize_des
 from rths_design.io import el_centro
 from rths_design.rths import Partition, PartitionFamily
 from rths_design.simulate import ring_down, semi_active_rths
+from rths_design.synthesis import loopshape
 from rths_design.uncertainty.plant_set import PlantSet, kp_set
 
 from ._report import save_figure, write_page
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 REQUIRED = {"nominal": 35.0, "set": 20.0, "delay": 15.0}
+#: The inner-loop gain family of case 1 (Table 7.2's range, factors on Kp) and the extra loop delay (samples).
+KP_RANGE, EXTRA_SAMPLES = (0.83, 1.17), 1
+#: The constraints: chirp tracking error (%) and, for the second eq. 6.17 search, the NCF margin floor.
+MAX_E_T, MIN_MARGIN = 4.5, 0.05
+#: How far past the binding scenario's limit (Hz) the simulator is run; the searches' seed.
+PAST_HZ, SEARCH_SEED = 2.0, 0
+#: Case 2: the mass per floor (kg) at which the seed's hand design was unstable in the lab; El Centro scale.
+SEED_UNSTABLE_KG, SCALE_TWO_FLOOR = 1500.0, 0.07
+#: Case 3: G_on's voltage (eq. 9.5) and the Table 8.3 configuration of the Phase II test.
+V_ON, PHASE_II_CONFIG = 3.0, 2
 
 
 class _Progress:
@@ -78,19 +90,20 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
 
     # 1. eq. 6.17, Table 7.1, Kp family, +1 sample
     G = load_system(EXAMPLES / "frame_eq6_17.toml")
-    pset = kp_set(G, 0.83, 1.17, 5)
+    pset = kp_set(G, *KP_RANGE, 5)
     pset = PlantSet(labels=pset.labels, plants=pset.plants, design_family=pset.design_family,
-                    design_range=pset.design_range, extra_delay_samples=(1,))
+                    design_range=pset.design_range, extra_delay_samples=(EXTRA_SAMPLES,))
     freqs = np.arange(1.0, 51.0, 1.0)
+    cons = DesignConstraints(max_tracking_error_pct=MAX_E_T)
     prob = rths_problem(G, Partition.table_7_1, freqs, plant_set=pset, requirements=REQUIRED,
-                        constraints=DesignConstraints(max_tracking_error_pct=4.5))
-    r = optimize_design(prob, budget=200 if quick else 600, seed=0, executor=executor,
+                        constraints=cons)
+    r = optimize_design(prob, budget=200 if quick else 600, seed=SEARCH_SEED, executor=executor,
                         progress=_Progress("eq. 6.17"))
     ev, base = r.evaluation, r.baseline
     K = r.design.discrete
     lim = dict(zip(r.labels, ev.limits))
     set_labels = [lab for lab in r.labels if lab.startswith("Kp")]
-    dense = kp_set(G, 0.83, 1.17, 9 if quick else 35, design_point=False)
+    dense = kp_set(G, *KP_RANGE, 9 if quick else 35, design_point=False)
     dense_prob = rths_problem(G, Partition.table_7_1, freqs, plant_set=dense)
     dense_lims = scenario_limits(dense_prob, K, tolerance=1 / 16)[1:]
     worst_dense = min((x if x is not None else 0.0) for x in dense_lims)
@@ -99,46 +112,50 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     # the simulator at the required frequencies (stable) and past the binding scenario's limit
     checks = [("nominal", G, 0, REQUIRED["nominal"])]
     checks += [(lab, P, 0, REQUIRED["set"]) for lab, P in zip(pset.labels, pset.plants)]
-    checks += [("nominal, +1 sample", G, 1, REQUIRED["delay"])]
+    checks += [(f"nominal, +{EXTRA_SAMPLES} sample", G, EXTRA_SAMPLES, REQUIRED["delay"])]
     td = {}
     for lab, P, dly, f in checks:
         td[lab] = ring_down(Partition.table_7_1(f), P, K, gm, tail_s=tail, backend="tick", delay_samples=dly)[0]
     worst_lab = min(set_labels, key=lambda lab: lim[lab] if lim[lab] is not None else 0.0)
     past = None
-    if lim[worst_lab] is not None and lim[worst_lab] + 2.0 <= freqs[-1]:
+    if lim[worst_lab] is not None and lim[worst_lab] + PAST_HZ <= freqs[-1]:
         P = pset.plants[pset.labels.index(worst_lab)]
-        past = ring_down(Partition.table_7_1(lim[worst_lab] + 2.0), P, K, gm, tail_s=tail, backend="tick")[0]
+        past = ring_down(Partition.table_7_1(lim[worst_lab] + PAST_HZ), P, K, gm, tail_s=tail, backend="tick")[0]
     for lab in r.labels:
         req = next(s.required for s in prob.scenarios if s.label == lab)
-        rows.append((f"eq. 6.17, Table 7.1: stable from 1 Hz to (Hz), {lab}",
+        rows.append((f"eq. 6.17, Table 7.1: stable from {freqs[0]:g} Hz to (Hz), {lab}",
                      f"required {req:g}; seed design {_fmt(base.limits[r.labels.index(lab)])}",
                      _fmt(lim[lab]) + (" (whole sweep)" if lim[lab] == freqs[-1] else ""),
                      f"time domain at {req:g} Hz: {'stable' if td[lab] else 'UNSTABLE'}"))
     rows.append(("eq. 6.17: worst limit over a denser Kp set (Hz)", f"required {REQUIRED['set']:g}",
-                 f"{worst_dense:.4g}", f"{len(dense_lims)} plants, 0.83-1.17"))
-    rows.append(("eq. 6.17: chirp tracking error (%), prediction / simulator", "required <= 4.5; seed design "
+                 f"{worst_dense:.4g}", f"{len(dense_lims)} plants, {KP_RANGE[0]:g}-{KP_RANGE[1]:g}"))
+    ch = inspect.signature(chirp).parameters
+    rows.append(("eq. 6.17: chirp tracking error (%), prediction / simulator", f"required <= {MAX_E_T:g}; seed design "
                  f"{base.constraints['tracking_error_pct']:.2f}",
-                 f"{ev.constraints['tracking_error_pct']:.3f} / {e_t_sim:.3f}", "0.3 in, 0-10 Hz, 20 s"))
+                 f"{ev.constraints['tracking_error_pct']:.3f} / {e_t_sim:.3f}",
+                 f"{ch['amplitude'].default:g} in, {ch['f0'].default:g}-{ch['f1'].default:g} Hz, "
+                 f"{ch['duration'].default:g} s"))
     if past is not None:
-        rows.append((f"eq. 6.17: simulator 2 Hz past the limit of {worst_lab}", "unstable",
+        rows.append((f"eq. 6.17: simulator {PAST_HZ:g} Hz past the limit of {worst_lab}", "unstable",
                      "stable" if past else "unstable", "the prediction's limit is sharp"))
-    rows.append(("eq. 6.17: NCF margin b(G, H Fs) / command gain above 100 Hz",
+    rows.append((f"eq. 6.17: NCF margin b(G, H Fs) / command gain above {cons.hf_band_hz:g} Hz",
                  f"seed design {base.constraints['ncf_margin']:.4f} / {base.constraints['hf_command_gain']:.3g}",
                  f"{ev.constraints['ncf_margin']:.4f} / {ev.constraints['hf_command_gain']:.3g}",
                  f"limited by {r.binding}; active: {', '.join(r.active) or 'none'}"))
     rows.append(("eq. 6.17: chosen settings", "Sec. 6.3 hand design",
                  ", ".join(f"{k} {v:.3g}" for k, v in ev.settings.items() if isinstance(v, float)),
-                 f"{r.evaluations} candidates, seed 0"))
-    # the same search with a robustness floor: NCF margin at least 0.05 (the hand design has 0.073)
+                 f"{r.evaluations} candidates, seed {SEARCH_SEED}"))
+    # the same search with a robustness floor on the NCF margin (the hand design has 0.073)
     prob_m = rths_problem(G, Partition.table_7_1, freqs, plant_set=pset, requirements=REQUIRED,
-                          constraints=DesignConstraints(max_tracking_error_pct=4.5, min_margin=0.05))
-    rm = optimize_design(prob_m, budget=100 if quick else 600, seed=0, executor=executor,
+                          constraints=DesignConstraints(max_tracking_error_pct=MAX_E_T, min_margin=MIN_MARGIN))
+    rm = optimize_design(prob_m, budget=100 if quick else 600, seed=SEARCH_SEED, executor=executor,
                         progress=_Progress("eq. 6.17, margin"))
     lm = dict(zip(rm.labels, rm.evaluation.limits))
-    rows.append(("eq. 6.17 with NCF margin >= 0.05: nominal / worst Kp / +1 sample (Hz)",
-                 "required 35 / 20 / 15",
+    delayed = f"nominal, +{EXTRA_SAMPLES} sample"
+    rows.append((f"eq. 6.17 with NCF margin >= {MIN_MARGIN:g}: nominal / worst Kp / +{EXTRA_SAMPLES} sample (Hz)",
+                 "required " + " / ".join(f"{REQUIRED[k]:g}" for k in ("nominal", "set", "delay")),
                  f"{_fmt(lm['nominal'])} / {_fmt(min(lm[k] or 0.0 for k in set_labels))} / "
-                 f"{_fmt(lm['nominal, +1 sample'])}",
+                 f"{_fmt(lm[delayed])}",
                  f"margin {rm.evaluation.constraints['ncf_margin']:.3f}; limited by {rm.binding}; "
                  f"active: {', '.join(rm.active) or 'none'}"))
     result["eq6_17_margin"] = {"limits": lm, "margin": rm.evaluation.constraints["ncf_margin"],
@@ -155,22 +172,22 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     masses = np.arange(8000.0, 299.0, -100.0)
     fam = PartitionFamily("two_floor")
     prob2 = rths_problem(G2, fam, masses, requirements={"nominal": 300.0}, parameter="mass per floor (kg)",
-                         constraints=DesignConstraints(max_tracking_error_pct=4.5))
-    r2 = optimize_design(prob2, budget=60 if quick else 300, seed=0, executor=executor,
+                         constraints=DesignConstraints(max_tracking_error_pct=MAX_E_T))
+    r2 = optimize_design(prob2, budget=60 if quick else 300, seed=SEARCH_SEED, executor=executor,
                         progress=_Progress("two floors"))
     m_opt, m_seed = r2.evaluation.limits[0], r2.baseline.limits[0]
-    gm2 = el_centro().scaled(0.07)
+    gm2 = el_centro().scaled(SCALE_TWO_FLOOR)
     if quick:
         gm2 = gm2.resample(1024.0, 6.0)
     td2 = ring_down(fam(np.ceil(m_opt / 100) * 100 + 100), G2, r2.design.discrete, gm2, tail_s=tail,
                     backend="tick")[0] if m_opt is not None else None
-    td2_seed = ring_down(fam(1500.0), G2, _seed_mimo(G2), gm2, tail_s=tail, backend="tick")[0]
+    td2_seed = ring_down(fam(SEED_UNSTABLE_KG), G2, _seed_mimo(G2), gm2, tail_s=tail, backend="tick")[0]
     rows.append(("two floors: lowest stable mass per floor (kg), optimized / seed design",
-                 "seed design unstable at 1500 (lab)", f"{_fmt(m_opt)} / {_fmt(m_seed)}",
+                 f"seed design unstable at {SEED_UNSTABLE_KG:g} (lab)", f"{_fmt(m_opt)} / {_fmt(m_seed)}",
                  f"E_T {r2.evaluation.constraints['tracking_error_pct']:.2f}%; {r2.evaluations} candidates"))
-    rows.append(("two floors: simulator just above the optimized limit / seed design at 1500 kg",
+    rows.append((f"two floors: simulator just above the optimized limit / seed design at {SEED_UNSTABLE_KG:g} kg",
                  "stable / unstable", f"{'stable' if td2 else 'unstable'} / {'stable' if td2_seed else 'unstable'}",
-                 "El Centro x 0.07, then free vibration"))
+                 f"El Centro x {SCALE_TWO_FLOOR:g}, then free vibration"))
     result["two_floor"] = {"lowest_kg": m_opt, "seed_kg": m_seed, "time_domain_stable": td2,
                            "seed_at_1500_stable": td2_seed}
 
@@ -178,9 +195,9 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     G_off = load_system(EXAMPLES / "mr_damper_off_eq9_5.toml")
     G_on = load_system(EXAMPLES / "mr_damper_on_eq9_5.toml")
     prob3 = rths_problem(G_off, Partition.table_7_1, freqs,
-                         plant_set=PlantSet(labels=("G_on (3 V)",), plants=(G_on,)),
-                         constraints=DesignConstraints(max_tracking_error_pct=4.5))
-    r3 = optimize_design(prob3, budget=60 if quick else 300, seed=0, executor=executor,
+                         plant_set=PlantSet(labels=(f"G_on ({V_ON:g} V)",), plants=(G_on,)),
+                         constraints=DesignConstraints(max_tracking_error_pct=MAX_E_T))
+    r3 = optimize_design(prob3, budget=60 if quick else 300, seed=SEARCH_SEED, executor=executor,
                         progress=_Progress("eq. 9.5"))
     K3 = r3.design.discrete
     gm3 = el_centro().scaled(0.1)
@@ -188,12 +205,12 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
         gm3 = gm3.resample(1024.0, 6.0)
     phase2 = {}
     for lab, P in (("G_off", G_off), ("G_on", G_on)):
-        ph = semi_active_rths(Partition.table_8_3(2), 2, P, K3, TABLE_9_1, gm3)
+        ph = semi_active_rths(Partition.table_8_3(PHASE_II_CONFIG), 2, P, K3, TABLE_9_1, gm3)
         phase2[lab] = float(np.max(ph.e_rths()))
     for lab, x, b in zip(r3.labels, r3.evaluation.limits, r3.baseline.limits):
         rows.append((f"eq. 9.5, G_off design: Table 7.1 limit (Hz), {lab}", f"seed design {_fmt(b)}",
                      _fmt(x), "stable for both" if all(v is not None for v in r3.evaluation.limits) else ""))
-    rows.append(("eq. 9.5: Phase II (config 2) E_RTHS vs Phase I (%), G_off / G_on plant",
+    rows.append((f"eq. 9.5: Phase II (config {PHASE_II_CONFIG}) E_RTHS vs Phase I (%), G_off / G_on plant",
                  "lab 9.35 (Table 9.3)", f"{phase2['G_off']:.2f} / {phase2['G_on']:.2f}",
                  "optimized G_off controller; noise-free"))
     result["eq9_5"] = {"limits": dict(zip(r3.labels, r3.evaluation.limits)),
@@ -205,10 +222,11 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     ax.axhline(1.0, color="k", lw=0.8, ls="--")
     ax.set_xlabel("generation")
     ax.set_ylabel("score (1 = every requirement met)")
-    ax.set_title("Differential evolution: best score per generation (seed 0)")
+    ax.set_title(f"Differential evolution: best score per generation (seed {SEARCH_SEED})")
     ax.grid(True, alpha=0.3)
     ax.legend()
     figs.append(save_figure(fig, out / "convergence.png"))
+    hand = inspect.signature(loopshape).parameters
     report = out / "README.md"
     write_page(report, "RTHS-aware robust design (beyond the seed)",
                "python -m studies robust_design" + (" --quick" if quick else ""), rows, figs,
@@ -216,12 +234,13 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                       "loop (backend 'tick'), not the matrix of the prediction.",
                       "Score of a scenario: (limit - first sweep value) / (required - first sweep value); "
                       "the design maximizes the smallest score subject to the constraints.",
-                      "The seed's hand design (eq. 6.16 target, Butterworth 50 Hz, gamma 1.1 gamma_min) "
+                      f"The seed's hand design (eq. 6.16 target, Butterworth {hand['filter_cutoff_hz'].default:g} Hz, "
+                      f"gamma {hand['gamma_factor'].default:g} gamma_min) "
                       "is the search's first candidate and the baseline column.",
                       "The unconstrained optimum buys its limits with a small NCF margin (robustness to "
-                      "unmodeled dynamics beyond the set) and a larger command gain above 100 Hz (sensor "
-                      "noise into the valve, seed Fig. 6.3): state min_margin / max_hf_gain for the test "
-                      "at hand; the margin row shows the price of a 0.05 floor."])
+                      f"unmodeled dynamics beyond the set) and a larger command gain above {cons.hf_band_hz:g} Hz "
+                      "(sensor noise into the valve, seed Fig. 6.3): state min_margin / max_hf_gain for the test "
+                      f"at hand; the margin row shows the price of a {MIN_MARGIN:g} floor."])
     result["report"] = str(report)
     return result
 

@@ -145,8 +145,8 @@ def test_bad_data_gives_clear_errors(tmp_path, spring):
     text = p.read_text().splitlines()
     for bad, match in [(text[:5], "at least 16"),
                        ([text[0]] + [text[1].replace(text[1].split(",")[1], "nan", 1)] + text[2:], "finite"),
-                       ([text[0], text[2], text[1]] + text[3:], "increase"),
-                       ([text[0]] + text[1:10] + text[11:], "uniformly"),
+                       ([text[0], text[2], text[1]] + text[3:], r"row 3, t\] time runs backwards"),
+                       ([text[0]] + text[1:10] + text[11:], r"row 11, t\] .* 1 sample\(s\) dropped"),
                        (["t,x_c"] + [",".join(r.split(",")[:2]) for r in text[1:]], "x_m")]:
         p.write_text("\n".join(bad) + "\n")
         with pytest.raises(FileFormatError, match=match):

@@ -1,159 +1,694 @@
-"""Measured records (interfaces.md section 3): uniformly sampled CSV with a header row.
+"""Measured records as acquisition systems write them (docs/interfaces.md section 3).
 
-Columns: ``t`` (s), ``x_c`` (command), ``x_m`` (measured displacement),
-optional ``f_m`` (force); several actuators use ``x_c1, x_c2, x_m1, ...``.
-Extra columns are kept. Reading is strict: a missing column, a non-number, a
-NaN, time that does not increase uniformly (relative jitter above 1e-6 of
-the step), or fewer than 16 rows is an error naming the file, the row or the
-column.
+One reader for every command that reads records (:func:`read_record`):
+
+- **File types**: delimited text (comma, semicolon, tab or whitespace; with or without a
+  header row; ``#`` comment lines) read by pandas' C parser; MATLAB ``.mat`` v4-v7 (scipy)
+  and v7.3 (HDF5, h5py); LabVIEW ``.tdms`` (npTDMS, the optional extra ``.[tdms]``). A
+  ``.mat`` file holds named vectors of one length, one 2-D matrix (columns ``1..k``), a struct
+  of vectors, or Simulink's "Structure With Time" (``time``, ``signals.values``,
+  ``signals.label``); a TDMS file one group's channels (``group/channel`` where a name
+  repeats), its rate from the channels' ``wf_increment`` when they hold one.
+- **Channels** (:class:`RecordMap`): the lab's names (or 1-based column numbers) mapped to
+  ``t, x_c, x_m, f_m`` (``x_c1.., x_m1.., f_m1..`` for several actuators), each with its unit
+  (``in, mm, cm, m, ft``; ``lbf, N, kN, kip``; ``s, ms``) or an explicit scale factor to the
+  toolbox's units (inch, pound-force, second). Without a map the file's own names must be the
+  canonical ones (``time`` is taken for ``t``). A mapped channel the file lacks is an error
+  naming it and listing the file's columns. Unmapped columns are kept as they are.
+- **Time stamps** (decision): the step is the least-squares slope of ``t`` against the sample
+  index over the whole column; stamps within a quarter of a step of that grid are accepted as
+  rounding or clock jitter and replaced by the grid. The rate is then rounded to six
+  significant digits when that moves it by less than three standard deviations of its
+  estimate (a 1024 Hz DAQ written with 6 digits gives exactly 1024 Hz; a clock really off
+  nominal keeps its rate). A dropped or repeated sample, an extra sample, a step change of rate,
+  time running backwards, or stamps written more coarsely than the step are refused, naming
+  the first offending row; a declared rate (``fs``) replaces the time column (which may then
+  be missing or unusable).
+- **Nothing lost, nothing invented**: rows are never dropped, interpolated or reordered; NaN,
+  infinity, empty cells, ragged rows, binary data and header-only files are errors naming the
+  file, the row and the column. Rows are counted as lines of a file without blank or comment
+  lines inside its data, the header being row 1. ``Record.meta`` says what was read (rows,
+  rate and where it came from, duration, the source and unit of each channel):
+  :func:`describe` prints it in one line.
 """
 
 from __future__ import annotations
 
-import csv
 import io
 import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import FileFormatError
+from ..exceptions import FileFormatError, InputError
 from ..records import Record
 from ._files import atomic_write, decode, read_bytes
 
-__all__ = ["read_record", "write_record", "write_frame", "MIN_ROWS"]
+__all__ = ["RecordMap", "read_record_map", "read_record", "write_record", "write_frame", "describe", "MIN_ROWS",
+           "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "MAX_RECORD_BYTES"]
 
+#: The shortest record accepted (a command may need more: it says so).
 MIN_ROWS = 16
-_JITTER = 1e-6
+#: Largest record file accepted (bytes).
+MAX_RECORD_BYTES = 4 * 1024 ** 3
+#: Length units -> inches.
+LENGTH_UNITS = {"in": 1.0, "mm": 1 / 25.4, "cm": 1 / 2.54, "m": 1 / 0.0254, "ft": 12.0}
+#: Force units -> pound-force.
+FORCE_UNITS = {"lbf": 1.0, "N": 1 / 4.4482216152605, "kN": 1000 / 4.4482216152605, "kip": 1000.0}
+#: Time units -> seconds.
+TIME_UNITS = {"s": 1.0, "ms": 1e-3}
+#: Largest deviation of a stamp from the fitted grid accepted as rounding or jitter (steps).
+STAMP_TOLERANCE = 0.25
+_CANONICAL = re.compile(r"^(t|x_c|x_m|f_m)(\d*)$")
+_TEXT_SUFFIXES = {".csv", ".txt", ".tsv", ".dat", ".asc", ".lvm", ""}
 
 
-def read_record(path) -> Record:
-    """Read and validate a CSV record.
+def _kind(name: str) -> str:
+    m = _CANONICAL.match(name)
+    if not m:
+        raise InputError(f"{name!r} is not a record channel (t, x_c, x_m, f_m, or x_c1, x_m1, f_m1, ...)")
+    return {"t": "time", "x_c": "length", "x_m": "length", "f_m": "force"}[m.group(1)]
+
+
+_UNITS = {"time": TIME_UNITS, "length": LENGTH_UNITS, "force": FORCE_UNITS}
+
+
+@dataclass(frozen=True)
+class RecordMap:
+    """How a lab's record maps to the toolbox's channels (``--columns``, ``--units``, ``--scale``,
+    ``--fs``, or a small TOML file per lab, :func:`read_record_map`).
+
+    Parameters
+    ----------
+    columns : dict
+        Canonical channel (``t``, ``x_c``, ``x_m``, ``f_m``, ``x_c1``, ...) -> the file's column
+        name, or its 1-based number as a string (for files without a header).
+    units : dict
+        Canonical channel -> unit (keys of :data:`LENGTH_UNITS`, :data:`FORCE_UNITS`,
+        :data:`TIME_UNITS`); the record is converted to inch, pound-force, second.
+    scale : dict
+        Canonical channel -> factor to the toolbox's unit (instead of a unit name).
+    fs : float, optional
+        Declared sample rate (Hz): replaces the time column.
+
+    Examples
+    --------
+    >>> m = RecordMap.parse(columns="x_c=Command,x_m=LVDT1", units="x_c=mm,x_m=mm", fs="1024")
+    >>> m.columns, m.factor("x_m"), m.fs
+    ({'x_c': 'Command', 'x_m': 'LVDT1'}, 0.03937007874015748, 1024.0)
+    """
+
+    columns: dict = field(default_factory=dict)
+    units: dict = field(default_factory=dict)
+    scale: dict = field(default_factory=dict)
+    fs: float | None = None
+
+    def __post_init__(self):
+        for table in (self.columns, self.units, self.scale):
+            for k in table:
+                _kind(k)
+        for k, u in self.units.items():
+            if u not in _UNITS[_kind(k)]:
+                raise InputError(f"unit {u!r} of {k}: use one of {', '.join(_UNITS[_kind(k)])}")
+        for k, v in self.scale.items():
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v != 0):
+                raise InputError(f"scale of {k} must be a finite non-zero number, got {v!r}")
+        both = set(self.units) & set(self.scale)
+        if both:
+            raise InputError(f"give {sorted(both)[0]} a unit or a scale factor, not both")
+        if self.fs is not None and not (math.isfinite(self.fs) and self.fs > 0):
+            raise InputError(f"the declared rate must be a positive number of Hz, got {self.fs!r}")
+        sources = [v for v in self.columns.values()]
+        if len(set(sources)) != len(sources):
+            raise InputError("two channels map to the same column")
+
+    def factor(self, channel: str) -> float:
+        """The factor that takes ``channel`` to the toolbox's unit (1 when nothing is said)."""
+        if channel in self.scale:
+            return float(self.scale[channel])
+        unit = self.units.get(channel)
+        return 1.0 if unit is None else _UNITS[_kind(channel)][unit]
+
+    def merged(self, other: "RecordMap") -> "RecordMap":
+        """This map with ``other``'s entries on top (the command line over a lab's file)."""
+        units = {**{k: v for k, v in self.units.items() if k not in other.scale}, **other.units}
+        scale = {**{k: v for k, v in self.scale.items() if k not in other.units}, **other.scale}
+        return RecordMap({**self.columns, **other.columns}, units, scale,
+                         other.fs if other.fs is not None else self.fs)
+
+    @classmethod
+    def parse(cls, columns: str | None = None, units: str | None = None, scale: str | None = None,
+              fs: str | float | None = None) -> "RecordMap":
+        """The map of the command line's ``--columns``, ``--units``, ``--scale`` and ``--fs``
+        (``name=value`` pairs joined by commas)."""
+        def pairs(text, what):
+            out = {}
+            for item in (text or "").split(","):
+                if not item.strip():
+                    continue
+                key, sep, val = item.partition("=")
+                if not sep or not key.strip() or not val.strip():
+                    raise InputError(f"--{what} takes channel=value pairs joined by commas, got {item!r}")
+                out[key.strip()] = val.strip()
+            return out
+        sc = {}
+        for k, v in pairs(scale, "scale").items():
+            try:
+                sc[k] = float(v)
+            except ValueError:
+                raise InputError(f"--scale {k}={v}: the factor must be a number") from None
+        rate = None
+        if fs is not None:
+            try:
+                rate = float(fs)
+            except ValueError:
+                raise InputError(f"--fs must be a rate in Hz, got {fs!r}") from None
+        return cls(pairs(columns, "columns"), pairs(units, "units"), sc, rate)
+
+
+def read_record_map(path) -> RecordMap:
+    """A lab's channel map from a TOML file: ``[columns]``, ``[units]``, ``[scale]``, ``fs``.
 
     Parameters
     ----------
     path : str or Path
-        A CSV file of docs/interfaces.md section 3: a header row with ``t`` (s) and
-        ``x_c``, ``x_m`` (in; or ``x_c1..x_cn``, ``x_m1..x_mn``), optional ``f_m`` (lbf) and
-        any other columns, then at least :data:`MIN_ROWS` rows.
+        The file, e.g. ``x_c = "Command"`` under ``[columns]`` and ``x_c = "mm"`` under ``[units]``.
 
     Returns
     -------
-    Record
-        ``t`` made exactly uniform (the jitter of up to 1e-6 of the step is removed) and every
-        other column by name.
+    RecordMap
 
     Raises
     ------
     FileFormatError
-        Names the file and the row and/or column: a missing column, a cell that is not a
-        finite number, a short row, fewer than 16 rows, or time that does not increase
-        uniformly.
+        An unreadable file, an unknown key, or a bad unit, factor or rate (naming the key).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> p = os.path.join(tempfile.mkdtemp(), "lab.toml")
+    >>> _ = open(p, "w").write('[columns]\\nx_c = "Command"\\nx_m = "LVDT1"\\n[units]\\nx_m = "mm"\\n')
+    >>> read_record_map(p).columns
+    {'x_c': 'Command', 'x_m': 'LVDT1'}
+    """
+    path = str(path)
+    try:
+        doc = tomllib.loads(decode(path, read_bytes(path)))
+    except tomllib.TOMLDecodeError as exc:
+        raise FileFormatError(path, None, f"is not valid TOML ({exc})") from None
+    extra = set(doc) - {"columns", "units", "scale", "fs", "description"}
+    if extra:
+        raise FileFormatError(path, sorted(extra)[0], "unknown key (expected [columns], [units], [scale], fs)")
+    tables = {}
+    for key in ("columns", "units", "scale"):
+        t = doc.get(key, {})
+        if not isinstance(t, dict):
+            raise FileFormatError(path, key, "must be a table")
+        for k, v in t.items():
+            want = (int, float) if key == "scale" else (str,)
+            if isinstance(v, bool) or not isinstance(v, want):
+                raise FileFormatError(path, f"{key}.{k}", "must be a number" if key == "scale" else "must be a string")
+        tables[key] = dict(t)
+    fs = doc.get("fs")
+    if fs is not None and (isinstance(fs, bool) or not isinstance(fs, (int, float))):
+        raise FileFormatError(path, "fs", "must be a number (Hz)")
+    try:
+        return RecordMap(tables["columns"], tables["units"], tables["scale"], None if fs is None else float(fs))
+    except InputError as exc:
+        raise FileFormatError(path, None, str(exc)) from None
+
+
+# -- loading tables ---------------------------------------------------------------------------
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return text.strip().isascii()
+
+
+def _text_table(path: str):
+    """``(names or None, data N x k, first data row's line number)`` of a delimited text file."""
+    import pandas as pd
+
+    with open(path, "rb") as fh:
+        head = fh.read(1 << 16)
+    if b"\x00" in head:
+        raise FileFormatError(path, None, "holds binary data, not text (a .mat or .tdms file needs its suffix)")
+    try:
+        text = head.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = head[: head.rfind(b"\n") + 1].decode("utf-8-sig", errors="strict") if b"\n" in head else None
+        if text is None:
+            raise FileFormatError(path, None, "is not UTF-8 text") from None
+    lines = text.splitlines()
+    if len(head) == (1 << 16) and lines:
+        lines = lines[:-1]                                # the last line may be cut
+    skip = 0
+    while skip < len(lines) and (not lines[skip].strip() or lines[skip].lstrip().startswith("#")):
+        skip += 1
+    body = [ln for ln in lines[skip:] if ln.strip() and not ln.lstrip().startswith("#")]
+    if not body:
+        raise FileFormatError(path, None, "is empty (expected rows of numbers, optionally under a header row)")
+    sample = body[:50]
+    sep = None
+    for cand in (",", "\t", ";"):
+        counts = {ln.count(cand) for ln in sample}
+        if len(counts) == 1 and counts.pop() > 0:
+            sep = cand
+            break
+    split = (lambda ln: ln.split(sep)) if sep else (lambda ln: ln.split())
+    first = [c.strip() for c in split(body[0])]
+    header = not all(_is_number(c) for c in first)
+    if header and len(body) == 1:
+        raise FileFormatError(path, None, "holds a header row but no data rows")
+    names = first if header else None
+    if names is not None and (len(set(names)) != len(names) or any(not n for n in names)):
+        raise FileFormatError(path, None, "header names must be distinct and non-empty")
+    k = len(first)
+    first_row = skip + (2 if header else 1)
+    kw = dict(sep=sep if sep else r"\s+", header=None, skiprows=skip + (1 if header else 0), comment="#",
+              skip_blank_lines=True, dtype=np.float64, engine="c", encoding="utf-8-sig")
+    try:
+        frame = pd.read_csv(path, names=list(range(k)), **kw)
+    except (ValueError, pd.errors.ParserError) as exc:
+        raise _text_error(path, exc, kw, k, names, first_row) from None
+    return names, frame.to_numpy(dtype=float), first_row
+
+
+def _text_error(path, exc, kw, k, names, first_row) -> FileFormatError:
+    """The row and column of the first bad cell (read again as text: only on the error path)."""
+    import pandas as pd
+
+    m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", str(exc))
+    if m:
+        return FileFormatError(path, f"row {int(m.group(2)) + first_row - 1}",
+                               f"has {m.group(3)} values, the first row {k}")
+    kw = {**kw, "dtype": str}
+    for chunk_start, chunk in enumerate(pd.read_csv(path, names=list(range(k)), chunksize=1 << 16,
+                                                    keep_default_na=False, **kw)):
+        for j in range(k):
+            col = chunk[j].to_numpy()
+            for i, cell in enumerate(col):
+                if cell is None or not _is_number(str(cell)) and str(cell).strip() != "":
+                    row = chunk_start * (1 << 16) + i + first_row
+                    return FileFormatError(path, f"row {row}, {names[j] if names else f'column {j + 1}'}",
+                                           f"is not a number: {str(cell).strip()!r}")
+    return FileFormatError(path, None, f"cannot be read as rows of numbers ({' '.join(str(exc).split())})")
+
+
+def _mat_vectors(path: str) -> dict:
+    """Named numeric vectors of a ``.mat`` file (v4-v7 via scipy, v7.3 via h5py)."""
+    with open(path, "rb") as fh:
+        head = fh.read(128)
+    if b"MATLAB 7.3" in head:
+        return _mat73_vectors(path)
+    import scipy.io
+
+    try:
+        raw = scipy.io.loadmat(path, squeeze_me=True, struct_as_record=False, mat_dtype=False)
+    except Exception as exc:  # scipy raises several types for a bad file
+        raise FileFormatError(path, None, f"is not a readable MATLAB file ({type(exc).__name__}: {exc})") from None
+    out = {}
+
+    def walk(name, value):
+        if isinstance(value, scipy.io.matlab.mat_struct):
+            fields = value._fieldnames
+            if "time" in fields and "signals" in fields:           # Simulink "Structure With Time"
+                walk(f"{name}.time" if name else "time", value.time)
+                sigs = np.atleast_1d(value.signals)
+                for i, sg in enumerate(sigs):
+                    label = str(getattr(sg, "label", "") or getattr(sg, "blockName", "") or f"signal{i + 1}")
+                    vals = np.asarray(sg.values, dtype=float)
+                    if vals.ndim == 2:
+                        for j in range(vals.shape[1]):
+                            out[f"{label}({j + 1})" if vals.shape[1] > 1 else label] = vals[:, j]
+                    else:
+                        out[label] = vals
+                return
+            for f in fields:
+                walk(f"{name}.{f}" if name else f, getattr(value, f))
+        elif isinstance(value, np.ndarray) and value.dtype.kind in "fiu" and value.ndim in (1, 2):
+            out[name] = value.astype(float)
+    for key, value in raw.items():
+        if not key.startswith("__"):
+            walk(key, value)
+    return out
+
+
+def _mat73_vectors(path: str) -> dict:
+    try:
+        import h5py
+    except ImportError:
+        raise InputError(f"{path}: a MATLAB v7.3 file needs the 'h5py' package (pip install h5py)") from None
+    out = {}
+    try:
+        with h5py.File(path, "r") as f:
+            def visit(name, obj):
+                if isinstance(obj, h5py.Dataset) and obj.dtype.kind in "fiu" and obj.ndim in (1, 2) \
+                        and not name.startswith("#"):
+                    out[name.replace("/", ".")] = np.asarray(obj[()], dtype=float).T    # MATLAB is column-major
+            f.visititems(visit)
+    except OSError as exc:
+        raise FileFormatError(path, None, f"is not a readable MATLAB v7.3 (HDF5) file ({exc})") from None
+    return out
+
+
+def _mat_table(path: str):
+    vecs = _mat_vectors(path)
+    if not vecs:
+        raise FileFormatError(path, None, "holds no numeric variables")
+    vectors = {k: v.ravel() for k, v in vecs.items() if v.ndim == 1 or 1 in v.shape}
+    matrices = {k: v for k, v in vecs.items() if v.ndim == 2 and 1 not in v.shape}
+    if not vectors and len(matrices) == 1:                   # one matrix: columns 1..k (rows = samples)
+        (name, M), = matrices.items()
+        M = M if M.shape[0] >= M.shape[1] else M.T
+        return None, M, 1, None
+    lengths = {v.size for v in vectors.values() if v.size > 1}
+    if len(lengths) != 1:
+        raise FileFormatError(path, None, "its vectors differ in length "
+                              f"({', '.join(f'{k}: {v.size}' for k, v in vectors.items())})")
+    n = lengths.pop()
+    names = [k for k, v in vectors.items() if v.size == n]
+    return names, np.column_stack([vectors[k] for k in names]), 1, None
+
+
+def _tdms_table(path: str):
+    try:
+        from nptdms import TdmsFile
+    except ImportError:
+        raise InputError(f"{path}: a LabVIEW TDMS file needs the 'npTDMS' package "
+                         "(pip install \".[tdms]\" or npTDMS)") from None
+    try:
+        tdms = TdmsFile.read(path)
+    except Exception as exc:  # npTDMS raises several types for a bad file
+        raise FileFormatError(path, None, f"is not a readable TDMS file ({type(exc).__name__}: {exc})") from None
+    chans = [(g.name, c) for g in tdms.groups() for c in g.channels() if c.data.dtype.kind in "fiu"]
+    if not chans:
+        raise FileFormatError(path, None, "holds no numeric channels")
+    counts = {}
+    for _, c in chans:
+        counts[c.name] = counts.get(c.name, 0) + 1
+    names = [c.name if counts[c.name] == 1 else f"{g}/{c.name}" for g, c in chans]
+    lengths = {len(c.data) for _, c in chans}
+    if len(lengths) != 1:
+        raise FileFormatError(path, None, "its channels differ in length")
+    incs = {c.properties.get("wf_increment") for _, c in chans} - {None}
+    fs = 1.0 / float(incs.pop()) if len(incs) == 1 and float(next(iter(incs), 1.0) or 0) > 0 else None
+    return names, np.column_stack([np.asarray(c.data, dtype=float) for _, c in chans]), 1, fs
+
+
+def _load(path: str):
+    suffix = Path(path).suffix.lower()
+    p = Path(path)
+    if not p.exists():
+        raise FileFormatError(path, None, "does not exist")
+    if p.is_dir():
+        raise FileFormatError(path, None, "is a directory, not a record")
+    if p.stat().st_size > MAX_RECORD_BYTES:
+        raise FileFormatError(path, None, f"is larger than {MAX_RECORD_BYTES} bytes")
+    if suffix == ".mat":
+        return _mat_table(path)
+    if suffix == ".tdms":
+        return _tdms_table(path)
+    if suffix not in _TEXT_SUFFIXES:
+        raise FileFormatError(path, None, f"has an unsupported record type {suffix!r} "
+                                          "(text: .csv .tsv .txt .dat; .mat; .tdms)")
+    names, data, first_row = _text_table(path)
+    return names, data, first_row, None
+
+
+# -- channels and time ------------------------------------------------------------------------
+
+def _column(path, names, data, source: str, channel: str) -> int:
+    """Index of ``source`` (a name, or a 1-based number) in the table."""
+    if names is not None:
+        if source in names:
+            return names.index(source)
+        folded = [i for i, n in enumerate(names) if n.strip().lower() == source.strip().lower()]
+        if len(folded) == 1:
+            return folded[0]
+    if source.isdigit() and 1 <= int(source) <= data.shape[1]:
+        return int(source) - 1
+    have = ", ".join(names) if names is not None else f"columns 1-{data.shape[1]} (no header)"
+    raise FileFormatError(path, channel, f"maps to {source!r}, which the file does not have (it has: {have})")
+
+
+def _channels(path, names, data, mapping: RecordMap) -> tuple[dict, dict]:
+    """``{canonical: column index}`` and ``{canonical: source label}``."""
+    idx, label = {}, {}
+    for ch, src in mapping.columns.items():
+        idx[ch] = _column(path, names, data, str(src), ch)
+        label[ch] = names[idx[ch]] if names is not None else f"column {idx[ch] + 1}"
+    if names is not None:
+        for j, n in enumerate(names):
+            key = "t" if n in ("time", "Time") and "t" not in idx and "t" not in names else n
+            if _CANONICAL.match(key) and key not in idx and j not in idx.values():
+                idx[key], label[key] = j, n
+    return idx, label
+
+
+def _check_names(path, chans: set) -> int:
+    """The number of actuators of a record with these canonical channels (refusing mixes)."""
+    single = {c for c in chans if c in ("x_c", "x_m", "f_m")}
+    multi = {c for c in chans if _CANONICAL.match(c) and c != "t" and _CANONICAL.match(c).group(2)}
+    if single and multi:
+        raise FileFormatError(path, sorted(multi)[0], f"a record has x_c, x_m (one actuator) or x_c1, x_m1, ... "
+                                                      f"(several), not both (it has {sorted(single)[0]} too)")
+    if single:
+        for k in ("x_c", "x_m"):
+            if k not in chans:
+                raise FileFormatError(path, k, "missing (a record holds x_c and x_m; map them with --columns)")
+        return 1
+    n = sum(1 for c in multi if c.startswith("x_c"))
+    if n == 0:
+        raise FileFormatError(path, "x_c", "missing (x_c, x_m or x_c1.., x_m1..; map the lab's names with --columns)")
+    for i in range(1, n + 1):
+        for k in (f"x_c{i}", f"x_m{i}"):
+            if k not in chans:
+                raise FileFormatError(path, k, "missing")
+    return n
+
+
+def _rate_from_stamps(path, t: np.ndarray, first_row: int) -> tuple[float, float, float]:
+    """``(fs, t0, largest deviation in steps)`` from a time column, or the row where it breaks."""
+    n = t.size
+    d = np.diff(t)
+    back = np.flatnonzero(d < 0)
+    if back.size:
+        r = int(back[0]) + 1
+        raise FileFormatError(path, f"row {r + first_row}, t", f"time runs backwards (from {t[r - 1]:.9g} s "
+                                                               f"to {t[r]:.9g} s)")
+    k = np.arange(n, dtype=float)
+    kc, tc = k - k.mean(), t - t.mean()
+    h = float(kc @ tc / (kc @ kc))
+    if not h > 0:
+        raise FileFormatError(path, "t", "does not advance (every stamp is the same)")
+    dev = (tc - h * kc) / h
+    worst = float(np.max(np.abs(dev)))
+    if worst > STAMP_TOLERANCE:
+        zeros = np.flatnonzero(d == 0)
+        gaps = np.flatnonzero(d > 1.5 * h)
+        extra = np.flatnonzero((d > 0) & (d < 0.5 * h))
+        if zeros.size > 1:
+            r = int(zeros[0]) + 1
+            q = float(np.median(d[d > 0])) if np.any(d > 0) else 0.0
+            raise FileFormatError(path, f"row {r + first_row}, t",
+                                  f"the time stamps are written more coarsely than the sample step: from here on "
+                                  f"they repeat ({zeros.size} repeats; resolution about {q:.3g} s against a step of "
+                                  f"{h:.6g} s); declare the rate with --fs HZ")
+        if zeros.size == 1:
+            r = int(zeros[0]) + 1
+            raise FileFormatError(path, f"row {r + first_row}, t", f"repeats the time stamp {t[r]:.9g} s "
+                                                                   "(a repeated sample)")
+        if gaps.size:
+            r = int(gaps[0]) + 1
+            raise FileFormatError(path, f"row {r + first_row}, t",
+                                  f"the step grows to {d[r - 1]:.6g} s from {h:.6g} s: "
+                                  f"{int(round(d[r - 1] / h)) - 1} sample(s) dropped")
+        if extra.size:
+            r = int(extra[0]) + 1
+            raise FileFormatError(path, f"row {r + first_row}, t", f"the step shrinks to {d[r - 1]:.6g} s from "
+                                                                   f"{h:.6g} s (an extra sample)")
+        r = int(np.flatnonzero(np.abs(dev) > STAMP_TOLERANCE)[0])
+        raise FileFormatError(path, f"row {r + first_row}, t",
+                              f"the sampling rate changes: the stamps leave the uniform grid fitted to the whole "
+                              f"column by {dev[r]:+.2f} steps (refused beyond {STAMP_TOLERANCE})")
+    fs = 1.0 / h
+    sigma = float(np.std(dev)) * h * math.sqrt(12.0 / max(n ** 3 - n, 1))       # std of the slope
+    snapped = float(f"{fs:.6g}")
+    if abs(1.0 / snapped - h) <= 3.0 * sigma + 1e-12 * h:
+        fs = snapped
+    return fs, float(t[0]), worst
+
+
+def read_record(path, mapping: RecordMap | None = None, *, fs: float | None = None,
+                min_rows: int = MIN_ROWS) -> Record:
+    """Read a record of any supported type (module docstring), map and convert its channels.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``.csv``/``.tsv``/``.txt``/``.dat`` (delimited text), ``.mat`` or ``.tdms``.
+    mapping : RecordMap, optional
+        The lab's channel names, units or scale factors and a declared rate.
+    fs : float, optional
+        Declared sample rate (Hz), over the map's.
+    min_rows : int
+        The fewest rows accepted (default :data:`MIN_ROWS`; a command asks for what it needs).
+
+    Returns
+    -------
+    Record
+        ``t`` exactly uniform, every mapped channel in inch / pound-force, unmapped columns as
+        they are; ``meta`` holds what was read (:func:`describe`).
+
+    Raises
+    ------
+    FileFormatError
+        Names the file and the row and/or column (module docstring).
+    InputError
+        A bad map, or an optional reader (h5py, npTDMS) that is not installed.
+
+    Examples
+    --------
+    A record in mm with the lab's names and a time column written to 6 significant digits:
+
+    >>> import os, tempfile
+    >>> import numpy as np
+    >>> p = os.path.join(tempfile.mkdtemp(), "lab.csv")
+    >>> k = np.arange(2048)
+    >>> rows = [f"{x / 1024:.6g};{2.54 * np.sin(x / 50):.10g};{2.54 * np.sin(x / 51):.10g}" for x in k]
+    >>> _ = open(p, "w").write("Time;Command;LVDT1\\n" + "\\n".join(rows) + "\\n")
+    >>> r = read_record(p, RecordMap.parse(columns="x_c=Command,x_m=LVDT1", units="x_c=mm,x_m=mm"))
+    >>> r.fs, round(float(r.columns["x_c"].max()), 4), r.meta["rate"]
+    (1024.0, 0.1, 'time column (least squares)')
+    """
+    path = str(path)
+    mapping = mapping or RecordMap()
+    if fs is not None:
+        mapping = mapping.merged(RecordMap(fs=float(fs)))
+    names, data, first_row, file_fs = _load(path)
+    if data.ndim != 2 or data.shape[0] < min_rows:
+        raise FileFormatError(path, None, f"has {data.shape[0] if data.ndim == 2 else 0} data rows "
+                                          f"(at least {min_rows} needed)")
+    bad = ~np.isfinite(data)
+    if bad.any():
+        i, j = (int(x) for x in np.argwhere(bad)[0])
+        col = names[j] if names is not None else f"column {j + 1}"
+        raise FileFormatError(path, f"row {i + first_row}, {col}", "is empty or not a finite number")
+    idx, label = _channels(path, names, data, mapping)
+    actuators = _check_names(path, set(idx))
+    n = data.shape[0]
+    declared = mapping.fs if mapping.fs is not None else file_fs
+    if declared is not None:
+        rate, t0, worst = float(declared), 0.0, None
+        how = "declared (--fs)" if mapping.fs is not None else "the file's waveform increment"
+        if "t" in idx:
+            t0 = float(data[0, idx["t"]]) * mapping.factor("t")
+    elif "t" in idx:
+        rate, t0, worst = _rate_from_stamps(path, data[:, idx["t"]] * mapping.factor("t"), first_row)
+        how = "time column (least squares)"
+    else:
+        raise FileFormatError(path, "t", "missing: name the time column (--columns t=NAME) or declare the "
+                                         "rate (--fs HZ)")
+    t = t0 + np.arange(n) / rate
+    cols, units = {}, {}
+    for ch, j in idx.items():
+        if ch == "t":
+            continue
+        f = mapping.factor(ch)
+        cols[ch] = data[:, j] * f if f != 1.0 else data[:, j].copy()
+        unit = mapping.units.get(ch) or (f"x {mapping.scale[ch]:g}" if ch in mapping.scale else "as read")
+        units[ch] = f"{label[ch]} ({unit})" if label[ch] != ch or unit != "as read" else ch
+    used = set(idx.values())
+    for j in range(data.shape[1]):
+        if j not in used:
+            key = names[j] if names is not None else str(j + 1)
+            cols.setdefault(key, data[:, j].copy())
+    meta = {"rows": n, "fs_hz": rate, "duration_s": n / rate, "rate": how, "channels": units,
+            "actuators": actuators, "largest_stamp_deviation_steps": worst}
+    return Record(path=path, t=t, columns=cols, sample_rate=rate, meta=meta)
+
+
+def describe(record: Record) -> str:
+    """One line of what was read: rows, rate and its source, duration, each channel's source.
+
+    Parameters
+    ----------
+    record : Record
+        As :func:`read_record` returns it.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.records import Record
+    >>> r = Record("r.csv", np.arange(4) / 1024, {"x_c": np.ones(4), "x_m": np.ones(4)}, sample_rate=1024.0,
+    ...            meta={"rows": 4, "fs_hz": 1024.0, "duration_s": 4 / 1024, "rate": "declared (--fs)",
+    ...                  "channels": {"x_c": "Command (mm)", "x_m": "x_m"}})
+    >>> describe(r)
+    'r.csv: 4 rows at 1024 Hz (declared (--fs)), 0.00391 s; x_c <- Command (mm), x_m'
+    """
+    m = record.meta or {}
+    chans = ", ".join(k if v == k else f"{k} <- {v}" for k, v in m.get("channels", {}).items())
+    dev = m.get("largest_stamp_deviation_steps")
+    how = m.get("rate", "")
+    if dev is not None:
+        how += f", stamps within {dev:.2g} step of the grid"
+    return (f"{record.path}: {m.get('rows', record.t.size)} rows at {record.fs:.6g} Hz ({how}), "
+            f"{m.get('duration_s', record.t.size / record.fs):.3g} s; {chans}")
+
+
+def write_record(path, t, columns: dict) -> None:
+    """Write a record as CSV with a header row (``repr`` precision, atomically).
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination (section 3's format).
+    t : array_like
+        Time (s), ``N`` values (at least :data:`MIN_ROWS`).
+    columns : dict of str -> array_like
+        The other columns, each ``N`` values (not ``t``).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    InputError
+        Too few rows, a column named ``t``, or columns of different lengths.
 
     Examples
     --------
     >>> import os, tempfile
     >>> import numpy as np
     >>> p = os.path.join(tempfile.mkdtemp(), "r.csv")
-    >>> t = np.arange(32) / 1024
-    >>> write_record(p, t, {"x_c": np.sin(t), "x_m": np.sin(t)})
-    >>> r = read_record(p)
-    >>> r.fs, r.actuators
-    (1024.0, 1)
-
-    Two actuators, and a time step that is not uniform:
-
-    >>> write_record(p, t, {"x_c1": t, "x_c2": -t, "x_m1": t, "x_m2": -t})
-    >>> read_record(p).measured().shape
-    (2, 32)
-    >>> t[5] += 1e-4
-    >>> write_record(p, t, {"x_c": t, "x_m": t})
-    >>> read_record(p)
-    Traceback (most recent call last):
-    ...
-    rths_design.exceptions.FileFormatError: ...r.csv: [row 7, t] is not uniformly sampled (step 0.0010765625 s, ...)
-    """
-    path = str(path)
-    text = decode(path, read_bytes(path))
-    rows = list(csv.reader(io.StringIO(text)))
-    rows = [r for r in rows if r and any(c.strip() for c in r)]
-    if not rows:
-        raise FileFormatError(path, None, "is empty (expected a header row and data rows)")
-    header = [h.strip() for h in rows[0]]
-    if len(set(header)) != len(header) or any(not h for h in header):
-        raise FileFormatError(path, None, "header names must be distinct and non-empty")
-    if "t" not in header:
-        raise FileFormatError(path, "t", "missing: the first column should be the time t (s)")
-    data = np.empty((len(rows) - 1, len(header)))
-    for i, row in enumerate(rows[1:], start=2):
-        if len(row) != len(header):
-            raise FileFormatError(path, f"row {i}", f"has {len(row)} values, the header {len(header)}")
-        for j, cell in enumerate(row):
-            try:
-                v = float(cell)
-            except ValueError:
-                raise FileFormatError(path, f"row {i}, {header[j]}", f"is not a number: {cell.strip()!r}") from None
-            if not math.isfinite(v):
-                raise FileFormatError(path, f"row {i}, {header[j]}", f"must be finite, got {cell.strip()}")
-            data[i - 2, j] = v
-    if data.shape[0] < MIN_ROWS:
-        raise FileFormatError(path, None, f"has {data.shape[0]} data rows (at least {MIN_ROWS} needed)")
-    cols = {h: data[:, j].copy() for j, h in enumerate(header)}
-    t = cols.pop("t")
-    dt = np.diff(t)
-    step = (t[-1] - t[0]) / (t.size - 1)
-    if step <= 0 or np.any(dt <= 0):
-        raise FileFormatError(path, "t", "must increase from row to row")
-    bad = np.flatnonzero(np.abs(dt - step) > _JITTER * step + 1e-12)
-    if bad.size:
-        raise FileFormatError(path, f"row {bad[0] + 3}, t", f"is not uniformly sampled (step "
-                                                           f"{dt[bad[0]]:.9g} s, expected {step:.9g} s)")
-    t = t[0] + step * np.arange(t.size)
-    has_single = "x_c" in cols or "x_m" in cols
-    if has_single:
-        for k in ("x_c", "x_m"):
-            if k not in cols:
-                raise FileFormatError(path, k, "missing (a record holds x_c and x_m)")
-    else:
-        n = sum(1 for k in cols if k.startswith("x_c") and k[3:].isdigit())
-        if n == 0:
-            raise FileFormatError(path, "x_c", "missing (x_c, x_m or x_c1.., x_m1..)")
-        for i in range(1, n + 1):
-            for k in (f"x_c{i}", f"x_m{i}"):
-                if k not in cols:
-                    raise FileFormatError(path, k, "missing")
-    return Record(path=path, t=t, columns=cols)
-
-
-def write_record(path, t, columns: dict) -> None:
-    """Write a record as CSV (``repr`` precision, atomically).
-
-    Parameters
-    ----------
-    path : str or Path
-        Destination.
-    t : array_like
-        Time (s).
-    columns : dict of str -> array_like
-        The other columns in order (``x_c``, ``x_m``, ``f_m``, ...), each as long as ``t``.
-        Nothing is checked here: :func:`read_record` validates when the file is read.
-
-    Returns
-    -------
-    None
-
-    Examples
-    --------
-    >>> import os, tempfile
-    >>> p = os.path.join(tempfile.mkdtemp(), "r.csv")
-    >>> write_record(p, [0.0, 1 / 3], {"x_c": [0.1, 0.2]})
-    >>> open(p).read().splitlines()
-    ['t,x_c', '0.0,0.1', '0.3333333333333333,0.2']
+    >>> write_record(p, np.arange(16) / 1024, {"x_c": np.zeros(16), "x_m": np.zeros(16)})
+    >>> open(p).readline()
+    't,x_c,x_m\\n'
     """
     t = np.asarray(t, dtype=float)
+    if "t" in columns:
+        raise InputError("the time goes in t, not among the columns")
+    arrs = [np.asarray(columns[k], dtype=float) for k in columns]
+    if t.ndim != 1 or t.size < MIN_ROWS or any(a.shape != t.shape for a in arrs):
+        raise InputError(f"a record needs at least {MIN_ROWS} rows and columns as long as t")
     names = ["t"] + list(columns)
-    arr = np.column_stack([t] + [np.asarray(columns[k], dtype=float) for k in columns])
-    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in arr]
-    atomic_write(path, "\n".join(lines) + "\n")
+    buf = io.StringIO()
+    buf.write(",".join(names) + "\n")
+    for row in np.column_stack([t] + arrs):
+        buf.write(",".join(repr(float(v)) for v in row) + "\n")
+    atomic_write(path, buf.getvalue())
 
 
 def write_frame(path, frame) -> None:
