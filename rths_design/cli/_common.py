@@ -7,10 +7,11 @@ import math
 from pathlib import Path
 
 from ..exceptions import InputError
-from ..io import write_json
+from ..io import RecordMap, describe, read_record, read_record_map, write_json
 from ..plotting import save_figure
 
-__all__ = ["Parser", "band", "cutoff", "fmt", "finite", "default_output", "finish"]
+__all__ = ["Parser", "band", "cutoff", "fmt", "finite", "default_output", "finish", "add_record_arguments",
+           "read_records"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -71,3 +72,26 @@ def finish(lines: list, figures=(), json_path=None, record=None) -> int:
         lines.append(f"  wrote {json_path}")
     print("\n".join(lines))
     return 0
+
+
+def add_record_arguments(p) -> None:
+    """The options of every command that reads records: the lab's channel names, units, rate."""
+    g = p.add_argument_group("records as the lab wrote them (docs/interfaces.md section 3)")
+    g.add_argument("--columns", metavar="CH=NAME,..", help="map the file's columns (names, or 1-based numbers "
+                                                            "without a header) to t, x_c, x_m, f_m (x_c1, .. MIMO)")
+    g.add_argument("--units", metavar="CH=UNIT,..", help="units of the channels: in, mm, cm, m, ft; lbf, N, kN, "
+                                                         "kip; s, ms (converted to in, lbf, s)")
+    g.add_argument("--scale", metavar="CH=FACTOR,..", help="or a factor per channel to in / lbf / s")
+    g.add_argument("--fs", dest="record_fs", metavar="HZ", help="declare the sample rate (replaces the time column)")
+    g.add_argument("--map", metavar="LAB.toml", help="the same mapping as a file: [columns], [units], [scale], fs")
+
+
+def read_records(args, paths, min_rows: int) -> list:
+    """Every record of ``paths`` through the one reader, with the command line's mapping over the
+    file's; prints what was read, one line per record."""
+    mapping = read_record_map(args.map) if args.map else RecordMap()
+    mapping = mapping.merged(RecordMap.parse(args.columns, args.units, args.scale, args.record_fs))
+    records = [read_record(p, mapping, min_rows=min_rows) for p in paths]
+    for r in records:
+        print(f"read {describe(r)}")
+    return records

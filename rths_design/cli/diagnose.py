@@ -6,9 +6,12 @@ import numpy as np
 
 from ..diagnose import Measured, Model, diagnose
 from ..exceptions import InputError
-from ..io import read_plant_file, read_record, save_system
+from ..io import read_plant_file, save_system
 from ..plotting import diagnosis_figure, figure_format
-from ._common import finish
+from ._common import add_record_arguments, finish, read_records
+
+#: Fewest rows a diagnosis takes: halves of 64 samples to fit and to hold out.
+MIN_ROWS = 128
 
 
 def add_arguments(p) -> None:
@@ -20,6 +23,7 @@ def add_arguments(p) -> None:
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="FIG.png", help="measured vs model before and after, time and FRF")
     p.add_argument("--out", metavar="MODEL_OUT.toml", help="the model with the effects found ([effects])")
+    add_record_arguments(p)
 
 
 def run(args) -> int:
@@ -36,7 +40,7 @@ def run(args) -> int:
         noise = effects["sensor_noise"][0]
     effects.pop("sensor_noise", None)
     model = Model(G, f.actuator, effects, noise)
-    records = [Measured.from_record(read_record(path)) for path in args.data]
+    records = [Measured.from_record(r) for r in read_records(args, args.data, MIN_ROWS)]
     if len({round(r.fs, 6) for r in records}) != 1:
         raise InputError("the records must share one sample rate")
     d = diagnose(model, records)

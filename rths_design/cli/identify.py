@@ -6,9 +6,12 @@ import numpy as np
 
 from ..exceptions import InputError
 from ..identify import fit_frf, frf_from_records
-from ..io import read_record, save_system
+from ..io import save_system
 from ..plotting import figure_format, identify_figure
-from ._common import band, finish
+from ._common import add_record_arguments, band, finish, read_records
+
+#: Fewest rows an FRF takes: 8 Welch segments of the shortest segment (64 samples).
+MIN_ROWS = 512
 
 
 def add_arguments(p) -> None:
@@ -24,10 +27,11 @@ def add_arguments(p) -> None:
     p.add_argument("--nperseg", type=int, metavar="N", help="Welch segment length (default: N/8, power of 2)")
     p.add_argument("--out", metavar="PLANT.toml", help="write the fitted plant (default: print only)")
     p.add_argument("--plot", metavar="FIG.png", help="data vs fit: magnitude, phase, coherence")
+    add_record_arguments(p)
 
 
 def run(args) -> int:
-    records = [read_record(p) for p in args.data]
+    records = read_records(args, args.data, MIN_ROWS)
     n = records[0].actuators
     frf = frf_from_records(records, nperseg=args.nperseg)
     fit_band = band(args.band) if args.band else None

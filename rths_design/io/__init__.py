@@ -23,9 +23,13 @@ CONTROLLER_FORMAT, CONTROLLER_VERSION   the format tag and version written
 
 Records, section 3 (``rths_design.io.records``)
 -----------------------------------------------
-read_record, write_record   measured records (CSV) as :class:`~rths_design.records.Record`
+read_record, write_record   records (text, .mat v4-v7.3, .tdms) as :class:`~rths_design.records.Record`
+RecordMap, read_record_map  a lab's channel names, units, scale factors and rate; its TOML file
+describe                    one line of what a record held (rows, rate and its source, channels)
 write_frame                 a table of time histories (a simulation) as CSV
-MIN_ROWS                    the shortest record accepted
+MIN_ROWS, MAX_RECORD_BYTES  the shortest record accepted; the largest file
+LENGTH_UNITS, FORCE_UNITS   the units a channel may be in (to inch and pound-force)
+TIME_UNITS                  the time units (to seconds)
 
 Partitions, uncertainty sets, ground motions (``.partitions``, ``.uncertainty``, ``.ground_motion``)
 ----------------------------------------------------------------------------------------------------
@@ -55,7 +59,19 @@ from .controller import (
 from .expression import ExpressionError, parse_rational
 from .ground_motion import el_centro, read_at2, read_ground_csv, read_ground_motion
 from .partitions import MAX_SWEEP_POINTS, read_partition
-from .records import MIN_ROWS, read_record, write_frame, write_record
+from .records import (
+                      FORCE_UNITS,
+                      LENGTH_UNITS,
+                      MAX_RECORD_BYTES,
+                      MIN_ROWS,
+                      TIME_UNITS,
+                      RecordMap,
+                      describe,
+                      read_record,
+                      read_record_map,
+                      write_frame,
+                      write_record,
+)
 from .systems import SYSTEM_SUFFIXES, SystemFile, load_system, parse_system_document, read_plant_file, read_system_file
 from .systems_write import save_system, system_document
 from .uncertainty import read_uncertainty
@@ -63,6 +79,7 @@ from .uncertainty import read_uncertainty
 __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "parse_system_document",
            "save_system", "system_document", "SYSTEM_SUFFIXES", "load_controller", "read_controller",
            "ControllerFile", "save_controller", "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "read_record",
-           "write_record", "write_frame", "MIN_ROWS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
+           "write_record", "write_frame", "MIN_ROWS", "RecordMap", "read_record_map", "describe",
+           "MAX_RECORD_BYTES", "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
            "read_ground_motion", "el_centro", "read_at2", "read_ground_csv", "parse_rational", "ExpressionError",
            "write_json", "atomic_write"]
