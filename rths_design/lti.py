@@ -305,7 +305,7 @@ def balance(sys: control.StateSpace) -> control.StateSpace:
     return control.ss(A, B, C, S.D, S.dt, inputs=S.input_labels, outputs=S.output_labels)
 
 
-def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True) -> np.ndarray:
+def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True, delays=None) -> np.ndarray:
     """Tracking response ``x_m / x_d`` of a plant under a two-input controller, ``(m, m, N)``.
 
     ``T = (I - G K_m)^-1 G K_d`` frequency by frequency (better conditioned than
@@ -353,15 +353,21 @@ def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True
     """
     P, C = control.ss(G), control.ss(K)
     m = P.ninputs
-    if P.dt not in (0, None):
-        raise InputError("the plant must be continuous-time")
+    if P.dt not in (0, None) and P.dt != C.dt:
+        raise InputError("the plant must be continuous-time, or sampled at the controller's rate")
     if (C.ninputs, C.noutputs) != (2 * P.noutputs, m):
         raise InputError(f"the controller must map {2 * P.noutputs} inputs [x_d; x_m] to {m} outputs "
                          f"x_c, got {C.ninputs} -> {C.noutputs}")
     discrete = C.dt not in (0, None)
-    if discrete and hold:
+    if discrete and hold and P.dt in (0, None):
         P = control.sample_system(P, C.dt, method="zoh")
-    Gf = frequency_response(P, f_hz).transpose(2, 0, 1)
+    Gf = frequency_response(P, f_hz)
+    if delays is not None and np.any(delays):
+        if P.dt not in (0, None):
+            raise InputError("delays go with a continuous plant (sample a delayed plant exactly instead)")
+        f = np.atleast_1d(np.asarray(f_hz, dtype=float))
+        Gf = Gf * np.exp(-2j * np.pi * np.asarray(delays, dtype=float)[None, :, None] * f[None, None, :])
+    Gf = Gf.transpose(2, 0, 1)
     Kf = frequency_response(C, f_hz).transpose(2, 0, 1)
     p = Gf.shape[1]
     Kd, Km = Kf[:, :, :p], Kf[:, :, p:]

@@ -17,6 +17,7 @@ from . import (
                ch9_mr_damper,
                diagnosis,
                robust_design,
+               workflow,
 )
 
 #: name -> module with ``run(out_dir, quick=False) -> dict``
@@ -24,4 +25,4 @@ STUDIES = {"ch4_actuator": ch4_actuator, "ch4_uncertainty": ch4_uncertainty, "ch
            "ch6_tracking": ch6_tracking, "ch7_prediction": ch7_prediction, "ch7_simulation": ch7_simulation,
            "ch8_mimo": ch8_mimo, "ch9_mr_damper": ch9_mr_damper,
            "diagnosis": diagnosis,
-           "robust_design": robust_design}
+           "robust_design": robust_design, "workflow": workflow}

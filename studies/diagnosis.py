@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from rths_design.diagnose import Measured, Model, diagnose, predict
+from rths_design.diagnose import Measured, diagnose
 from rths_design.identify.excitation import band_limited_noise
 from rths_design.io import load_system
-from rths_design.plants import EFFECTS, TABLE_4_1
-from rths_design.rths.partition import TABLE_7_1
+from rths_design.plants import EFFECTS, TABLE_4_1, Model, predict
 from rths_design.plotting import diagnosis_figure
+from rths_design.rths.partition import TABLE_7_1
 
 from ._report import save_figure, write_page
 

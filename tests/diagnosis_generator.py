@@ -5,15 +5,15 @@ The base is the Table 4.1 actuator with its spring specimen (eq. 4.6). Commands:
 white noise (0.5-30 Hz) at two RMS amplitudes, 0.01 and 0.05 in, 3 s each at 1024 Hz, seeded.
 Delay, Coulomb friction and flow saturation are injected with the *nonlinear actuator model*
 (input delay, friction force, spool stroke limit), not with the diagnoser's own forms; the other
-effects with the augmentations of ``rths_design.diagnose.effects``. Every record gets white
+effects with the augmentations of ``rths_design.plants.effect_forms``. Every record gets white
 sensor noise of ``NOISE`` in (declared in the model), or more for ``sensor_noise``.
 """
 
 import numpy as np
 
-from rths_design.diagnose import Measured, Model, predict
+from rths_design.diagnose import Measured
 from rths_design.identify.excitation import band_limited_noise
-from rths_design.plants import TABLE_4_1
+from rths_design.plants import TABLE_4_1, Model, predict
 from rths_design.plants.actuator import NonlinearOptions
 from rths_design.plants.actuator_nonlinear import simulate_actuator
 

@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1] / "rths_design"
 #: top. A module may import its own stage or any lower one, never a higher one.
 STAGES = [
     {"exceptions"},
-    {"polynomial", "validation", "signals", "records", "riccati", "lti"},
+    {"polynomial", "validation", "signals", "records", "riccati", "lti", "delays"},
     {"plants"},
     {"identify"},
     {"uncertainty"},

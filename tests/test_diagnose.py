@@ -8,11 +8,11 @@ import pytest
 from diagnosis_generator import FS, NOISE, SIZES, make_records, nominal_model
 
 from rths_design.cli import main
-from rths_design.diagnose import Model, diagnose, predict
+from rths_design.diagnose import diagnose
 from rths_design.exceptions import FileFormatError, InputError, ParameterError
 from rths_design.io import read_system_file
 from rths_design.io.records import write_record
-from rths_design.plants import EFFECTS, TABLE_4_1
+from rths_design.plants import EFFECTS, TABLE_4_1, Model, predict
 
 
 def test_predict_without_effects_is_the_zoh_plant():

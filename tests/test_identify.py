@@ -28,7 +28,7 @@ from rths_design.identify import (
     update_stiffness,
     white_noise_test,
 )
-from rths_design.io import load_system
+from rths_design.io import load_system, read_system_file
 from rths_design.io.records import read_record, write_record
 from rths_design.lti import frequency_response
 from rths_design.plants import TABLE_9_1
@@ -159,19 +159,51 @@ def test_bad_data_gives_clear_errors(tmp_path, spring):
 
 
 def test_identify_command(tmp_path, spring, capsys):
+    """white_noise_test's records are exact periodic responses (no D/A hold): --hold none."""
     rec = white_noise_test(spring, duration=30.0, delay_s=1e-3, seed=5)
     data = tmp_path / "wn.csv"
     write_record(data, rec.t, rec.columns)
     out = tmp_path / "fit.toml"
-    assert main(["identify", str(data), "--poles", "4", "--band", "1:50", "--delay", "4",
+    assert main(["identify", str(data), "--poles", "4", "--band", "1:50", "--delay", "4", "--hold", "none",
                  "--out", str(out), "--plot", str(tmp_path / "fit.png")]) == 0
     text = capsys.readouterr().out
     delay_ms = float(re.search(r"input delay ([0-9.]+) ms", text).group(1))
     assert abs(delay_ms - 1.0) < 0.1 and "chi-square" in text
-    G = load_system(out)
+    model = read_system_file(out).model
+    assert model.delays[0] == pytest.approx(delay_ms * 1e-3, abs=1e-6)
+    G = model.G
     assert np.max(np.abs(np.sort_complex(G.poles()) / np.sort_complex(spring.poles()) - 1)) < 0.02
     assert (tmp_path / "fit.png").stat().st_size > 10000
     assert main(["identify", str(data), "--poles", "40"]) == 2
+
+
+def test_the_da_hold_is_divided_out_not_fitted(tmp_path, spring, capsys):
+    """A record of a D/A-held command (scipy's lsim with the input held between samples, not the
+    toolbox's discretization): by default identify divides the hold out and fits no delay (under
+    0.05 ms of the 4 ms allowed) and eq. (6.14)'s poles to 1%; told there is no hold it finds the
+    hold's half sample (0.49 ms at 1024 Hz, to 0.05 ms) instead. Every later stage puts the hold
+    back, so the default keeps it from being counted twice."""
+    import control
+    import scipy.signal
+
+    from rths_design.identify import band_limited_noise
+    fs = 1024.0
+    u = band_limited_noise(fs, 30.0, (0.0, 100.0), 0.05, seed=3)
+    S = control.ss(spring)
+    _, y, _ = scipy.signal.lsim((S.A, S.B, S.C, S.D), u, np.arange(u.size) / fs, interp=False)
+    data = tmp_path / "held.csv"
+    noise = 1e-6 * np.random.default_rng(4).standard_normal(u.size)
+    write_record(data, np.arange(u.size) / fs, {"x_c": u, "x_m": y + noise})
+    found = {}
+    for hold in ("zoh", "none"):
+        out = tmp_path / f"{hold}.toml"
+        assert main(["identify", str(data), "--poles", "4", "--band", "1:50", "--delay", "4", "--hold", hold,
+                     "--out", str(out)]) == 0
+        found[hold] = float(re.search(r"input delay ([0-9.]+) ms", capsys.readouterr().out).group(1))
+        if hold == "zoh":
+            G = load_system(out)
+            assert np.max(np.abs(np.sort_complex(G.poles()) / np.sort_complex(spring.poles()) - 1)) < 0.01
+    assert found["zoh"] < 0.05 and abs(found["none"] - 0.5e3 / fs) < 0.05
 
 
 def test_era_from_an_frf_by_inverse_fft(examples):

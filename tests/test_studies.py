@@ -132,3 +132,21 @@ def test_diagnosis_study_names_the_seed_cases(quick):
     for case in ("fig7_10", "sec7_4"):
         before, after = r[case]["gap"]
         assert after < 0.05 * before
+
+
+def test_workflow_finds_the_hidden_delay_and_its_design_wins(quick):
+    """Issue figure (one model through every stage): on a plant with a hidden 3 ms delay, the
+    controller designed on the diagnosed model beats the nominal design's sampled limit and
+    E_T on the true plant, and the simulator brackets its predicted limit within one grid step.
+    The delay is the study's hidden truth (records from scipy's integrator, not the toolbox's);
+    its tolerance, 0.05 ms, is a twentieth of a tick: the CI alone is narrower, but the
+    identified model's own error (a 3-4% low mode) moves the estimate by a few microseconds."""
+    r, _ = quick("workflow")
+    assert r["effect"] == "time_delay" and abs(r["parameters"]["tau_s"] - 0.003) < 5e-5
+    nominal, fixed = "identified (nominal) model", "diagnosed (fixed) model"
+    lim = r["predicted_limit_hz"]
+    assert lim[fixed] is not None and (lim[nominal] is None or lim[fixed] > lim[nominal])
+    lo, hi = r["simulated"][fixed]
+    assert lo is not None and hi is not None and lo - r["step_hz"] <= lim[fixed] <= hi + r["step_hz"]
+    e_t = r["e_t"]
+    assert e_t[fixed] is not None and (e_t[nominal] is None or e_t[fixed] < e_t[nominal])

@@ -11,7 +11,7 @@ from ..io import RecordMap, describe, read_record, read_record_map, write_json
 from ..plotting import save_figure
 
 __all__ = ["Parser", "band", "cutoff", "fmt", "finite", "default_output", "finish", "add_record_arguments",
-           "read_records"]
+           "read_records", "add_operating_point", "linear_model", "check_rates"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -95,3 +95,30 @@ def read_records(args, paths, min_rows: int) -> list:
     for r in records:
         print(f"read {describe(r)}")
     return records
+
+
+def add_operating_point(p) -> None:
+    """The options a linear stage takes to linearize a model's nonlinear effects."""
+    g = p.add_argument_group("nonlinear effects of the model (docs/interfaces.md section 1b)")
+    g.add_argument("--amplitude", type=float, metavar="IN",
+                   help="operating amplitude at which nonlinear effects are linearized (describing functions)")
+    g.add_argument("--frequency", type=float, metavar="HZ",
+                   help="operating frequency (friction and flow saturation need it)")
+
+
+def linear_model(args, f):
+    """``(model, statement)``: the file's model with its nonlinear effects linearized at the
+    command line's operating point (refused, naming them, without one); prints the statement."""
+    model, said = f.model.linearized(args.amplitude, args.frequency)
+    for line in f.model.describe():
+        print(f"model: {line}")
+    if said:
+        print(f"model: {said}")
+    return model, said
+
+
+def check_rates(fs: float, spec, what: str) -> None:
+    """A partition that states its loop rate must agree with the controller's ``fs`` (Hz);
+    ``what`` names the controller (its file, or the design's --fs) in the message."""
+    if spec.fs is not None and abs(spec.fs - fs) > 1e-9 * spec.fs:
+        raise InputError(f"{spec.path}: the test runs at {spec.fs:g} Hz, but {what} at {fs:g} Hz")

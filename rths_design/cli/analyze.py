@@ -8,7 +8,7 @@ from ..exceptions import InputError
 from ..io import read_controller, read_partition, read_plant_file
 from ..plotting import analysis_figure, figure_format
 from ..rths import analyze
-from ._common import finish
+from ._common import add_operating_point, check_rates, finish, linear_model
 
 
 def add_arguments(p) -> None:
@@ -21,17 +21,19 @@ def add_arguments(p) -> None:
     p.add_argument("--delay", type=int, default=0, metavar="N", help="extra loop delay in samples (sampled analysis)")
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 7.3-7.5 (8.10-8.11 for two floors)")
+    add_operating_point(p)
 
 
 def run(args) -> int:
     f = read_plant_file(args.plant, "to analyze")
-    G = f.system
+    G, said = linear_model(args, f)
     ctrl = read_controller(args.controller)
     K = ctrl.system
     if K.ninputs != 2 * G.ninputs:
         raise InputError(f"{args.controller}: has {K.ninputs // 2} actuator(s), the plant "
                          f"{args.plant} has {G.ninputs}")
     spec = read_partition(args.partition)
+    check_rates(ctrl.fs, spec, args.controller)
     dofs = spec.shown[0][1].dofs if spec.shown else spec.member(float(spec.sweep[0])).dofs
     if dofs != G.ninputs:
         raise InputError(f"{args.partition}: has {dofs} degree(s) of freedom, the plant "
@@ -48,5 +50,6 @@ def run(args) -> int:
     lines = [f"{args.plant} with {args.controller} ({ctrl.kind}, {K.nstates} states at {ctrl.fs:g} Hz); "
              f"partition {args.partition} ({spec.family})", *res.report_lines()]
     record = {"plant": str(args.plant), "controller": str(args.controller), "partition": str(args.partition),
-              "family": spec.family, "integrator": args.integrator, "delay_samples": args.delay, **res.as_dict()}
+              "family": spec.family, "integrator": args.integrator, "delay_samples": args.delay,
+              "input_delay_s": [float(x) for x in G.delays], **({"linearized": said} if said else {}), **res.as_dict()}
     return finish(lines, [(figure, args.plot)], args.json, record)

@@ -13,6 +13,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     f = read_system_file(args.source)
     save_system(args.dest, f.actuator if f.actuator is not None else f.plant, target=f.target,
-                description=f.description, source=f.source, units=f.units, effects=f.effects)
+                description=f.description, source=f.source, units=f.units, effects=f.effects,
+                input_delay=f.input_delay)
     print(f"wrote {args.dest}")
     return 0

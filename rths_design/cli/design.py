@@ -7,13 +7,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..design import COMPENSATOR_METHODS, compensator_design, rths_problem, scenario_limits
 from ..exceptions import InputError
 from ..io import load_system, read_plant_file, save_controller
 from ..plotting import design_figure, figure_format
 from ..synthesis import loopshape
 from . import optimize
-from ._common import cutoff, default_output, finish, finite
+from ._common import add_operating_point, check_rates, cutoff, default_output, finish, finite, linear_model
 
 
 def add_arguments(d) -> None:
@@ -45,6 +47,7 @@ def add_arguments(d) -> None:
     d.add_argument("--partition", metavar="FILE", help="partition file (family and sweep): predict the "
                                                        "RTHS stability limit of the design")
     optimize.add_arguments(d)
+    add_operating_point(d)
 
 
 def _target(args, f, G):
@@ -76,7 +79,7 @@ def _compensator(args, G) -> int:
 
 def run(args) -> int:
     f = read_plant_file(args.plant, "to design for")
-    G = f.system
+    G, said = linear_model(args, f)
     robust_flags = optimize.flags_given(args)
     if args.method != "hinf" and (args.partition or args.optimize or robust_flags):
         raise InputError("--partition, --uncertainty and --optimize go with --method hinf")
@@ -90,31 +93,36 @@ def run(args) -> int:
     if robust_flags:
         raise InputError(f"--{robust_flags[0].replace('_', '-')} needs --optimize")
     target, target_name = _target(args, f, G)
+    spec = None
+    if args.partition:          # read and checked before anything is designed or written
+        spec = optimize.partition_family(args.partition)
+        check_rates(args.fs, spec, "the design (--fs)")
     d = loopshape(G, target, bandwidth_hz=args.bandwidth, rolloff_hz=args.rolloff,
                   filter_cutoff_hz=args.filter_cutoff, filter_order=args.filter_order,
                   gamma=args.gamma, gamma_factor=args.gamma_factor, fs=args.fs,
                   prewarp_hz=args.prewarp, order=args.order, unit_dc_gain=args.unit_dc_gain)
     out = default_output(args)
-    summary = {**d.summary(), "target": target_name}
+    summary = {**d.summary(), "target": target_name, **({"linearized": said} if said else {})}
     table = d.closed_loop_table()
     figure = None
     if args.plot:   # drawn before anything is written, so a failure leaves no partial set
         figure_format(args.plot)
         figure = design_figure(d, title=f"{Path(args.plant).name}: ")
-    save_controller(out, d.discrete, kind="hinf-loopshaping", fs=d.fs, design=summary,
-                    description=f"H-infinity loop shaping for {args.plant}")
     units = f" ({f.units})" if f.units else ""
-    lines = [f"{args.plant}: {G.ninputs} actuator(s){units}; plant order {d.plant.nstates}",
+    delay = f", input delay {', '.join(f'{1e3 * x:.4g} ms' for x in d.delays)} (Pade order " \
+        f"{d.settings['pade_order']} in the synthesis, exact in the sampled loop)" if np.any(d.delays) else ""
+    lines = [f"{args.plant}: {G.ninputs} actuator(s){units}; plant order {d.plant.nstates}{delay}",
              *d.report_lines(target_name, table)]
     prediction = None
-    if args.partition:
-        spec = optimize.partition_family(args.partition)
+    if spec is not None:
         problem = rths_problem(G, spec.member, spec.sweep, parameter=spec.parameter, fs=d.fs)
         lim = scenario_limits(problem, d.discrete)[0]
         prediction = {"partition": str(args.partition), "parameter": spec.parameter, "limit": lim}
         lines.append(f"  predicted RTHS limit ({spec.parameter}, {args.partition}): "
                      + (f"stable from {spec.sweep[0]:g} to {lim:.4g}" if lim is not None
                         else f"unstable at {spec.sweep[0]:g}"))
+    save_controller(out, d.discrete, kind="hinf-loopshaping", fs=d.fs, design=summary,
+                    description=f"H-infinity loop shaping for {args.plant}")
     lines.append(f"  wrote {out}")
     record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping", **summary,
               "closed_loop": table, **({"prediction": prediction} if prediction is not None else {})}

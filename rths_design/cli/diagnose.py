@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..diagnose import Measured, Model, diagnose
+from ..diagnose import Measured, diagnose
 from ..exceptions import InputError
 from ..io import read_plant_file, save_system
+from ..plants import Model
 from ..plotting import diagnosis_figure, figure_format
 from ._common import add_record_arguments, finish, read_records
 

@@ -4,7 +4,8 @@ The command is seeded band-limited white noise (:func:`rths_design.identify.band
 held by a D/A at ``--fs`` and applied to the model through the one tracking simulator
 (:func:`rths_design.simulate.simulate_tracking`, the inner loop alone): a physical model file
 runs the nonlinear actuator model with its ``[nonlinear]`` options (delay, friction, flow law,
-spool limit); a transfer-function plant its exact zero-order-hold response. White sensor noise
+spool limit); a transfer-function plant its exact zero-order-hold response with its delays; the
+model's ``[effects]`` act in their forms (:mod:`rths_design.simulate.tick_plants`). White sensor noise
 of ``--noise`` in RMS is added to ``x_m``. The record is docs/interfaces.md section 3
 (``t, x_c, x_m``; ``x_c1.., x_m1..`` for several actuators).
 """
@@ -37,16 +38,14 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     f = read_plant_file(args.model, "to excite")
-    if f.effects:
-        raise InputError(f"{args.model}: its [effects] ({', '.join(f.effects)}) are not applied by excite; "
-                         "remove them or state them as [nonlinear] options of a physical model")
+    model = f.model
     for name in ("rms", "duration", "fs"):
         v = getattr(args, name)
         if not (np.isfinite(v) and v > 0):
             raise InputError(f"--{name} must be a positive number, got {v}")
     if not (np.isfinite(args.noise) and args.noise >= 0) or args.seed < 0:
         raise InputError("--noise and --seed must be >= 0")
-    n = f.system.ninputs
+    n = model.ninputs
     if not 1 <= args.actuator <= n:
         raise InputError(f"--actuator must be 1-{n} for {args.model}")
     lo, hi = band(args.band)
@@ -58,8 +57,9 @@ def run(args) -> int:
     names = controller_signal_names(n)
     passthrough = control.ss([], [], [], np.hstack([np.eye(n), np.zeros((n, n))]), 1.0 / args.fs,
                              inputs=names[0], outputs=names[1])
-    plant = f.actuator if f.actuator is not None else f.plant
-    r = simulate_tracking(plant, passthrough, t, x_c if n > 1 else x_c[0], noise_xm=args.noise, seed=args.seed)
+    for line in model.describe():
+        print(f"model: {line}")
+    r = simulate_tracking(model, passthrough, t, x_c if n > 1 else x_c[0], noise_xm=args.noise, seed=args.seed)
     xm = np.atleast_2d(r.x_m)
     cols = {"x_c": x_c[0], "x_m": xm[0]} if n == 1 else \
         {**{f"x_c{i + 1}": x_c[i] for i in range(n)}, **{f"x_m{i + 1}": xm[i] for i in range(n)}}

@@ -22,6 +22,9 @@ def add_arguments(p) -> None:
     p.add_argument("--band", metavar="LO:HI", help="fit band in Hz (default: the whole FRF)")
     p.add_argument("--delay", type=float, default=0.0, metavar="MAX_MS",
                    help="also fit an input delay up to MAX_MS milliseconds (SISO)")
+    p.add_argument("--hold", choices=["zoh", "none"], default="zoh",
+                   help="the commands' D/A hold at the record's rate, divided out before the fit (default zoh; "
+                        "none: the command was not held at that rate)")
     p.add_argument("--common-denominator", action="store_true",
                    help="MIMO: one denominator for every entry (default: entry by entry)")
     p.add_argument("--nperseg", type=int, metavar="N", help="Welch segment length (default: N/8, power of 2)")
@@ -40,10 +43,11 @@ def run(args) -> int:
     if args.delay and n > 1 and not args.common_denominator:
         raise InputError("--delay is fitted for SISO plants or with --common-denominator")
     fit = fit_frf(frf, args.poles, args.zeros, band_hz=fit_band, common_denominator=args.common_denominator,
-                  delay_max_s=args.delay * 1e-3)
+                  delay_max_s=args.delay * 1e-3, hold_fs=records[0].fs if args.hold == "zoh" else None)
     G = fit.G
     lines = [f"{', '.join(args.data)}: {n} actuator(s), fs {records[0].fs:g} Hz, "
-             f"{frf.averages} averages ({frf.estimator}), fit over {fit.f_hz[0]:.3g}-{fit.f_hz[-1]:.3g} Hz",
+             f"{frf.averages} averages ({frf.estimator}), fit over {fit.f_hz[0]:.3g}-{fit.f_hz[-1]:.3g} Hz"
+             + (", the D/A's hold divided out" if args.hold == "zoh" else ", no hold"),
              f"  {args.poles} poles, {args.zeros} zeros" + (f", input delay {fit.delay_s * 1e3:.3f} ms"
                                                          if args.delay else ""),
              f"  chi-square per degree of freedom {fit.chi2_dof:.3g}; max magnitude error "
@@ -57,10 +61,18 @@ def run(args) -> int:
         figure_format(args.plot)
         figure = identify_figure(frf, fit)
     if args.out:
-        desc = f"identified from {', '.join(args.data)}: {args.poles} poles, {args.zeros} zeros"
-        if args.delay:
-            desc += f"; input delay {fit.delay_s * 1e3:.3f} ms (not in the transfer function)"
+        desc = f"identified from {', '.join(args.data)}: {args.poles} poles, {args.zeros} zeros" \
+            + (f", input delay {fit.delay_s * 1e3:.3f} ms" if args.delay else "") \
+            + (" (the D/A's hold divided out: stages put it back)" if args.hold == "zoh" else " (no hold)")
         save_system(args.out, G, description=desc, source="rths-design identify",
-                    units="x_c, x_m in the records' units")
+                    units="x_c, x_m in the records' units (after --units)",
+                    input_delay=_written_delay(fit.delay_s) if args.delay else None)
         lines.append(f"  wrote {args.out}")
     return finish(lines, [(figure, args.plot)])
+
+
+def _written_delay(tau_s: float) -> float | None:
+    """The fitted delay as written: to 0.1 microsecond (1e-4 of a tick at 1024 Hz, 0.002 deg at 50 Hz),
+    and no ``input_delay`` at all when that rounds to zero."""
+    tau = round(float(tau_s), 7)
+    return tau if tau > 0 else None

@@ -19,7 +19,9 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     lo_hi = band(args.band)
     f = read_system_file(args.model)
-    G = f.system if (f.plant is not None or f.actuator is not None) else f.target
+    has_plant = f.plant is not None or f.actuator is not None
+    model = f.model if has_plant else None
+    G = model.linear_plant() if has_plant else f.target
     summ = modal_summary(G)
     what = "physical actuator model (eq. (4.6))" if f.actuator else ("plant" if f.plant is not None
                                                                    else "target loop shape")
@@ -27,30 +29,33 @@ def run(args) -> int:
              f"{'stable' if summ.stable else 'UNSTABLE'}"]
     if f.description:
         lines.append(f"  {f.description}")
+    record = {"file": str(args.model), "outputs": list(G.output_labels), "inputs": list(G.input_labels)}
+    if model is not None:
+        lines += [f"  {line}" for line in model.describe()]
+        record["input_delay_s"] = [float(x) for x in model.delays]
+        record["effects"] = {k: list(v) for k, v in model.effects.items()}
+        record["nonlinear"] = list(model.nonlinear)
     lines.append("  poles (rad/s)                     f_n (Hz)   damping")
     for p, fn, z in zip(summ.poles, summ.natural_frequencies_hz, summ.damping_ratios):
         if p.imag < 0:
             continue
         txt = f"{p.real:.6g} {'+/-' if p.imag > 0 else '   '} {abs(p.imag):.6g}j" if p.imag else f"{p.real:.6g}"
         lines.append(f"  {txt:<32}  {fn:8.4g}   {z:7.4f}")
-    record = {"file": str(args.model), "outputs": list(G.output_labels), "inputs": list(G.input_labels),
-              "order": summ.order, "stable": summ.stable,
-              "poles": [[float(p.real), float(p.imag)] for p in summ.poles],
-              "natural_frequencies_hz": [float(x) for x in summ.natural_frequencies_hz],
-              "damping_ratios": [float(x) for x in summ.damping_ratios],
-              "dc_gain": [[float(x) if np.isfinite(x) else None for x in row] for row in summ.dc_gain],
-              "delay_band_hz": list(lo_hi)}
+    record.update({"order": summ.order, "stable": summ.stable,
+                   "poles": [[float(p.real), float(p.imag)] for p in summ.poles],
+                   "natural_frequencies_hz": [float(x) for x in summ.natural_frequencies_hz],
+                   "damping_ratios": [float(x) for x in summ.damping_ratios],
+                   "dc_gain": [[float(x) if np.isfinite(x) else None for x in row] for row in summ.dc_gain],
+                   "delay_band_hz": list(lo_hi)})
     lines.append("  DC gain: " + "; ".join(" ".join(fmt(x) for x in row) for row in summ.dc_gain))
     if G.ninputs == 1 and G.noutputs == 1:
-        tau = equivalent_delay(G, lo_hi)
+        tau = model.equivalent_delay(lo_hi) if model is not None else equivalent_delay(G, lo_hi)
         record["equivalent_delay_s"] = tau
         lines.append(f"  equivalent delay over {lo_hi[0]:g}-{lo_hi[1]:g} Hz: {tau * 1e3:.3g} ms")
     if f.actuator is not None:
         a = f.actuator
         lines.append(f"  total flow-pressure coefficient Kc + Cl = {fmt(a.Kc_total)} in^3/s/psi")
-        if a.nonlinear.any:
-            lines.append(f"  nonlinear options (simulation only): {a.nonlinear}")
-    if f.target is not None and G is not f.target:
+    if f.target is not None and has_plant:
         lines.append(f"  target loop shape: {f.target.noutputs} x {f.target.ninputs}")
     print("\n".join(lines))
     if args.json:

@@ -12,7 +12,7 @@ from ..design import KNOBS, DesignConstraints, knob_sensitivity, limit_blas_thre
 from ..exceptions import InputError
 from ..io import read_partition, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format, knob_figure
-from ._common import default_output, finish
+from ._common import check_rates, default_output, finish
 
 #: The options that only the robust design takes (and --fix).
 _FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
@@ -94,7 +94,8 @@ def run(args, f, G) -> int:
     if not 1 <= args.workers <= 64:
         raise InputError(f"--workers must be 1-64, got {args.workers}")
     spec = partition_family(args.partition)
-    pset = read_uncertainty(args.uncertainty, G) if args.uncertainty else None
+    check_rates(args.fs, spec, "the design (--fs)")
+    pset = read_uncertainty(args.uncertainty, G.linear_plant()) if args.uncertainty else None
     fixed = _fixed(args)
     problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=_constraints(args, pset),
                            parameter=spec.parameter, fs=args.fs,

@@ -8,7 +8,7 @@ from ..exceptions import InputError, SimulationDiverged
 from ..io import read_controller, read_ground_motion, read_partition, read_plant_file, write_frame, write_json
 from ..plotting import figure_format, simulation_figure
 from ..simulate import simulate_rths
-from ._common import finish
+from ._common import check_rates, finish
 
 
 def add_arguments(p) -> None:
@@ -23,7 +23,8 @@ def add_arguments(p) -> None:
     p.add_argument("--scale", type=float, default=1.0, metavar="S", help="intensity factor (default 1)")
     p.add_argument("--integrator", choices=["cr", "newmark"], default="cr")
     p.add_argument("--delay", type=int, default=0, metavar="N", help="extra loop delay (samples)")
-    p.add_argument("--noise-xm", type=float, default=0.0, metavar="RMS", help="sensor noise on x_m (in)")
+    p.add_argument("--noise-xm", type=float, metavar="RMS",
+                   help="sensor noise on x_m (in; default: the model's [effects] sensor_noise, else none)")
     p.add_argument("--noise-fm", type=float, default=0.0, metavar="RMS", help="sensor noise on f_m (lbf)")
     p.add_argument("--seed", type=int, default=0, metavar="N")
     p.add_argument("--csv", metavar="OUT.csv", help="time histories t, a_g, x_d, x_c, x_m, f_m, x_ref")
@@ -45,15 +46,21 @@ def _partition(args, spec):
 
 
 def run(args) -> int:
-    G = read_plant_file(args.plant).system
+    f = read_plant_file(args.plant)
+    G = f.model
+    for line in G.describe():
+        print(f"model: {line}")
     ctrl = read_controller(args.controller)
-    label, p = _partition(args, read_partition(args.partition))
+    spec = read_partition(args.partition)
+    check_rates(ctrl.fs, spec, args.controller)
+    label, p = _partition(args, spec)
     if p.dofs != G.ninputs or ctrl.system.ninputs != 2 * G.ninputs:
         raise InputError("plant, controller and partition disagree on the number of actuators")
     gm = read_ground_motion(args.motion)
     if not np.isfinite(args.scale):
         raise InputError(f"--scale must be finite, got {args.scale}")
-    if args.delay < 0 or args.noise_xm < 0 or args.noise_fm < 0 or args.seed < 0:
+    noise_xm = G.noise_rms if args.noise_xm is None and G.noise_rms is not None else (args.noise_xm or 0.0)
+    if args.delay < 0 or noise_xm < 0 or args.noise_fm < 0 or args.seed < 0:
         raise InputError("--delay, --noise-xm, --noise-fm and --seed must be >= 0")
     gm = gm.scaled(args.scale)
     head = (f"{args.plant} with {args.controller} ({ctrl.kind}); {label} (reference modes "
@@ -61,7 +68,7 @@ def run(args) -> int:
     base = {"plant": str(args.plant), "controller": str(args.controller), "partition": label}
     try:
         res = simulate_rths(p, G, ctrl.system, gm, integrator=args.integrator, delay_samples=args.delay,
-                            noise_xm=args.noise_xm, noise_fm=args.noise_fm, seed=args.seed)
+                            noise_xm=noise_xm, noise_fm=args.noise_fm, seed=args.seed)
     except SimulationDiverged as exc:
         print(head + f"\n  {exc}")
         if args.json:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import control
 
 from ..exceptions import InputError
+from ..plants.model import linear_parts
 from ..signals import chirp
 from ..simulate.tracking import simulate_tracking
 from ..synthesis.compensators import inverse_compensator, model_based_compensator, no_compensation
@@ -92,7 +93,7 @@ def compensator_design(plant, method: str, *, alpha: float | None = None, fs: fl
     """
     if method not in COMPENSATOR_METHODS:
         raise InputError(f"method must be one of {', '.join(COMPENSATOR_METHODS)}, got {method!r}")
-    P = control.ss(plant)
+    P = linear_parts(plant)[0]
     if P.ninputs != 1 or P.noutputs != 1:
         raise InputError(f"the {method} compensator is for one actuator; the plant is {P.noutputs}x{P.ninputs}")
     fs = check_rate(fs)
@@ -104,7 +105,7 @@ def compensator_design(plant, method: str, *, alpha: float | None = None, fs: fl
     elif method == "inverse":
         K, design = inverse_compensator(alpha, fs), {"alpha": alpha}
     else:
-        K, design = model_based_compensator(plant, alpha, fs), {"alpha": alpha}
+        K, design = model_based_compensator(P, alpha, fs), {"alpha": alpha}
     t, x_d = chirp(fs=fs)
     e_t = simulate_tracking(plant, K, t, x_d).e_t
     design.update({"fs": fs, "chirp_tracking_error_pct": e_t, "order": K.nstates})

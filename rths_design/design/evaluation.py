@@ -11,8 +11,10 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from ..delays import delayed_discrete
 from ..exceptions import InputError, NumericalError, SimulationDiverged
 from ..lti import tracking_loop
+from ..plants.model import linear_parts
 from ..rths.sweep import stability_limit
 from ..signals import chirp
 from ..simulate.tracking import simulate_tracking
@@ -97,7 +99,7 @@ class Evaluation:
 
 
 def _design(problem: RobustDesignProblem, s: dict) -> LoopShapingDesign:
-    m = control.ss(problem.plant).ninputs
+    m = linear_parts(problem.plant)[0].ninputs
     G = problem.plant if "design_point" not in s or problem.design_family is None \
         else problem.design_family(s["design_point"])
     Gd = target_loop(s["bandwidth_hz"], s["low_hz"], s["high_hz"], channels=m)
@@ -138,7 +140,8 @@ def chirp_tracking_error(plant, controller, x_d) -> float:
     7.47
     """
     K = control.ss(controller)
-    L = tracking_loop(zoh(plant, 1.0 / K.dt), K)
+    P, delays = linear_parts(plant)
+    L = tracking_loop(delayed_discrete(P, delays, 1.0 / K.dt) if np.any(delays) else zoh(P, 1.0 / K.dt), K)
     if L.nstates and np.max(np.abs(np.linalg.eigvals(L.A))) >= 1.0:
         return math.inf
     x_d = np.asarray(x_d, dtype=float)

@@ -62,10 +62,11 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
+from ..plants.model import Model, linear_parts
 from ..validation import as_statespace
 
 __all__ = ["Knob", "KNOBS", "SEED_SETTINGS", "Scenario", "DesignConstraints", "RobustDesignProblem",
-           "rths_problem"]
+           "rths_problem", "DelayedFamily"]
 
 #: The seed's hand design (Sec. 6.3) in these knobs: eq. (6.16) is ``target_loop(60.5, 1.01, 99.0)``.
 SEED_SETTINGS = {"bandwidth_hz": 60.51, "low_hz": 1.0101, "high_hz": 98.99, "rolloff_hz": 400.0,
@@ -251,7 +252,7 @@ class RobustDesignProblem:
     tolerance: float | None = None
 
     def __post_init__(self):
-        P = as_statespace(self.plant, "plant", square=True)
+        P = as_statespace(linear_parts(self.plant)[0], "plant", square=True)
         v = np.atleast_1d(np.asarray(self.values, dtype=float))
         if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)):
             raise ParameterError("values", "the family's sweep needs at least two finite values")
@@ -261,7 +262,7 @@ class RobustDesignProblem:
         for s in self.scenarios:
             if not isinstance(s, Scenario):
                 raise ParameterError("scenarios", f"expected Scenario objects, got {type(s).__name__}")
-            S = control.ss(s.plant)
+            S = linear_parts(s.plant)[0]
             if (S.ninputs, S.noutputs) != (P.ninputs, P.noutputs):
                 raise ParameterError("scenarios", f"{s.label}: the plant must be {P.noutputs}x{P.ninputs} "
                                                   "like the nominal")
@@ -309,6 +310,38 @@ class RobustDesignProblem:
             v = settings.get(n, default)
             x.append(float(np.clip(k.to_unit(v), *k.bounds)))
         return np.array(x)
+
+
+def _with_delays(G, delays):
+    """A set member with the nominal model's delays (**decision**: the members of an uncertainty
+    set are rational variations of the nominal plant; its input delays belong to the rig)."""
+    return G if delays is None or not np.any(delays) or isinstance(G, Model) else Model(G, input_delay=tuple(delays))
+
+
+class DelayedFamily:
+    """``value -> Model``: a one-parameter plant family with the nominal model's delays (picklable).
+
+    Parameters
+    ----------
+    family : callable
+        ``value -> plant``.
+    delays : tuple of float
+        Input delays (s).
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.plants import KpFamily
+    >>> fam = DelayedFamily(KpFamily(control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])), (0.003,))
+    >>> fam(0.9).delays.tolist()
+    [0.003]
+    """
+
+    def __init__(self, family, delays):
+        self.family, self.delays = family, tuple(delays)
+
+    def __call__(self, value: float) -> Model:
+        return Model(self.family(value), input_delay=self.delays)
 
 
 def rths_problem(plant, family, values, *, plant_set=None, requirements: dict | None = None,
@@ -362,11 +395,15 @@ def rths_problem(plant, family, values, *, plant_set=None, requirements: dict | 
     req.update(requirements or {})
     sc = [Scenario("nominal", plant, 0, req.get("nominal"))]
     fam = rng = None
+    delays = plant.delays if isinstance(plant, Model) else None
     if plant_set is not None:
-        sc += [Scenario(lab, G, 0, req.get("set")) for lab, G in zip(plant_set.labels, plant_set.plants)]
+        sc += [Scenario(lab, _with_delays(G, delays), 0, req.get("set"))
+               for lab, G in zip(plant_set.labels, plant_set.plants)]
         sc += [Scenario(f"nominal, +{d} sample{'s' if d > 1 else ''}", plant, int(d), req.get("delay"))
                for d in plant_set.extra_delay_samples]
         fam, rng = plant_set.design_family, plant_set.design_range
+        if fam is not None and delays is not None:
+            fam = DelayedFamily(fam, tuple(delays))
         if constraints is None and plant_set.constraints:
             constraints = DesignConstraints(**plant_set.constraints)
     return RobustDesignProblem(plant=plant, family=family, values=np.asarray(values, dtype=float),

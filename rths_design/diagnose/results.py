@@ -16,8 +16,8 @@ import numpy as np
 
 from ..exceptions import InputError
 from ..plants.effects import effect_spec
+from ..plants.model import Model
 from ..records import Record
-from .effects import Model
 
 __all__ = ["Measured", "Candidate", "Diagnosis"]
 
@@ -131,7 +131,8 @@ class Candidate:
     --------
     The ranking of a :class:`Diagnosis` holds them, best first:
 
-    >>> from rths_design.diagnose import diagnose, predict
+    >>> from rths_design.diagnose import diagnose
+    >>> from rths_design.plants import predict
     >>> import control
     >>> from rths_design.identify import band_limited_noise
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
@@ -191,7 +192,8 @@ class Diagnosis:
     --------
     A record whose sensor is noisier than the model declares (a cheap case: no fit needed):
 
-    >>> from rths_design.diagnose import diagnose, predict
+    >>> from rths_design.diagnose import diagnose
+    >>> from rths_design.plants import predict
     >>> import control
     >>> from rths_design.identify import band_limited_noise
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)

@@ -42,6 +42,7 @@ servo-hydraulic plant passes almost nothing, so the residual is the sensor).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -51,8 +52,9 @@ import scipy.stats
 
 from ..exceptions import InputError, ParameterError
 from ..identify.frf import estimate_frf
+from ..plants.effect_forms import predict
 from ..plants.effects import EFFECTS, effect_spec
-from .effects import Model, predict
+from ..plants.model import Model
 from .results import Candidate, Diagnosis, _finite
 
 __all__ = ["diagnose", "localize", "gap_percent"]
@@ -86,6 +88,7 @@ def gap_percent(model: Model, records, part: str = "held_out") -> float:
     Examples
     --------
     >>> from rths_design.diagnose import Measured
+    >>> from rths_design.plants import Model, predict
     >>> import control
     >>> from rths_design.identify import band_limited_noise
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
@@ -253,7 +256,7 @@ def _refit(model: Model, found: list, records, fit_idx):
         for n, e in zip(names, specs):
             eff[n] = tuple(float(v) for v in p[i:i + len(e.params)])
             i += len(e.params)
-        return Model(model.G, model.actuator, eff, model.noise_rms)
+        return dataclasses.replace(model, effects=eff)
 
     def resid(x):
         return _fit_residual(lambda: build(np.clip(x, lo, hi)), records, fit_idx)
@@ -297,6 +300,7 @@ def localize(model: Model, records) -> dict:
     Examples
     --------
     >>> from rths_design.diagnose import Measured
+    >>> from rths_design.plants import Model, predict
     >>> import control
     >>> from rths_design.identify import band_limited_noise
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
@@ -389,6 +393,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     that the example is quick, names it and recovers it:
 
     >>> from rths_design.diagnose import Measured
+    >>> from rths_design.plants import Model, predict
     >>> import control
     >>> from rths_design.identify import band_limited_noise
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)

@@ -34,6 +34,7 @@ import scipy.optimize
 
 from ..exceptions import InputError, NumericalError, ParameterError
 from ..lti import frequency_response
+from ..validation import check_rate
 from .frf import Frf
 
 __all__ = ["FitResult", "fit_rational", "fit_frf"]
@@ -319,12 +320,24 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
 
 
 def fit_frf(frf: Frf, poles, zeros=0, *, band_hz=None, common_denominator: bool = False,
-            use_coherence: bool = True, dc_gain=None, delay_max_s: float = 0.0) -> FitResult:
+            use_coherence: bool = True, dc_gain=None, delay_max_s: float = 0.0,
+            hold_fs: float | None = None) -> FitResult:
     """Fit an estimated FRF: SISO, MIMO entry by entry (``poles``/``zeros`` may be ``p x m``
     arrays), or MIMO with one common denominator.
 
     The weights are the FRF's relative standard errors (from its coherence)
     when ``use_coherence``; bins with infinite error are dropped.
+
+    A record of a D/A-driven actuator measures the continuous plant behind the
+    converter's zero-order hold: in band, ``H(f) = G(j w) h(j w)`` with
+    ``h(s) = (1 - exp(-s T)) / (s T)`` (half a sample of delay and a sinc
+    roll-off). Every later stage puts that hold back (the ZOH discretization of
+    the sampled loop, the simulator, :func:`~rths_design.plants.predict`), so a
+    fit that absorbed it would count it twice. ``hold_fs`` divides ``h`` out of
+    the FRF first (``T = 1 / hold_fs``), leaving the continuous ``G``. The
+    aliased images the division ignores are ``|G(j(w_s - w))| / |G(j w)|`` of
+    the response, below 1e-4 in band for the seed's fourth-order plants at
+    1024 Hz (their roll-off is 80 dB a decade).
 
     Parameters
     ----------
@@ -345,6 +358,11 @@ def fit_frf(frf: Frf, poles, zeros=0, *, band_hz=None, common_denominator: bool 
     delay_max_s : float
         Fit an input delay in ``[0, delay_max_s]`` (s); SISO or common
         denominator (refused entry by entry).
+    hold_fs : float, optional
+        The rate (Hz) of the zero-order hold the commands went through (the
+        record's rate for a command updated every tick): divided out before the
+        fit. ``None`` for records without a hold (a continuous command, or
+        :func:`~rths_design.identify.white_noise_test`'s exact periodic responses).
 
     Returns
     -------
@@ -390,6 +408,12 @@ def fit_frf(frf: Frf, poles, zeros=0, *, band_hz=None, common_denominator: bool 
             raise ParameterError("band_hz", f"must satisfy 0 < lo < hi, got {band_hz}")
         frf = frf.band(lo, hi)
         f, H, err = frf.f_hz, frf.H, frf.std_error
+    if hold_fs is not None:
+        hold_fs = check_rate(hold_fs, "hold_fs")
+        if f[-1] > hold_fs / 2 * (1 + 1e-9):
+            raise ParameterError("hold_fs", f"{hold_fs:g} Hz puts the FRF's {f[-1]:g} Hz above its Nyquist frequency")
+        sT = 2j * np.pi * f / hold_fs
+        H = H / ((1.0 - np.exp(-sT)) / sT)
     p, m = H.shape[:2]
     eps = np.where(np.isfinite(err), err, np.nan) if use_coherence else np.ones_like(err)
     keep = np.all(np.isfinite(eps), axis=(0, 1)) & np.all(eps > 0, axis=(0, 1)) & np.all(H != 0, axis=(0, 1))

@@ -105,6 +105,13 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
     if m != 2 * p:
         raise FileFormatError(path, "inputs", f"a controller with {p} outputs takes {2 * p} inputs "
                                               f"(x_d then x_m), got {m}")
+    want_in, want_out = controller_signal_names(p)
+    for key, want in (("inputs", want_in), ("outputs", want_out)):
+        if names[key] != want:
+            hint = " (the same names in another order: the columns are swapped)" \
+                if sorted(names[key]) == sorted(want) else ""
+            raise FileFormatError(path, key, f"are {names[key]}, but a controller takes {want_in} and gives "
+                                             f"{want_out} in this order (docs/interfaces.md section 2){hint}")
     A, B, C, D = (v.matrix(doc[k], k) for k in "ABCD")
     if D.shape != (p, m):
         raise FileFormatError(path, "D", f"must be {p}x{m}, got {D.shape[0]}x{D.shape[1]}")

@@ -50,7 +50,7 @@ import numpy as np
 from ..exceptions import InputError
 from ..polynomial import cancel_s_powers, is_zero, rational_add, rational_div, rational_mul, rational_pow, strip
 
-__all__ = ["ExpressionError", "parse_rational", "MAX_EXPONENT", "MAX_DEGREE", "MAX_LENGTH"]
+__all__ = ["ExpressionError", "parse_rational", "parse_delayed", "MAX_EXPONENT", "MAX_DEGREE", "MAX_LENGTH"]
 
 #: Largest exponent magnitude accepted in ``x^n``.
 MAX_EXPONENT = 64
@@ -150,12 +150,32 @@ class _Parser:
         return t
 
     def _check(self, value, pos: int):
-        num, den = value
+        num, den, tau = value
         if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
             raise ExpressionError("coefficients overflow to a non-finite value", pos)
         if max(num.size, den.size) - 1 > MAX_DEGREE:
             raise ExpressionError(f"polynomial degree exceeds {MAX_DEGREE}", pos)
+        if not math.isfinite(tau):
+            raise ExpressionError("the delay overflows", pos)
         return value
+
+    # -- rational functions with a delay factor exp(-tau s) ----------------
+    @staticmethod
+    def _add(a, b, pos):
+        if a[2] != b[2]:
+            raise ExpressionError("exp(-tau s) must multiply the whole expression (here it multiplies only "
+                                  "a term of a sum)", pos)
+        return (*rational_add(a[:2], b[:2]), a[2])
+
+    @staticmethod
+    def _mul(a, b):
+        return (*rational_mul(a[:2], b[:2]), a[2] + b[2])
+
+    @staticmethod
+    def _div(a, b, pos):
+        if b[2]:
+            raise ExpressionError("exp(-tau s) cannot divide (that would be a prediction, not a delay)", pos)
+        return (*rational_div(a[:2], b[:2]), a[2])
 
     # -- grammar ---------------------------------------------------------
     def parse(self):
@@ -176,8 +196,8 @@ class _Parser:
             op = self._advance()
             rhs = self.term()
             if op.text == "-":
-                rhs = (-rhs[0], rhs[1])
-            value = self._check(rational_add(value, rhs), op.pos)
+                rhs = (-rhs[0], rhs[1], rhs[2])
+            value = self._check(self._add(value, rhs, op.pos), op.pos)
         self.depth -= 1
         return value
 
@@ -187,13 +207,13 @@ class _Parser:
             op = self._advance()
             rhs, count = self.product()
             if op.text == "*":
-                value = rational_mul(value, rhs)
+                value = self._mul(value, rhs)
             else:
                 if count > 1:
                     raise ExpressionError(
                         "ambiguous implicit product after '/': write a/(b c) or (a/b) c", op.pos)
                 try:
-                    value = rational_div(value, rhs)
+                    value = self._div(value, rhs, op.pos)
                 except ZeroDivisionError:
                     raise ExpressionError("division by zero", op.pos) from None
             value = self._check(value, op.pos)
@@ -204,7 +224,7 @@ class _Parser:
         value = self.signed()
         count = 1
         while self.tok.kind == "name" or self._is_op("("):
-            value = self._check(rational_mul(value, self.power()), pos)
+            value = self._check(self._mul(value, self.power()), pos)
             count += 1
         if self.tok.kind == "number":
             raise ExpressionError(
@@ -216,7 +236,7 @@ class _Parser:
         while self._is_op("+", "-"):
             negative ^= self._advance().text == "-"
         value = self.power()
-        return (-value[0], value[1]) if negative else value
+        return (-value[0], value[1], value[2]) if negative else value
 
     def power(self):
         base_pos = self.tok.pos
@@ -235,12 +255,29 @@ class _Parser:
                 raise ExpressionError(f"exponent {sign * k} is out of range (|n| <= {MAX_EXPONENT})", t.pos)
             if self._is_op("^", "**"):
                 raise ExpressionError("chained powers need parentheses, e.g. (s^2)^3", self.tok.pos)
+            if value[2] and sign < 0:
+                raise ExpressionError("exp(-tau s) cannot have a negative power (a prediction)", op.pos)
             try:
-                value = rational_pow(value, sign * k)
+                value = (*rational_pow(value[:2], sign * k), value[2] * k)
             except ZeroDivisionError:
                 raise ExpressionError("zero raised to a negative power", op.pos) from None
             value = self._check(value, base_pos)
         return value
+
+    def _delay(self):
+        """``exp(-tau s)``: the argument must be ``-tau s`` with ``tau >= 0`` (s)."""
+        t = self._advance()
+        if not self._is_op("("):
+            raise ExpressionError("exp needs an argument in parentheses, exp(-tau s)", self.tok.pos)
+        self._advance()
+        num, den, tau = self.expression()
+        if not self._is_op(")"):
+            raise ExpressionError("missing ')'", self.tok.pos)
+        self._advance()
+        num, den = strip(num), strip(den)
+        if tau or den.size != 1 or num.size != 2 or num[1] != 0 or not num[0] / den[0] <= 0:
+            raise ExpressionError("exp takes only -tau s with a delay tau >= 0 (s), e.g. exp(-0.003 s)", t.pos)
+        return np.ones(1), np.ones(1), float(-num[0] / den[0])
 
     def atom(self):
         t = self.tok
@@ -249,13 +286,16 @@ class _Parser:
             x = float(t.text)
             if not math.isfinite(x):
                 raise ExpressionError(f"number {t.text} overflows", t.pos)
-            return np.array([x]), np.ones(1)
+            return np.array([x]), np.ones(1), 0.0
+        if t.kind == "name" and t.text == "exp":
+            return self._delay()
         if t.kind == "name":
             self._advance()
             if t.text not in _NAMES:
-                raise ExpressionError(f"unknown name {t.text!r} (the variable is s; pi is the only constant)", t.pos)
+                raise ExpressionError(f"unknown name {t.text!r} (the variable is s; pi is the only constant; "
+                                      "exp(-tau s) is a delay)", t.pos)
             n, d = _NAMES[t.text]
-            return n.copy(), d.copy()
+            return n.copy(), d.copy(), 0.0
         if self._is_op("("):
             self._advance()
             value = self.expression()
@@ -299,12 +339,52 @@ def parse_rational(text: str) -> tuple[np.ndarray, np.ndarray]:
     ...     print(exc)
     ambiguous implicit product after '/': write a/(b c) or (a/b) c at character 2
     """
+    num, den, tau = parse_delayed(text)
+    if tau:
+        raise ExpressionError(f"the expression holds a delay exp(-{tau:g} s): it is not a rational function")
+    return num, den
+
+
+def parse_delayed(text: str) -> tuple[np.ndarray, np.ndarray, float]:
+    """Parse ``G(s)`` or ``G(s) exp(-tau s)``: numerator, denominator and the delay ``tau`` (s).
+
+    The delay is a factor ``exp(-tau s)`` with ``tau >= 0`` that multiplies the whole
+    expression (factors add up; a delay in one term of a sum, in a denominator or to a
+    negative power is refused).
+
+    Parameters
+    ----------
+    text : str
+        The expression.
+
+    Returns
+    -------
+    num, den : ndarray
+        As :func:`parse_rational`.
+    tau : float
+        The delay (s), 0 without one.
+
+    Raises
+    ------
+    ExpressionError
+        As :func:`parse_rational`, and a delay that is not a factor of the whole.
+
+    Examples
+    --------
+    >>> num, den, tau = parse_delayed("4.52e9 exp(-0.003 s) / (s^4 + 577 s^3 + 2.68e5 s^2 + 6.28e7 s + 4.93e9)")
+    >>> num.tolist(), tau
+    ([4520000000.0], 0.003)
+    >>> parse_delayed("exp(-0.001 s)/(s+1) + 1")
+    Traceback (most recent call last):
+    ...
+    rths_design.io.expression.ExpressionError: exp(-tau s) must multiply the whole expression (here it multiplies only a term of a sum) at character 21
+    """
     if not isinstance(text, str):
         raise ExpressionError(f"expression must be a string, not {type(text).__name__}")
     if len(text) > MAX_LENGTH:
         raise ExpressionError(f"expression longer than {MAX_LENGTH} characters")
     try:
-        num, den = _Parser(text).parse()
+        num, den, tau = _Parser(text).parse()
     except RecursionError:  # a backstop: the depth limit should always come first
         raise ExpressionError("expression nested too deeply") from None
     num, den = cancel_s_powers(strip(num), strip(den))
@@ -312,4 +392,4 @@ def parse_rational(text: str) -> tuple[np.ndarray, np.ndarray]:
         num, den = strip(num / den[0]), np.ones(1)
     if is_zero(den):  # pragma: no cover - rational_div already refuses this
         raise ExpressionError("denominator is identically zero")
-    return num, den
+    return num, den, tau

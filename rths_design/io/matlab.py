@@ -116,6 +116,34 @@ def read_mat_document(path) -> dict:
     {'plant': {'A': [[-1.0]], 'B': [[1.0]], 'C': [[2.0]], 'D': [[0.0]]}}
     """
     v = read_mat_variables(path)
+    doc = _read_plant_variables(path, v)
+    delay = _mat_delays(path, v)
+    if delay is not None:
+        doc["plant"]["input_delay"] = delay
+    return doc
+
+
+def _mat_delays(path, v: dict):
+    """MATLAB's ``InputDelay`` (one per input) or ``IODelay`` (per entry, equal down each column)
+    as the plant's ``input_delay``; an ``OutputDelay`` is refused (not an input delay)."""
+    if "OutputDelay" in v and any(_numeric(path, "OutputDelay", v["OutputDelay"])):
+        raise FileFormatError(str(path), "OutputDelay", "output delays are not supported (move them to the inputs)")
+    if "InputDelay" in v and "IODelay" in v:
+        raise FileFormatError(str(path), None, "holds both InputDelay and IODelay; keep one")
+    if "InputDelay" in v:
+        d = _numeric(path, "InputDelay", v["InputDelay"])
+        return d if any(d) else None
+    if "IODelay" in v:
+        M = np.atleast_2d(np.asarray(_numeric(path, "IODelay", v["IODelay"], matrix=True) or [[0.0]], dtype=float))
+        if not np.all(M == M[:1, :]):
+            raise FileFormatError(str(path), "IODelay", "the delays of an input differ between outputs: "
+                                                        "only input delays are supported")
+        d = [float(x) for x in M[0]]
+        return d if any(d) else None
+    return None
+
+
+def _read_plant_variables(path, v: dict) -> dict:
     tf_form = "num" in v or "den" in v
     ss_form = any(k in v for k in "ABCD")
     if tf_form and ss_form:
@@ -186,6 +214,9 @@ def write_mat_document(path, doc: dict) -> None:
     if plant is None:
         raise InputError(f"{path}: only a [plant] can be written to a .mat file")
     out: dict = {}
+    if "input_delay" in plant:
+        d = plant["input_delay"]
+        out["InputDelay"] = np.atleast_1d(np.asarray(d, dtype=float))[:, None]
     if "A" in plant:
         for k in "ABCD":
             out[k] = np.array(plant[k], dtype=float).reshape(

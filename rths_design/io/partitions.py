@@ -37,13 +37,13 @@ __all__ = ["read_partition", "MAX_SWEEP_POINTS"]
 #: Longest sweep a file may ask for.
 MAX_SWEEP_POINTS = 2000
 
-_COMMON = {"family", "sweep", "show", "description"}
+_COMMON = {"family", "sweep", "show", "description", "fs"}
 _KEYS = {
     "table_7_1": _COMMON | {"Me", "Ce", "Ke", "stiffness_ratio", "damping_ratio",
                             "subtract_experimental"},
     "two_floor": _COMMON | {"Ks", "frame_mass", "frame_damping", "damping_ratio", "stiffness_ratio",
                             "configurations_kg"},
-    "explicit": {"family", "numerical", "experimental", "description"},
+    "explicit": {"family", "numerical", "experimental", "description", "fs"},
 }
 
 
@@ -94,6 +94,16 @@ def _build(v: Validator, key: str, fn):
         return fn()
     except InputError as exc:
         raise v.fail(key, str(exc)) from None
+
+
+def _rate(v: Validator, t: dict) -> float | None:
+    """The optional loop rate of the test (Hz): a controller at another rate is refused."""
+    if "fs" not in t:
+        return None
+    fs = v.number(t["fs"], "partition.fs")
+    if fs <= 0:
+        raise v.fail("partition.fs", f"must be a positive rate in Hz, got {fs:g}")
+    return fs
 
 
 def read_partition(path) -> PartitionSpec:
@@ -171,7 +181,7 @@ def read_partition(path) -> PartitionSpec:
         p = _build(v, "partition", lambda: Partition(parts["nM"], parts["nC"], parts["nK"], parts["eM"],
                                                      parts["eC"], parts["eK"], label="explicit"))
         return PartitionSpec(path=path, family=family, parameter="", member=None,
-                             sweep=np.zeros(0), shown=(("explicit", p),))
+                             sweep=np.zeros(0), shown=(("explicit", p),), fs=_rate(v, t))
     kw = _family_kwargs(v, t, family)
     sweep = _values(v, t["sweep"], "partition.sweep") if "sweep" in t else np.zeros(0)
     if family == "table_7_1":
@@ -201,4 +211,4 @@ def read_partition(path) -> PartitionSpec:
     for x in sweep:     # every member of the sweep must be a valid partition
         _build(v, "partition.sweep", lambda x=x: member(float(x)))
     return PartitionSpec(path=path, family=family, parameter=parameter, member=member, sweep=sweep,
-                         shown=shown)
+                         shown=shown, fs=_rate(v, t))

@@ -27,13 +27,15 @@ from pathlib import Path
 import control
 import numpy as np
 
+from ..delays import as_delays
 from ..exceptions import FileFormatError, InputError, ParameterError
 from ..plants.actuator import ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, ActuatorModel, NonlinearOptions
 from ..plants.effects import EFFECTS, effect_spec
+from ..plants.model import Model
 from ..polynomial import degree, is_zero, strip
 from ._files import read_document
 from ._validate import Validator, entry_key
-from .expression import ExpressionError, parse_rational
+from .expression import ExpressionError, parse_delayed
 from .matlab import read_mat_document
 
 __all__ = ["SystemFile", "read_system_file", "read_plant_file", "load_system", "parse_system_document",
@@ -65,6 +67,9 @@ class SystemFile:
     effects : dict
         The ``[effects]`` table (interfaces.md section 1b): effect name -> tuple of its
         parameter values in the order of :data:`rths_design.plants.EFFECTS` (validated there).
+    input_delay : tuple of float or None
+        The pure delay (s) of each input of ``[plant]`` (its ``input_delay`` key, or an
+        ``exp(-tau s)`` factor of its expressions); None without one.
 
     Examples
     --------
@@ -88,6 +93,16 @@ class SystemFile:
     source: str | None = None
     units: str | None = None
     effects: dict | None = None
+    input_delay: tuple | None = None
+
+    @property
+    def model(self) -> Model:
+        """The model every stage uses (:class:`rths_design.plants.Model`): the plant, its input
+        delays (``input_delay``, or the physical model's ``[nonlinear] input_delay``), the
+        ``[effects]`` and the declared sensor noise (``[effects] sensor_noise``)."""
+        effects = dict(self.effects or {})
+        noise = effects.pop("sensor_noise", (None,))[0]
+        return Model(self.system, self.actuator, effects, noise, self.input_delay)
 
     @property
     def system(self) -> control.LTI:
@@ -105,8 +120,8 @@ class SystemFile:
         raise FileFormatError(self.path, "plant", "is missing (the file holds only a [target])")
 
 
-def _polynomials(ctx: Validator, table: dict, key: str) -> tuple[np.ndarray, np.ndarray]:
-    """``(num, den)`` of one SISO entry given as ``num``/``den`` or ``expr``."""
+def _polynomials(ctx: Validator, table: dict, key: str) -> tuple[np.ndarray, np.ndarray, float]:
+    """``(num, den, delay)`` of one SISO entry given as ``num``/``den`` or ``expr``."""
     has_expr = "expr" in table
     has_coeffs = "num" in table or "den" in table
     if has_expr and has_coeffs:
@@ -114,10 +129,11 @@ def _polynomials(ctx: Validator, table: dict, key: str) -> tuple[np.ndarray, np.
     if has_expr:
         text = ctx.text(table["expr"], f"{key}.expr")
         try:
-            num, den = parse_rational(text)
+            num, den, tau = parse_delayed(text)
         except ExpressionError as exc:
             raise ctx.fail(f"{key}.expr", str(exc)) from None
     else:
+        tau = 0.0
         for part in ("num", "den"):
             if part not in table:
                 raise ctx.fail(f"{key}.{part}", "is missing")
@@ -130,10 +146,11 @@ def _polynomials(ctx: Validator, table: dict, key: str) -> tuple[np.ndarray, np.
                             f"{degree(den)}); a proper transfer function is needed")
     if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):
         raise ctx.fail(key, "coefficients are not finite")
-    return num, den
+    return num, den, tau
 
 
-def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]) -> control.LTI:
+def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]):
+    """``(system, input delays or None)`` of a ``[plant]`` or ``[target]`` table."""
     table = ctx.table(value, key)
     entries = {}
     for k in table:
@@ -153,7 +170,7 @@ def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]) -> contro
         raise ctx.fail(key, "needs num and den, expr, entries G11..., or A, B, C, D")
     if forms > 1:
         raise ctx.fail(key, "mixes several forms (num/den or expr, G<row><col> entries, A/B/C/D)")
-    allowed = {"inputs", "outputs"} | set(entries.values()) | ss_keys | siso_keys
+    allowed = {"inputs", "outputs", "input_delay"} | set(entries.values()) | ss_keys | siso_keys
     for k in table:
         if k not in allowed:
             raise ctx.fail(f"{key}.{k}", "is not a known key")
@@ -165,12 +182,12 @@ def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]) -> contro
         A, B, C, D = ctx.state_space(*(ctx.matrix(table[p], f"{key}.{p}") for p in "ABCD"), prefix=f"{key}.")
         p, m = D.shape
         inputs, outputs = _io_names(ctx, table, key, m, p, default_io)
-        return control.ss(A, B, C, D, inputs=inputs, outputs=outputs)
+        return control.ss(A, B, C, D, inputs=inputs, outputs=outputs), _delays(ctx, table, key, m, None)
 
     if entries:
         p = max(r for r, _ in entries)
         m = max(c for _, c in entries)
-        nums, dens = [], []
+        nums, dens, taus = [], [], {}
         for r in range(1, p + 1):
             nrow, drow = [], []
             for c in range(1, m + 1):
@@ -181,17 +198,44 @@ def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]) -> contro
                 for k in sub:
                     if k not in ("num", "den", "expr"):
                         raise ctx.fail(f"{key}.{ek}.{k}", "is not a known key")
-                n_, d_ = _polynomials(ctx, sub, f"{key}.{ek}")
+                n_, d_, tau_ = _polynomials(ctx, sub, f"{key}.{ek}")
                 nrow.append(n_.tolist())
                 drow.append(d_.tolist())
+                if tau_:
+                    taus[(r, c)] = tau_
             nums.append(nrow)
             dens.append(drow)
         inputs, outputs = _io_names(ctx, table, key, m, p, default_io)
-        return control.tf(nums, dens, inputs=inputs, outputs=outputs)
+        per_input = None
+        if taus:
+            per_input = []
+            for c in range(1, m + 1):
+                col = {taus.get((r, c), 0.0) for r in range(1, p + 1) if np.any(nums[r - 1][c - 1])}
+                if len(col) > 1:
+                    raise ctx.fail(key, f"the entries of input {c} have different delays exp(-tau s) "
+                                        f"({sorted(col)}): a delay belongs to an input (input_delay)")
+                per_input.append(col.pop() if col else 0.0)
+        return control.tf(nums, dens, inputs=inputs, outputs=outputs), _delays(ctx, table, key, m, per_input)
 
-    num, den = _polynomials(ctx, table, key)
+    num, den, tau = _polynomials(ctx, table, key)
     inputs, outputs = _io_names(ctx, table, key, 1, 1, default_io)
-    return control.tf(num, den, inputs=inputs, outputs=outputs)
+    return control.tf(num, den, inputs=inputs, outputs=outputs), _delays(ctx, table, key, 1, [tau] if tau else None)
+
+
+def _delays(ctx: Validator, table: dict, key: str, m: int, from_expr) -> tuple | None:
+    """The ``input_delay`` key (one number, or one per input, s), or the expressions' delays."""
+    if "input_delay" not in table:
+        return None if from_expr is None else tuple(float(x) for x in from_expr)
+    if from_expr is not None:
+        raise ctx.fail(f"{key}.input_delay", "the expressions hold exp(-tau s) too: state the delay once")
+    raw = table["input_delay"]
+    vals = ctx.vector(raw, f"{key}.input_delay") if isinstance(raw, list) else \
+        np.array([ctx.number(raw, f"{key}.input_delay")])
+    try:
+        d = as_delays(vals, m)
+    except ParameterError as exc:
+        raise ctx.fail(f"{key}.input_delay", exc.reason) from None
+    return tuple(d.tolist())
 
 
 def _io_names(ctx, table, key, m, p, default_io):
@@ -278,12 +322,17 @@ def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:
         raise ctx.fail(None, "holds no [plant], [actuator] + [specimen] or [target] table")
     if "nonlinear" in doc and "actuator" not in doc:
         raise ctx.fail("nonlinear", "needs an [actuator] and [specimen]")
-    plant = _lti(ctx, doc["plant"], "plant", ("x_c", "x_m")) if has_plant else None
+    plant, delay = _lti(ctx, doc["plant"], "plant", ("x_c", "x_m")) if has_plant else (None, None)
     actuator = _physical(ctx, doc) if has_physical else None
-    target = _lti(ctx, doc["target"], "target", ("u", "y")) if "target" in doc else None
+    target, target_delay = _lti(ctx, doc["target"], "target", ("u", "y")) if "target" in doc else (None, None)
+    if target_delay is not None:
+        raise ctx.fail("target", "a target loop shape has no delay")
     texts = {k: ctx.text(doc[k], k) for k in _TEXT_KEYS if k in doc}
     effects = _effects(ctx, doc["effects"], actuator is not None) if "effects" in doc else None
-    return SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, effects=effects, **texts)
+    if delay is not None and not any(delay):
+        delay = None
+    return SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, effects=effects,
+                      input_delay=delay, **texts)
 
 
 def _effects(ctx: Validator, table, physical: bool) -> dict:
@@ -411,6 +460,13 @@ def load_system(path, which: str = "plant") -> control.LTI:
     """
     f = read_system_file(path)
     if which == "plant":
+        held = ([f"an input delay ({', '.join(f'{d:g}' for d in f.input_delay)} s)"] if f.input_delay else []) \
+            + ([f"[effects] {', '.join(f.effects)}"] if f.effects else [])
+        if f.actuator is not None and f.actuator.nonlinear.input_delay:
+            held.append(f"an input delay ({f.actuator.nonlinear.input_delay:g} s, [nonlinear])")
+        if held:
+            raise InputError(f"{path}: holds {' and '.join(held)}, which a plain transfer function cannot carry: "
+                             "load it with read_system_file(path).model")
         return f.system
     if which == "target":
         if f.target is None:

@@ -13,6 +13,7 @@ from pathlib import Path
 import control
 import numpy as np
 
+from ..delays import as_delays
 from ..exceptions import InputError
 from ..plants.actuator import ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS, ActuatorModel, NonlinearOptions
 from ..plants.effects import EFFECTS, effect_spec
@@ -91,7 +92,7 @@ def _effects_table(effects: dict, physical: bool) -> dict:
 
 
 def system_document(plant=None, *, target=None, description=None, source=None, units=None,
-                    effects: dict | None = None) -> dict:
+                    effects: dict | None = None, input_delay=None) -> dict:
     """The document (dict) that :func:`save_system` writes; see it for parameters.
 
     Parameters
@@ -152,6 +153,11 @@ def system_document(plant=None, *, target=None, description=None, source=None, u
             doc["nonlinear"] = nl
     elif plant is not None:
         doc["plant"] = _lti_table(plant, ("x_c", "x_m"))
+        d = [float(x) for x in as_delays(input_delay, plant.ninputs)]
+        if any(d):
+            doc["plant"]["input_delay"] = d[0] if len(d) == 1 else d
+    if input_delay is not None and np.any(input_delay) and isinstance(plant, ActuatorModel):
+        raise InputError("a physical model states its delay as [nonlinear] input_delay")
     if target is not None:
         doc["target"] = _lti_table(target, ("u", "y"))
     if "plant" not in doc and "actuator" not in doc and "target" not in doc:
@@ -162,7 +168,7 @@ def system_document(plant=None, *, target=None, description=None, source=None, u
 
 
 def save_system(path, plant=None, *, target=None, description=None, source=None, units=None,
-                effects: dict | None = None, header: str | None = None) -> None:
+                effects: dict | None = None, input_delay=None, header: str | None = None) -> None:
     """Write a system file; the type follows the suffix (``.toml``, ``.json``, ``.mat``).
 
     Parameters
@@ -179,6 +185,9 @@ def save_system(path, plant=None, *, target=None, description=None, source=None,
         The ``[effects]`` table (docs/interfaces.md section 1b): effect name -> parameters, as a
         tuple in the registry's order (:data:`rths_design.plants.EFFECTS`) or a dict. A ``.mat``
         file cannot hold them (refused).
+    input_delay : float or sequence, optional
+        The pure delay (s) of each input of a transfer-function plant (``[plant]
+        input_delay``; MATLAB's ``InputDelay`` in a ``.mat`` file).
     header : str, optional
         First comment line of a ``.toml`` file (default "written by rths-design").
 
@@ -198,7 +207,7 @@ def save_system(path, plant=None, *, target=None, description=None, source=None,
     """
     suffix = Path(path).suffix.lower()
     doc = system_document(plant, target=target, description=description, source=source, units=units,
-                          effects=effects)
+                          effects=effects, input_delay=input_delay)
     if suffix == ".mat" and "effects" in doc:
         raise InputError(f"{path}: a .mat file cannot hold the model's [effects]; write .toml or .json")
     if suffix == ".toml":

@@ -17,6 +17,13 @@ Plant families (``rths_design.plants.families``)
 ------------------------------------------------
 kp_family, KpFamily                     an eq. (4.6)-form plant at another inner-loop gain Kp
 
+The model every stage uses (``rths_design.plants.model``, ``.effect_forms``)
+----------------------------------------------------------------------------
+Model                                   a plant, its input delays, the effects found in it
+LINEAR_EFFECTS, NONLINEAR_EFFECTS       which effects are exact in linear stages, which need a run
+predict, command_path                   the effects' forms: x_m for a command; one tick of the command path
+PHYSICAL_SUBSTEPS, FRICTION_VELOCITY    the physical forms' substeps and friction law
+
 Model effects (``rths_design.plants.effects``)
 ----------------------------------------------
 Effect, EFFECTS, effect_spec            the [effects] a model may carry: names, parameters, bounds
@@ -43,13 +50,16 @@ from .actuator import (
                        eq_4_6_coefficients,
 )
 from .actuator_nonlinear import ActuatorResponse, NonlinearActuator, simulate_actuator
+from .effect_forms import FRICTION_VELOCITY, PHYSICAL_SUBSTEPS, command_path, predict
 from .effects import EFFECTS, PHYSICAL_FLOW, PHYSICAL_FRICTION, Effect, effect_spec
 from .families import KpFamily, kp_family
 from .hysteretic import HystereticSpring
+from .model import LINEAR_EFFECTS, NONLINEAR_EFFECTS, Model
 from .mr_damper import TABLE_9_1, BoucWenParameters, DamperState, damper_force, simulate_damper
 
 __all__ = ["ActuatorModel", "TABLE_4_1", "NonlinearOptions", "ACTUATOR_KEYS", "SPECIMEN_KEYS", "NONLINEAR_KEYS",
            "eq_4_6_coefficients", "NonlinearActuator", "simulate_actuator", "ActuatorResponse", "kp_family",
-           "KpFamily", "Effect", "EFFECTS", "effect_spec", "PHYSICAL_FRICTION", "PHYSICAL_FLOW",
+           "KpFamily", "Model", "LINEAR_EFFECTS", "NONLINEAR_EFFECTS", "predict", "command_path",
+           "PHYSICAL_SUBSTEPS", "FRICTION_VELOCITY", "Effect", "EFFECTS", "effect_spec", "PHYSICAL_FRICTION", "PHYSICAL_FLOW",
            "BoucWenParameters", "TABLE_9_1", "simulate_damper", "damper_force", "DamperState",
            "HystereticSpring"]

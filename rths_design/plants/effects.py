@@ -5,7 +5,7 @@ friction, a missing zero or mode, a specimen change, ...). This module names
 them, with their parameters, units, bounds and nominal values, so that the
 file readers (docs/interfaces.md section 1b) and every stage that applies a
 model's effects agree on one list. Their forms (how each changes the
-predicted ``x_m``) and how each is fitted are in :mod:`rths_design.diagnose.effects`.
+predicted ``x_m``) and how each is fitted are in :mod:`rths_design.plants.effect_forms`.
 """
 
 from __future__ import annotations

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..diagnose import predict
 from ..identify.frf import estimate_frf
+from ..plants.effect_forms import predict
 from ..uncertainty.parametric import realize
 from ._base import pyplot
 
@@ -93,7 +93,7 @@ def identify_figure(frf, fit):
     Examples
     --------
     >>> import control
-    >>> from rths_design.diagnose import Model, predict
+    >>> from rths_design.plants import Model, predict
     >>> from rths_design.identify import band_limited_noise, estimate_frf, fit_frf
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> x_c = band_limited_noise(256.0, 4.0, (0.5, 60.0), 0.05, seed=0)
@@ -157,7 +157,8 @@ def diagnosis_figure(model, diagnosis, records):
     Examples
     --------
     >>> import control
-    >>> from rths_design.diagnose import Measured, Model, diagnose, predict
+    >>> from rths_design.diagnose import Measured, diagnose
+    >>> from rths_design.plants import Model, predict
     >>> from rths_design.identify import band_limited_noise
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
     >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)

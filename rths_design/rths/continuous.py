@@ -30,6 +30,7 @@ import numpy as np
 
 from ..exceptions import InputError, NumericalError, ParameterError
 from ..lti import frequency_response, tracking_response
+from ..plants.model import linear_parts
 from .partition import Partition
 
 __all__ = ["TIMING", "rths_response", "reference_response", "system_error", "SystemErrorIndex",
@@ -41,14 +42,14 @@ TIMING = "continuous: plant without hold, controller at z = e^(sT), exact numeri
 def _check(partition, plant, controller):
     if not isinstance(partition, Partition):
         raise ParameterError("partition", f"expected a Partition, not {type(partition).__name__}")
-    P = control.ss(plant)
+    P, delays = linear_parts(plant)
     C = control.ss(controller)
     n = partition.dofs
     if P.dt not in (0, None) or (P.ninputs, P.noutputs) != (n, n):
         raise ParameterError("plant", f"must be a continuous {n} x {n} plant x_c -> x_m")
     if (C.ninputs, C.noutputs) != (2 * n, n):
         raise ParameterError("controller", f"must map [x_d; x_m] ({2 * n} inputs) to x_c ({n})")
-    return P, C
+    return P, C, delays
 
 
 def rths_response(partition: Partition, plant, controller, f_hz) -> np.ndarray:
@@ -83,10 +84,10 @@ def rths_response(partition: Partition, plant, controller, f_hz) -> np.ndarray:
     >>> H.shape, np.round(np.abs(H), 5).tolist()                      # seed Fig. 7.4
     ((1, 3), [[0.00109, 0.02766, 0.00034]])
     """
-    P, C = _check(partition, plant, controller)
+    P, C, delays = _check(partition, plant, controller)
     f = np.atleast_1d(np.asarray(f_hz, dtype=float))
     s = 2j * np.pi * f
-    T = tracking_response(P, C, f, hold=False).transpose(2, 0, 1)
+    T = tracking_response(P, C, f, hold=False, delays=delays).transpose(2, 0, 1)
     p = partition
     Nm = p.Mn[None] * (s ** 2)[:, None, None] + p.Cn[None] * s[:, None, None] + p.Kn[None]
     Em = p.Me[None] * (s ** 2)[:, None, None] + p.Ce[None] * s[:, None, None] + p.Ke[None]
@@ -220,7 +221,7 @@ def system_error(partition: Partition, plant, controller, *, response=None) -> S
     return SystemErrorIndex(e_ss=e, peak_rths=m_r, peak_ref=m_0, f_rths_hz=f_r, f_ref_hz=f_00)
 
 
-def _system_matrix_logdet(partition, P, C, w):
+def _system_matrix_logdet(partition, P, C, w, delays):
     """Phase of ``det M(jw) / (det(M_n) (jw + a)^order)`` (unwrapping left to the caller)."""
     p = partition
     n, nx = p.dofs, P.nstates
@@ -233,7 +234,7 @@ def _system_matrix_logdet(partition, P, C, w):
     M[:, :n, :n] = p.Mn * s3 ** 2 + p.Cn * s3 + p.Kn
     M[:, :n, n:n + nx] = (p.Me * s3 ** 2 + p.Ce * s3 + p.Ke) @ P.C
     M[:, n:n + nx, n:n + nx] = s3 * np.eye(nx) - P.A
-    M[:, n:n + nx, n + nx:] = -P.B
+    M[:, n:n + nx, n + nx:] = -P.B[None] * np.exp(-s[:, None, None] * np.asarray(delays)[None, None, :])
     M[:, n + nx:, :n] = -Kd
     M[:, n + nx:, n:n + nx] = -Km @ P.C
     M[:, n + nx:, n + nx:] = np.eye(n)
@@ -280,7 +281,7 @@ def continuous_unstable_poles(partition: Partition, plant, controller, *,
     >>> [continuous_unstable_poles(Partition.table_7_1(f), G, K) for f in (8.0, 9.0)]  # seed: stable 8, unstable 9
     [0, 2]
     """
-    P, C = _check(partition, plant, controller)
+    P, C, delays = _check(partition, plant, controller)
     if P.nstates and np.max(np.linalg.eigvals(P.A).real) >= 0:
         raise InputError("the continuous analysis needs a stable plant")
     if C.nstates:
@@ -300,7 +301,7 @@ def continuous_unstable_poles(partition: Partition, plant, controller, *,
     w = np.concatenate(([0.0], np.geomspace(1e-3 * scale, w_hi, 6000)))
 
     def phase(wv):
-        return _system_matrix_logdet(partition, P, C, wv) - order * np.angle(1j * wv + a)
+        return _system_matrix_logdet(partition, P, C, wv, delays) - order * np.angle(1j * wv + a)
 
     ph = phase(w)
     for _ in range(max_refinements):

@@ -271,6 +271,7 @@ class PartitionSpec:
     member: "Callable[[float], Partition] | None"
     sweep: np.ndarray
     shown: tuple
+    fs: float | None = None
 
 
 class PartitionFamily:

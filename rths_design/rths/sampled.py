@@ -34,8 +34,9 @@ import math
 import control
 import numpy as np
 
+from ..delays import delayed_zoh
 from ..exceptions import ParameterError
-from ..synthesis.discretize import zoh
+from ..plants.model import linear_parts
 from ..validation import check_rate
 from .partition import Partition
 
@@ -130,7 +131,7 @@ class SampledLoop:
                  delay_samples: int = 0, dofs: int | None = None):
         self.fs = check_rate(fs)
         self.T = 1.0 / self.fs
-        P = control.ss(plant)
+        P, delays = linear_parts(plant)
         n = P.ninputs if dofs is None else dofs
         if P.dt not in (0, None) or (P.ninputs, P.noutputs) != (n, n):
             raise ParameterError("plant", f"must be a continuous {n} x {n} system x_c -> x_m "
@@ -144,12 +145,16 @@ class SampledLoop:
             raise ParameterError("delay_samples", f"must be an integer 0-1000, got {delay_samples!r}")
         self.n, self.integrator, self.delay = n, integrator, int(delay_samples)
         self.Kc = _as_discrete_controller(controller, self.fs, n)
-        Pz = zoh(P, self.fs)
-        self.A, self.B, self.Cp = P.A, P.B, P.C
-        self.PzA, self.PzB = Pz.A, Pz.B
-        # plant output and its first two derivatives at kT- (command held over the last step)
-        self.CpA, self.CpAA = self.Cp @ self.A, self.Cp @ self.A @ self.A
-        self.CpB, self.CpAB = self.Cp @ self.B, self.Cp @ self.A @ self.B
+        # the plant behind the hold, exactly with its input delays; its state s = [x_p; past commands]
+        dz = delayed_zoh(P.A, P.B, delays, self.fs)
+        self.delays = dz.delays
+        self.PzA, self.PzB = dz.Ad, dz.Bd
+        # plant output and its first two derivatives at kT-, with the held input u_h = H s
+        Cp = dz.output(P.C)
+        CA, CAA = dz.output(P.C @ P.A), dz.output(P.C @ P.A @ P.A)
+        CB, CAB = P.C @ P.B, P.C @ P.A @ P.B
+        self.Cp = Cp
+        self.CpA, self.CpAA = CA + CB @ dz.H, CAA + CAB @ dz.H
 
     def matrices(self, partition: Partition, *, force_inputs: bool = False):
         """``(Phi, Gam, Cout, Dout)`` of the loop for ``partition`` (outputs ``x_d, x_m, x_c, f_m``).
@@ -164,12 +169,12 @@ class SampledLoop:
         if p.dofs != n:
             raise ParameterError("plant", f"must be a continuous {p.dofs} x {p.dofs} system x_c -> x_m "
                                           f"(one actuator per degree of freedom)")
-        npl, nk, d = self.A.shape[0], Kc.nstates, self.delay
+        npl, nk, d = self.PzA.shape[0], Kc.nstates, self.delay
         na = n if self.integrator == "newmark" else 0
-        # state z = [x_p, u_prev, x, v, a (Newmark), x_k, delay line]
+        # state z = [plant with its delay line, x, v, a (Newmark), x_k, loop delay line]
         sl = {}
         start = 0
-        for name, size in (("p", npl), ("u", n), ("x", n), ("v", n), ("a", na), ("k", nk), ("d", d * n)):
+        for name, size in (("p", npl), ("x", n), ("v", n), ("a", na), ("k", nk), ("d", d * n)):
             sl[name] = slice(start, start + size)
             start += size
         N = start
@@ -180,7 +185,6 @@ class SampledLoop:
         xm[:, sl["p"]] = self.Cp
         fm = np.zeros((n, N))
         fm[:, sl["p"]] = p.Ke @ self.Cp + p.Ce @ self.CpA + p.Me @ self.CpAA
-        fm[:, sl["u"]] = p.Ce @ self.CpB + p.Me @ self.CpAB
         force = -fm                                     # F = -M_t i a_g - f_m
         force_g = -p.Mt @ ones
         if force_inputs:
@@ -221,7 +225,6 @@ class SampledLoop:
         Gam = np.zeros((N, ni))
         Phi[sl["p"]] = self.PzA @ E[sl["p"]] + self.PzB @ applied
         Gam[sl["p"]] = self.PzB @ applied_g
-        Phi[sl["u"]], Gam[sl["u"]] = applied, applied_g
         Phi[sl["x"]], Gam[sl["x"]] = xn, xn_g
         Phi[sl["v"]], Gam[sl["v"]] = vn, vn_g
         if na:
@@ -237,7 +240,7 @@ class SampledLoop:
         Dout = np.vstack([xn_g, np.zeros((n, ni)), xc_g, np.zeros((n, ni))])
         if force_inputs:
             vel = np.zeros((n, N))
-            vel[:, sl["p"]], vel[:, sl["u"]] = self.CpA, self.CpB
+            vel[:, sl["p"]] = self.CpA
             if self.integrator == "cr":
                 acc_z, acc_u = acc, acc_g
             else:

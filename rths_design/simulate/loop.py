@@ -40,14 +40,14 @@ from ..compensators.base import Controller, LinearController
 from ..exceptions import ParameterError, SimulationDiverged
 from ..lti import dlsim as _dlsim
 from ..plants.actuator import ActuatorModel
-from ..plants.actuator_nonlinear import NonlinearActuator
+from ..plants.model import Model
 from ..plants.mr_damper import DamperState
 from ..rths.partition import Partition
 from ..rths.sampled import cr_parameters, sampled_rths_loop
-from ..synthesis.discretize import zoh
 from .damper_loop import damper_loop
 from .ground_motion import GroundMotion
 from .indices import _npeak, _nrms, metrics, reference_response_time
+from .tick_plants import tick_plant
 
 __all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
 
@@ -99,6 +99,16 @@ def _as_controller(controller, fs) -> Controller:
     return LinearController(K)
 
 
+def _linear_plant(plant) -> bool:
+    """Whether the linear back ends can run ``plant`` (an LTI, or a transfer-function Model with
+    no nonlinear effects); a physical model runs in the tick loop, its load cell and all."""
+    if isinstance(plant, ActuatorModel):
+        return False
+    if isinstance(plant, Model):
+        return not plant.physical and not plant.nonlinear
+    return True
+
+
 def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion, *, fs: float | None = None,
                   integrator: str = "cr", delay_samples: int = 0, noise_xm: float = 0.0,
                   noise_fm: float = 0.0, seed: int = 0, quantization: float | None = None,
@@ -111,7 +121,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     ----------
     partition : Partition
         Numerical and experimental parts (``n`` degrees of freedom; lb-s^2/in, lb-s/in, lb/in).
-    plant : LTI or ActuatorModel
+    plant : LTI, Model or ActuatorModel
         Continuous plant ``x_c -> x_m`` (``n x n``, strictly proper), or the physical actuator
         model of the foundation issue (nonlinear options included), sub-stepped by
         :class:`~rths_design.plants.NonlinearActuator`; then the measured force is its piston
@@ -214,7 +224,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     n = partition.dofs
     linear_ok = (isinstance(ctrl, LinearController) and noise_xm == 0 and noise_fm == 0 and quantization is None
                  and saturation is None and damper is None and springs is None and actuated is None
-                 and semi_active is None and not isinstance(plant, ActuatorModel))
+                 and semi_active is None and _linear_plant(plant))
     if backend not in ("auto", "linear", "tick"):
         raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
     if backend == "linear" and not linear_ok:
@@ -224,7 +234,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     # the damper as the only nonlinearity: the linear parts assembled, the damper stepped beside them
     damper_fast = (backend == "auto" and damper is not None and isinstance(ctrl, LinearController)
                    and noise_xm == 0 and noise_fm == 0 and quantization is None and saturation is None
-                   and springs is None and actuated is None and not isinstance(plant, ActuatorModel))
+                   and springs is None and actuated is None and _linear_plant(plant))
     xr, vr, ar = reference_response_time(partition, gm)
     limit = divergence_factor * max(np.max(np.abs(xr)), 1e-12)
     if use_linear:
@@ -286,25 +296,12 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
         if rest and (np.any(Mx[rest, :] != 0) or np.any(Mx[:, rest] != 0)):
             raise ParameterError("actuated", f"the partition's {name} must vanish outside the actuated DOFs")
     Me, Ce, Ke = (getattr(p, k)[np.ix_(idx, idx)] for k in ("Me", "Ce", "Ke"))
-    physical = isinstance(plant, ActuatorModel)
-    if physical:
-        if n != 1:
-            raise ParameterError("plant", "a physical actuator model drives one degree of freedom")
-        act = NonlinearActuator(plant, T)
-        P = control.ss([[0.0]], [[0.0]], [[0.0]], [[0.0]])   # placeholder: the actuator keeps its own states
-    else:
-        P = control.ss(plant)
-        if np.any(P.D != 0) or (P.ninputs, P.noutputs) != (n, n):
-            raise ParameterError("plant", f"must be strictly proper and {n} x {n} (one per actuated DOF)")
+    tp = tick_plant(plant, n, 1.0 / T)
+    physical = tp.physical
     if semi_active is not None and damper is None:
         raise ParameterError("semi_active", "needs a damper")
-    Pz = zoh(P, 1.0 / T)
-    A, B, C = P.A, P.B, P.C
-    Ad, Bd = Pz.A, Pz.B
     rng = np.random.default_rng(seed)
     N = gm.t.size
-    xp = np.zeros(P.nstates)
-    u_prev = np.zeros(n)
     x = np.zeros(nn)
     v = np.zeros(nn)
     a = np.zeros(nn)
@@ -324,8 +321,7 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
         semi_active.reset()
     xm_prev, vm_prev = np.zeros(n), np.zeros(n)
     ctrl.reset()
-    if physical:
-        act.reset()
+    tp.reset()
     if springs is not None:
         springs = list(springs)
         if len(springs) != n:
@@ -335,14 +331,9 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
         drift = np.eye(n) - np.eye(n, k=-1)               # story i: x_i - x_{i-1}
     for k in range(N):
         if physical:        # the load cell reads the piston force: the specimen is inside the model
-            xm_true = np.array([act.x_m])
-            vm = np.array([act.state[3]])
-            fm = np.array([act.force])
+            xm_true, vm, fm = tp.measure()
         else:
-            xm_true = C @ xp
-            dxp = A @ xp + B @ u_prev
-            vm = C @ dxp
-            am = C @ A @ dxp
+            xm_true, vm, am = tp.measure()
             if springs is None:
                 fm = Ke @ xm_true + Ce @ vm + Me @ am
             else:
@@ -394,11 +385,7 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
             applied = xc
         out_xd[:, k] = x if prescribed is None else xn
         out_xc[idx, k], out_xm[idx, k], out_fm[idx, k] = xc, xm_meas, fm_meas
-        if physical:
-            act.step(float(applied[0]))
-        else:
-            xp = Ad @ xp + Bd @ applied
-        u_prev = applied
+        tp.step(applied)
         x, v = xn, vn
     return out_xd, out_xc, out_xm, out_fm, out_v
 

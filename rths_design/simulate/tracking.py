@@ -34,15 +34,16 @@ import numpy as np
 import pandas as pd
 
 from ..compensators.base import Controller, LinearController
+from ..delays import delayed_discrete
 from ..exceptions import ParameterError, SimulationDiverged
 from ..lti import dlsim, tracking_loop
-from ..plants.actuator import ActuatorModel
+from ..plants.model import linear_parts
 from ..rths.partition import Partition
 from ..signals import tracking_error
 from ..synthesis.discretize import zoh
 from .ground_motion import GroundMotion
 from .indices import _delay_ms, _npeak
-from .loop import _as_controller, _tick
+from .loop import _as_controller, _linear_plant, _tick
 
 __all__ = ["TrackingResult", "simulate_tracking"]
 
@@ -119,7 +120,7 @@ def simulate_tracking(plant, controller, t, x_d, *, specimen: Partition | None =
 
     Parameters
     ----------
-    plant : control.LTI or ActuatorModel
+    plant : control.LTI, Model or ActuatorModel
         Continuous plant ``x_c -> x_m`` (``n x n``, strictly proper), or the physical
         actuator model (nonlinear options included, one actuator).
     controller : control.StateSpace or Controller
@@ -176,17 +177,18 @@ def simulate_tracking(plant, controller, t, x_d, *, specimen: Partition | None =
     ctrl = _as_controller(controller, fs)
     if backend not in ("auto", "linear", "tick"):
         raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
-    linear_ok = (isinstance(ctrl, LinearController) and not isinstance(plant, ActuatorModel) and specimen is None
+    linear_ok = (isinstance(ctrl, LinearController) and _linear_plant(plant) and specimen is None
                  and noise_xm == 0 and quantization is None and saturation is None and delay_samples == 0)
     if backend == "linear" and not linear_ok:
         raise ParameterError("backend", "the linear back end needs an LTI plant and a linear controller, "
                                         "without noise, quantization, saturation, specimen or extra delay")
     limit = divergence_factor * max(float(np.max(np.abs(X))), 1e-12)
     if linear_ok and backend != "tick":
-        P = control.ss(plant)
+        P, delays = linear_parts(plant)
         if (P.ninputs, P.noutputs) != (n, n) or np.any(P.D != 0):
             raise ParameterError("plant", f"must be strictly proper and {n} x {n} (one per command)")
-        L = tracking_loop(zoh(P, fs), ctrl.K, with_command=True)
+        L = tracking_loop(delayed_discrete(P, delays, fs) if np.any(delays) else zoh(P, fs), ctrl.K,
+                          with_command=True)
         Y = dlsim(L.A, L.B, L.C, L.D, X)
         xm, xc = Y[:n], Y[n:]
         bad = np.flatnonzero(~np.isfinite(xm).all(axis=0) | (np.max(np.abs(xm), axis=0) > limit))

@@ -27,8 +27,10 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
+from ..delays import as_delays, delay_response, delayed_discrete, pade
 from ..exceptions import NumericalError, ParameterError
 from ..lti import balance, frequency_response, tracking_loop, tracking_response
+from ..plants.model import Model, linear_parts
 from ..signals import controller_signal_names
 from ..validation import as_statespace, check_rate
 from .discretize import tustin, zoh
@@ -147,8 +149,9 @@ class LoopShapingDesign:
         if discrete:
             if not feedback_filter:
                 raise ParameterError("feedback_filter", "the exported controller always has Fs")
-            return tracking_response(self.plant, self.discrete, f_hz)
-        G = frequency_response(self.plant, f_hz).transpose(2, 0, 1)
+            plant = delayed_discrete(self.plant, self.delays, self.fs) if np.any(self.delays) else self.plant
+            return tracking_response(plant, self.discrete, f_hz)
+        G = (frequency_response(self.plant, f_hz) * delay_response(f_hz, self.delays)[None]).transpose(2, 0, 1)
         H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
         m = G.shape[1]
         if feedback_filter and self.Fs is not None:
@@ -159,9 +162,14 @@ class LoopShapingDesign:
         S = np.asarray(self.settings.get("reference_scaling", np.eye(m)), dtype=float)
         return np.linalg.solve(np.eye(m) + GH @ F, GH @ S).transpose(1, 2, 0)
 
+    @property
+    def delays(self) -> np.ndarray:
+        """The plant's input delays (s) the design was made for."""
+        return np.asarray(self.settings.get("input_delay_s") or np.zeros(self.plant.ninputs), dtype=float)
+
     def loop(self, f_hz) -> np.ndarray:
-        """Loop gain ``G H`` (seed Fig. 6.9), shape ``(m, m, len(f))``."""
-        G = frequency_response(self.plant, f_hz).transpose(2, 0, 1)
+        """Loop gain ``G H`` (seed Fig. 6.9) with the plant's delays, shape ``(m, m, len(f))``."""
+        G = (frequency_response(self.plant, f_hz) * delay_response(f_hz, self.delays)[None]).transpose(2, 0, 1)
         H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
         return (G @ H).transpose(1, 2, 0)
 
@@ -234,13 +242,15 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
               filter_cutoff_hz: float | None = DEFAULT_FILTER_CUTOFF_HZ, filter_order: int = 2,
               filter_damping: float | None = None, gamma: float | None = None, gamma_factor: float = DEFAULT_GAMMA_FACTOR,
               fs: float = 1024.0, prewarp_hz: float | None = None,
-              order: int | None = None, unit_dc_gain: bool = False) -> LoopShapingDesign:
+              order: int | None = None, unit_dc_gain: bool = False, input_delay=None) -> LoopShapingDesign:
     """Design, verify and discretize the loop-shaping tracking controller of seed Sec. 6.2.
 
     Parameters
     ----------
-    G : control.TransferFunction or control.StateSpace
-        Stable, square plant ``x_c -> x_m`` (SISO, or MIMO up to 3 actuators).
+    G : control.TransferFunction, control.StateSpace or Model
+        Stable, square plant ``x_c -> x_m`` (SISO, or MIMO up to 3 actuators), or a
+        :class:`rths_design.plants.Model` (its linear plant and its delays; nonlinear effects
+        must be linearized first).
     target : LTI or None
         Target loop ``Gd``; default :func:`seed_target` (eq. (6.16), or eq. (8.5)'s
         diagonal form for several actuators) at ``bandwidth_hz``.
@@ -294,6 +304,13 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
         Feedback Control*, 2nd ed., Sec. 9.4.3); it is outside the feedback
         loop, so stability and the NCF margin are those of the unscaled
         design. ``S`` is recorded in ``settings["reference_scaling"]``.
+    input_delay : float or sequence, optional
+        Pure delay (s) of each plant input (:attr:`rths_design.plants.Model.delays`).
+        **Decision**: the pre-compensator inverts the rational plant only; the H-infinity
+        synthesis runs on the plant with the delay as its Pade approximant of the lowest order
+        (1-8) whose phase stays within 5 deg of the delay's up to ``0.45 fs`` (order and error
+        recorded in ``settings``); internal stability and the NCF margin are of that loop, and
+        the sampled loop is verified with the exact delay (the modified z-transform).
 
     Returns
     -------
@@ -317,6 +334,11 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
     >>> round(float(abs(T)), 3), round(float(np.degrees(np.angle(T))), 2)
     (1.056, -0.55)
     """
+    if isinstance(G, Model):            # the model every stage uses: its linear plant and delays
+        if input_delay is not None:
+            raise ParameterError("input_delay", "the model carries its delays; give one or the other")
+        linear_parts(G)                 # refuses nonlinear effects, naming them
+        G, input_delay = G.linear_plant(), G.delays      # as given: a TF stays a TF, to the bit
     P = as_statespace(G, "G", square=True)
     m = P.ninputs
     fs = check_rate(fs)
@@ -347,8 +369,10 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
         raise ParameterError("order", f"must be a positive integer, got {order!r}")
     if not isinstance(unit_dc_gain, (bool, np.bool_)):
         raise ParameterError("unit_dc_gain", f"must be True or False, got {unit_dc_gain!r}")
+    delays = as_delays(input_delay, m)
+    Gp, pade_order, pade_error = _with_pade(P, delays, fs)
     pre = inverse_precompensator(G, Gd, rolloff_hz)
-    res = ncfsyn(G, W1=pre.W, gamma=gamma, gamma_factor=gamma_factor)
+    res = ncfsyn(Gp, W1=pre.W, gamma=gamma, gamma_factor=gamma_factor)
     H = res.K
     reduced_from = None
     if order is not None:
@@ -372,14 +396,14 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
     if shaping_error > 1e-6:
         raise NumericalError(f"G W differs from Gd R by {shaping_error:.2e} (relative): the "
                              "pre-compensator is inaccurate")
-    loop = four_block(P, feedback)
+    loop = four_block(Gp, feedback)
     cl_poles = np.linalg.eigvals(loop.A)
     if np.max(cl_poles.real) >= 0:
         worst = cl_poles[np.argmax(cl_poles.real)]
         raise NumericalError(f"the final loop (G with H Fs) is unstable: pole at {worst:.4g} "
                              f"({abs(worst) / (2 * np.pi):.3g} Hz)"
                              + (f" after reduction to {order} states" if order else ""))
-    plant_margin = ncf_margin(P, feedback)
+    plant_margin = ncf_margin(Gp, feedback)
     Kz = tustin(Kc, fs, prewarp_hz)
     Kz = control.ss(Kz, inputs=Kc.input_labels, outputs=Kc.output_labels)
     tustin_error = _tustin_error(Kc, Kz, fs, prewarp_hz)
@@ -387,7 +411,7 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
         raise NumericalError(f"the discrete controller departs from the bilinear map of the "
                              f"continuous one by {tustin_error:.1e} (relative): ill-conditioned "
                              "realization")
-    loop_z = tracking_loop(zoh(P, fs), Kz)
+    loop_z = tracking_loop(delayed_discrete(P, delays, fs) if np.any(delays) else zoh(P, fs), Kz)
     rho = float(np.max(np.abs(loop_z.poles()))) if loop_z.nstates else 0.0
     if rho >= 1.0:
         raise NumericalError(f"the sampled loop at fs = {fs:g} Hz is unstable (spectral radius "
@@ -398,12 +422,39 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
                 "bandwidth_hz": bandwidth_hz, "prewarp_hz": prewarp_hz,
                 "gamma_factor": res.gamma / res.gamma_min, "reduced_from": reduced_from,
                 "discretization": "tustin",
-                "reference_scaling": None if scaling is None else scaling.tolist()}
+                "reference_scaling": None if scaling is None else scaling.tolist(),
+                "input_delay_s": delays.tolist() if np.any(delays) else None,
+                "pade_order": pade_order, "pade_phase_error_deg": pade_error}
     settings = {k: v for k, v in settings.items() if v is not None}
     return LoopShapingDesign(plant=P, target=T, precompensator=pre, ncf=res, H=H, Fs=Fs,
                              controller=Kc, discrete=Kz, fs=fs, plant_margin=plant_margin,
                              discrete_spectral_radius=rho, shaping_error=shaping_error,
                              tustin_error=tustin_error, settings=settings)
+
+
+#: Largest phase error (deg) of the Pade approximant of a delay up to 0.45 fs.
+PADE_PHASE_TOLERANCE_DEG = 5.0
+
+
+def _with_pade(P: control.StateSpace, delays: np.ndarray, fs: float):
+    """``(P D_pade, order, worst phase error in deg)``: the plant with each input's delay as its
+    lowest-order Pade approximant within :data:`PADE_PHASE_TOLERANCE_DEG` up to ``0.45 fs``."""
+    if not np.any(delays):
+        return P, None, None
+    w = 2 * np.pi * np.linspace(0.0, 0.45 * fs, 400)
+    blocks, worst, used = [], 0.0, 1
+    for tau in delays:
+        for n in range(1, 9):
+            D = pade(float(tau), n)
+            err = float(np.max(np.abs(np.degrees(np.angle(np.exp(1j * w * tau) * D(1j * w))))))
+            if err <= PADE_PHASE_TOLERANCE_DEG:
+                break
+        blocks.append(control.ss(D))
+        worst, used = max(worst, err), max(used, n)
+    Dp = blocks[0]
+    for b in blocks[1:]:
+        Dp = control.append(Dp, b)
+    return control.ss(control.series(Dp, P)), used, worst
 
 
 def _unit_dc(P: control.StateSpace, Kc: control.StateSpace, m: int):

@@ -1,6 +1,6 @@
-"""The library of candidate effects: small parameterized augmentations of a plant model.
+"""The effects' forms: how each changes the ``x_m`` of a :class:`~rths_design.plants.Model`.
 
-A model here is the identified linear plant ``x_c -> x_m`` (a transfer-function
+The model is the identified linear plant ``x_c -> x_m`` (a transfer-function
 file, or eq. (4.6) of a physical actuator + specimen file) with zero or more
 effects applied, in this order:
 
@@ -28,6 +28,10 @@ effects applied, in this order:
 5. ``sensor_noise`` (``sigma``, in): white noise on ``x_m``; it changes the
    likelihood, not the prediction.
 
+The forms are shared: the diagnosis fits them (:func:`predict`), the simulator's tick loop steps
+the command path of a transfer-function model tick by tick with the same compiled
+:func:`command_path`, and the delay is the modified z-transform of :mod:`rths_design.delays`.
+
 **Decision**: on a transfer-function model the nonlinear effects act on the
 closed-loop plant through its command, the only form such a model allows. On
 the physical model (an ``[actuator]``), ``coulomb_friction`` is the force
@@ -41,123 +45,20 @@ tested on its own forms only.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import control
 import numpy as np
-import scipy.signal
 from numba import njit
 
-from ..exceptions import InputError, ParameterError
-from ..lti import zoh_matrices
-from ..plants.effects import EFFECTS
-from ..synthesis.discretize import zoh
+from ..delays import delayed_zoh, split_delay
+from ..exceptions import InputError
+from ..lti import dlsim, zoh_matrices
+from .model import Model
 
-__all__ = ["Model", "predict"]
-
-
-@dataclass(frozen=True)
-class Model:
-    """A base plant and the effects added to it (``{name: parameter tuple}``).
-
-    Attributes
-    ----------
-    G : control.TransferFunction
-        The identified linear plant (continuous, SISO, strictly proper).
-    actuator : ActuatorModel or None
-        The physical model behind ``G`` (needed by the specimen effects).
-    effects : dict
-        Effect name of :data:`rths_design.plants.EFFECTS` -> tuple of its parameters in the
-        registry's order and units (e.g. ``{"time_delay": (0.004,)}``, s); a scalar is
-        taken as a one-parameter tuple. Checked on construction.
-    noise_rms : float or None
-        The sensor noise of ``x_m`` the model declares (in), if known.
-
-    Raises
-    ------
-    InputError
-        ``G`` is not a continuous SISO system.
-    ParameterError
-        An unknown effect, a wrong number of parameters, or a physical effect (specimen
-        mass or damping) without an ``actuator``.
-
-    Examples
-    --------
-    >>> import control
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
-    >>> m = Model(G, noise_rms=2e-5)
-    >>> m2 = m.with_effect("unmodeled_mode", (40.0, 0.2, 0.05))        # Hz, zeta_n, zeta_d
-    >>> m.effects, m2.effects, m2.physical
-    ({}, {'unmodeled_mode': (40.0, 0.2, 0.05)}, False)
-    >>> L = m2.linear_plant()
-    >>> len(L.den[0][0]) - 1, round(float(L.dcgain()), 4)             # two more poles; DC gain kept
-    (6, 0.9168)
-    >>> Model(G, effects={"time_delay": (1e-3, 2e-3)})
-    Traceback (most recent call last):
-    ...
-    rths_design.exceptions.ParameterError: effects: time_delay takes 1 parameter(s) ('tau_s',)
-    """
-
-    G: control.TransferFunction
-    actuator: object = None
-    effects: dict = None
-    noise_rms: float | None = None
-
-    def __post_init__(self):
-        G = control.tf(self.G)
-        if G.ninputs != 1 or G.noutputs != 1 or (G.dt not in (0, None)):
-            raise InputError("the diagnosis needs a continuous SISO plant x_c -> x_m")
-        object.__setattr__(self, "G", G)
-        eff = dict(self.effects or {})
-        for name, p in eff.items():
-            if name not in EFFECTS:
-                raise ParameterError("effects", f"unknown effect {name!r} (library: {', '.join(EFFECTS)})")
-            e = EFFECTS[name]
-            p = tuple(float(x) for x in np.atleast_1d(p))
-            if len(p) != len(e.params):
-                raise ParameterError("effects", f"{name} takes {len(e.params)} parameter(s) {e.params}")
-            if e.physical and self.actuator is None:
-                raise ParameterError("effects", f"{name} needs a physical model ([actuator], [specimen])")
-            eff[name] = p
-        object.__setattr__(self, "effects", eff)
-
-    @property
-    def physical(self) -> bool:
-        """Whether the model is a physical actuator model (its effects take physical forms)."""
-        return self.actuator is not None
-
-    def with_effect(self, name: str, params) -> "Model":
-        """A new model with effect ``name`` added (or replaced) at ``params``."""
-        return Model(self.G, self.actuator, {**self.effects, name: tuple(params)}, self.noise_rms)
-
-    def linear_plant(self) -> control.TransferFunction:
-        """``G`` with the specimen changes and the linear factors of the effects."""
-        e = self.effects
-        G = self.G
-        if self.actuator is not None and ("specimen_mass" in e or "specimen_damping" in e):
-            a = self.actuator
-            G = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0],
-                                  c=a.c + e.get("specimen_damping", (0.0,))[0]).transfer_function()
-            G = control.tf(G.num[0][0], G.den[0][0])
-        if "unmodeled_zero" in e:
-            wz, wp = (2 * math.pi * f for f in e["unmodeled_zero"])
-            G = G * control.tf([1.0 / wz, 1.0], [1.0 / wp, 1.0])
-        if "unmodeled_mode" in e:
-            f, zn, zd = e["unmodeled_mode"]
-            w = 2 * math.pi * f
-            G = G * control.tf([1.0, 2 * zn * w, w * w], [1.0, 2 * zd * w, w * w])
-        return G
+__all__ = ["predict", "command_path", "PHYSICAL_SUBSTEPS", "FRICTION_VELOCITY"]
 
 
-def _discrete(G: control.TransferFunction, fs: float):
-    S = control.ss(G)
-    if np.any(S.D != 0):
-        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
-    Sz = zoh(S, fs)
-    return Sz.A, Sz.B[:, 0], Sz.C[0]
-
-
-def _physical_discrete(model: "Model", fs: float):
+def _physical_discrete(model: Model, fs: float):
     """The physical model's states ``[x_v, p_L, x_m, v]`` with inputs ``[x_c, F]`` (a force on the
     piston, lbf), by ZOH: the path of a friction force (specimen changes included)."""
     a = model.actuator
@@ -165,16 +66,8 @@ def _physical_discrete(model: "Model", fs: float):
     a = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0], c=a.c + e.get("specimen_damping", (0.0,))[0])
     S = a.state_space()
     B = np.column_stack([S.B[:, 0], [0.0, 0.0, 0.0, 1.0 / a.m]])
-    Sz = zoh(control.ss(S.A, B, S.C[:1], np.zeros((1, 2))), fs)
-    return Sz.A, Sz.B[:, 0], Sz.B[:, 1], Sz.C[0]
-
-
-def _split_delay(tau: float, fs: float) -> tuple[int, float]:
-    """``tau fs`` as whole samples and the fraction of a tick (0 within 1e-9)."""
-    d = max(tau, 0.0) * fs
-    i = int(math.floor(d + 1e-9))
-    f = d - i
-    return i, (f if f > 1e-9 else 0.0)
+    Ad, Bd = zoh_matrices(S.A, B, 1.0 / fs)
+    return Ad, Bd[:, 0], Bd[:, 1], S.C[0]
 
 
 def _shift(u: np.ndarray, m: int) -> np.ndarray:
@@ -184,36 +77,93 @@ def _shift(u: np.ndarray, m: int) -> np.ndarray:
 def _delayed(u: np.ndarray, tau: float, fs: float) -> np.ndarray:
     """The delayed command at the samples, fractions by linear interpolation (the command-path
     nonlinearities of transfer-function models act on it)."""
-    i, f = _split_delay(tau, fs)
+    i, f = split_delay(tau, fs)
     return (1 - f) * _shift(u, i) + f * _shift(u, i + 1) if f else _shift(u, i)
 
 
-def _zoh_split(S: control.StateSpace, fs: float, phi: float):
-    """ZOH discretization with the held input switching at ``phi`` of the tick: ``x+ = Ad x +
-    B_old u_old + B_new u_new`` (the modified z-transform of a delayed hold)."""
-    A1, B1 = zoh_matrices(S.A, S.B, phi / fs)
-    A2, B2 = zoh_matrices(S.A, S.B, (1 - phi) / fs)
-    return A2 @ A1, A2 @ B1, B2
-
-
-def _linear_response(G: control.TransferFunction, x_c: np.ndarray, fs: float, tau: float) -> np.ndarray:
+def _linear_response(G, x_c: np.ndarray, fs: float, tau: float) -> np.ndarray:
     """Exact response of the linear plant to the held command delayed by ``tau`` (any fraction of
-    a tick: the hold switches inside the tick)."""
-    i, phi = _split_delay(tau, fs)
-    if not phi:
-        num, den, _ = scipy.signal.cont2discrete((np.asarray(G.num[0][0], float),
-                                                  np.asarray(G.den[0][0], float)), 1.0 / fs, method="zoh")
-        return scipy.signal.lfilter(np.atleast_1d(np.squeeze(num)), den, _shift(x_c, i))
+    a tick: the modified z-transform of :func:`rths_design.delays.delayed_zoh`)."""
     S = control.ss(G)
-    Ad, Bo, Bn = _zoh_split(S, fs, phi)
-    y = np.zeros(x_c.size)
-    for B, u in ((Bo, _shift(x_c, i + 1)), (Bn, _shift(x_c, i))):
-        num, den = scipy.signal.ss2tf(Ad, B, S.C, np.zeros((1, 1)))
-        y += scipy.signal.lfilter(np.concatenate([[0.0], np.atleast_1d(np.squeeze(num))[1:]]), den, u)
+    if np.any(S.D != 0):
+        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
+    dz = delayed_zoh(S.A, S.B, tau, fs)
+    return dlsim(dz.Ad, dz.Bd, dz.output(S.C), np.zeros((1, 1)), x_c[None, :])[0]
+
+
+@njit(cache=True)
+def command_path(c, xm, xm_prev, u_prev, kappa, delta, band, dumax):
+    """The command after the nonlinear effects of a transfer-function model, one sample.
+
+    In this order: the cubic load ``kappa x_m^3``, the friction offset ``delta`` against the
+    sign of ``x_m``'s last step, the deadband ``band`` of the servo error ``c - x_m``, and the
+    slew limit ``dumax`` (in per sample) against the previous command ``u_prev``.
+
+    Parameters
+    ----------
+    c : float
+        The (delayed) command (in).
+    xm, xm_prev : float
+        ``x_m`` now and one sample before (in).
+    u_prev : float
+        The command this function gave one sample before (in).
+    kappa, delta, band, dumax : float
+        The effects' parameters (0, and ``inf`` for ``dumax``, when absent).
+
+    Returns
+    -------
+    float
+        The command that drives the linear plant.
+
+    Examples
+    --------
+    >>> command_path(0.1, 0.095, 0.094, 0.0, 0.0, 0.0, 0.01, np.inf)     # inside the deadband
+    0.095
+    """
+    dv = xm - xm_prev
+    sgn = 1.0 if dv > 0 else (-1.0 if dv < 0 else 0.0)
+    if kappa != 0.0:
+        c -= kappa * xm * xm * xm
+    if delta != 0.0:
+        c -= delta * sgn
+    if band != 0.0:
+        err = c - xm
+        c = xm + (err - band if err > band else (err + band if err < -band else 0.0))
+    if dumax < np.inf:
+        du = c - u_prev
+        c = u_prev + (dumax if du > dumax else (-dumax if du < -dumax else du))
+    return c
+
+
+@njit(cache=True)
+def _command_path_loop(A, B, C, u, kappa, delta, band, dumax):
+    """A record through the command path and the ZOH plant, compiled; NaN from a divergence on."""
+    n = A.shape[0]
+    x = np.zeros(n)
+    xn = np.zeros(n)
+    y = np.full(u.size, np.nan)
+    xm_prev = 0.0
+    u_prev = 0.0
+    for k in range(u.size):
+        xm = 0.0
+        for i in range(n):
+            xm += C[i] * x[i]
+        if not abs(xm) < 1e6:
+            break
+        y[k] = xm
+        c = command_path(u[k], xm, xm_prev, u_prev, kappa, delta, band, dumax)
+        for i in range(n):
+            acc = B[i] * c
+            for j in range(n):
+                acc += A[i, j] * x[j]
+            xn[i] = acc
+        for i in range(n):
+            x[i] = xn[i]
+        xm_prev, u_prev = xm, c
     return y
 
 
-def predict(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
+def predict(model: Model, x_c, fs: float) -> np.ndarray:
     """The model's ``x_m`` for the command ``x_c`` at ``fs`` (from rest, command held per sample).
 
     The effects act in the order of the module docstring: specimen changes and linear
@@ -264,10 +214,10 @@ def predict(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
     x_c = np.asarray(x_c, dtype=float)
     e = model.effects
     G = model.linear_plant()
-    tau = e.get("time_delay", (0.0,))[0]
-    nonlinear = [n for n in ("stiffness_nonlinearity", "coulomb_friction", "deadband", "flow_saturation")
-                 if n in e]
-    if not nonlinear:
+    if G.ninputs != 1 or G.noutputs != 1:
+        raise InputError("predict is for one-actuator models")
+    tau = float(model.delays[0])
+    if not model.nonlinear:
         return _linear_response(G, x_c, fs, tau)
     vmax = e.get("flow_saturation", (math.inf,))[0]
     if model.actuator is not None and ("coulomb_friction" in e or "flow_saturation" in e):
@@ -279,18 +229,16 @@ def predict(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
     u = _delayed(x_c, tau, fs)
     kappa = e.get("stiffness_nonlinearity", (0.0,))[0]
     band = e.get("deadband", (0.0,))[0]
-    A, B, C = _discrete(G, fs)
     delta = e.get("coulomb_friction", (0.0,))[0]
-    if not (kappa or band or delta):                     # only the slew limit: no output feedback
-        c, up, dumax = np.empty(u.size), 0.0, vmax / fs
-        for k, uk in enumerate(u.tolist()):
-            du = uk - up
-            up += dumax if du > dumax else (-dumax if du < -dumax else du)
-            c[k] = up
-        num, den, _ = scipy.signal.cont2discrete((np.asarray(G.num[0][0], float), np.asarray(G.den[0][0], float)),
-                                                 1.0 / fs, method="zoh")
-        return scipy.signal.lfilter(np.atleast_1d(np.squeeze(num)), den, c)
-    return _step_loop(A, B, C, u, fs, kappa, delta, band, vmax)
+    S = control.ss(G)
+    if np.any(S.D != 0):
+        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
+    Ad, Bd = zoh_matrices(S.A, S.B, 1.0 / fs)
+    y = _command_path_loop(np.ascontiguousarray(Ad), np.ascontiguousarray(Bd[:, 0]), np.ascontiguousarray(S.C[0]),
+                           np.ascontiguousarray(u), float(kappa), float(delta), float(band), float(vmax / fs))
+    if np.isnan(y[-1]):
+        raise InputError("the augmented model diverged on this command")
+    return y
 
 
 #: Substeps per sample of the physical forms (friction force, spool stroke limit). Measured on
@@ -368,7 +316,7 @@ def _physical_loop(model: "Model", x_c: np.ndarray, fs: float, tau: float, fc: f
     Euler, :func:`_implicit_friction`), so the actuator model's sharp ``v_s = 0.01 in/s`` is
     stable at any substep; an explicit update needed ``v_s >= F_c h / m`` (0.04 in/s for
     10 lbf), and that smoother law let a spurious ``specimen_mass`` follow ``coulomb_friction``."""
-    i, phi = _split_delay(tau, fs)
+    i, phi = split_delay(tau, fs)
     mats, cmds, nsub = [], [], []
     for frac, u in ((phi, _shift(x_c, i + 1)), (1.0 - phi, _shift(x_c, i))):
         if frac > 0:
@@ -382,38 +330,4 @@ def _physical_loop(model: "Model", x_c: np.ndarray, fs: float, tau: float, fc: f
                          np.ascontiguousarray(C, dtype=float), float(fc), float(spool), FRICTION_VELOCITY)
     if np.isnan(y[-1]):
         raise InputError("the augmented model diverged on this command")
-    return y
-
-
-def _step_loop(A, B, C, u, fs, kappa, delta, band, vmax):
-    """The command-path nonlinearities of a transfer-function model sample by sample, in plain
-    floats (friction as the command offset ``delta`` against the sign of ``x_m``'s step)."""
-    dumax = vmax / fs
-    n = A.shape[0]
-    Al, Bl, Cl = A.tolist(), B.tolist(), C.tolist()
-    rn = range(n)
-    x = [0.0] * n
-    y = np.empty(u.size)
-    xm_prev = u_prev = 0.0
-    for k, c in enumerate(u.tolist()):
-        xm = 0.0
-        for i in rn:
-            xm += Cl[i] * x[i]
-        y[k] = xm
-        dv = xm - xm_prev
-        sgn = 1.0 if dv > 0 else (-1.0 if dv < 0 else 0.0)
-        if kappa:
-            c -= kappa * xm * xm * xm
-        if delta:
-            c -= delta * sgn
-        if band:
-            err = c - xm
-            c = xm + (err - band if err > band else (err + band if err < -band else 0.0))
-        if dumax < math.inf:
-            du = c - u_prev
-            c = u_prev + (dumax if du > dumax else (-dumax if du < -dumax else du))
-        x = [sum([Al[i][j] * x[j] for j in rn]) + Bl[i] * c for i in rn]
-        if not (abs(xm) < 1e6):
-            raise InputError("the augmented model diverged on this command")
-        xm_prev, u_prev = xm, c
     return y
