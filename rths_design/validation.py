@@ -15,7 +15,11 @@ import numpy as np
 
 from .exceptions import ParameterError
 
-__all__ = ["check_rate", "as_statespace"]
+__all__ = ["check_rate", "as_statespace", "RATE_LIMITS_HZ"]
+
+
+#: Rates and frequencies accepted anywhere (Hz): beyond them a loop's matrices lose every digit.
+RATE_LIMITS_HZ = (1e-6, 1e9)
 
 
 def check_rate(fs, name: str = "fs") -> float:
@@ -36,7 +40,8 @@ def check_rate(fs, name: str = "fs") -> float:
     Raises
     ------
     ParameterError
-        If ``fs`` is not a positive finite number (booleans are refused).
+        If ``fs`` is not a positive finite number (booleans are refused) within
+        :data:`RATE_LIMITS_HZ`.
 
     Examples
     --------
@@ -50,6 +55,8 @@ def check_rate(fs, name: str = "fs") -> float:
     if isinstance(fs, bool) or not isinstance(fs, (int, float, np.integer, np.floating)) \
             or not math.isfinite(fs) or fs <= 0:
         raise ParameterError(name, f"must be a positive sampling rate in Hz, got {fs!r}")
+    if not RATE_LIMITS_HZ[0] <= fs <= RATE_LIMITS_HZ[1]:
+        raise ParameterError(name, f"{float(fs):.6g} Hz is outside {RATE_LIMITS_HZ[0]:g} - {RATE_LIMITS_HZ[1]:g} Hz")
     return float(fs)
 
 

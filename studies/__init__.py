@@ -15,6 +15,7 @@ from . import (
                ch7_simulation,
                ch8_mimo,
                ch9_mr_damper,
+               default_design,
                diagnosis,
                robust_design,
                workflow,
@@ -24,5 +25,5 @@ from . import (
 STUDIES = {"ch4_actuator": ch4_actuator, "ch4_uncertainty": ch4_uncertainty, "ch6_hinf": ch6_hinf,
            "ch6_tracking": ch6_tracking, "ch7_prediction": ch7_prediction, "ch7_simulation": ch7_simulation,
            "ch8_mimo": ch8_mimo, "ch9_mr_damper": ch9_mr_damper,
-           "diagnosis": diagnosis,
+           "default_design": default_design, "diagnosis": diagnosis,
            "robust_design": robust_design, "workflow": workflow}

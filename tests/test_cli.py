@@ -93,7 +93,7 @@ def test_console_script_runs_as_a_process(examples):
 def test_design_writes_a_verified_controller_that_loads_back(examples, tmp_path, capsys):
     out, summ, fig = tmp_path / "k.json", tmp_path / "s.json", tmp_path / "f.png"
     argv = ["design", str(examples / "frame_eq6_17.toml"), "--out", str(out), "--json", str(summ),
-            "--plot", str(fig)]
+            "--plot", str(fig), "--seed-settings"]
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "gamma_min" in text and "10 states" in text and "x_c, x_m in inches" in text
@@ -139,7 +139,9 @@ def test_design_bad_arguments_exit_2(extra, needle, examples, tmp_path, capsys):
 
 
 def test_design_failed_verification_exits_1_with_the_reason(examples, tmp_path, capsys):
-    assert main(["design", str(examples / "frame_eq6_17.toml"), "--order", "2",
+    """The seed's settings reduced to 2 states fail their own verification (the default design
+    instead retunes until a 2-state controller verifies, or exits naming the margin)."""
+    assert main(["design", str(examples / "frame_eq6_17.toml"), "--order", "2", "--seed-settings",
                  "--out", str(tmp_path / "k.json")]) == 1
     err = capsys.readouterr().err
     assert "numerical failure" in err and "after reduction to 2 states" in err

@@ -129,7 +129,10 @@ def test_parsed_expression_equals_the_tree_it_was_written_from(tree, style):
         assert abs(got - v) <= 1e-7 * max(1.0, abs(v))
 
 
-coefficient = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False)
+# 0 or at least 1e-100 in magnitude: subnormals, and quotients that overflow, are refused by the
+# stated limits (docs/interfaces.md section 4b; tests/test_hostile_input.py)
+coefficient = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False,
+                        allow_subnormal=False).filter(lambda x: x == 0 or abs(x) >= 1e-100)
 
 
 @given(st.lists(coefficient, min_size=1, max_size=7), st.lists(coefficient, min_size=1, max_size=7),

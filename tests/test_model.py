@@ -53,8 +53,9 @@ def _rk4_delayed(S, u, fs, tau, sub=250):
 
 @pytest.mark.parametrize("samples", [0.0, 0.4, 2.0, 3.072])
 def test_delayed_zoh_equals_a_fine_integration(samples):
-    """The modified z-transform against RK4 at 250 substeps (whose own error is about 1e-10 of the
-    response here): any fraction of a tick, to 1e-7 of the peak."""
+    """The modified z-transform against RK4 at 250 substeps a tick: any fraction of a tick, to
+    1e-12 of the peak (measured 5e-15: RK4's own error at a 4-microsecond step on poles below
+    70 Hz is at rounding, so the tolerance only leaves room for other BLAS builds)."""
     fs = 1024.0
     S = control.ss(EQ_6_17)
     u = np.sin(2 * np.pi * 7.0 * np.arange(200) / fs) + (np.arange(200) > 50)
@@ -64,7 +65,7 @@ def test_delayed_zoh_equals_a_fine_integration(samples):
         y[k] = dz.output(S.C)[0] @ s
         s = dz.Ad @ s + dz.Bd[:, 0] * u[k]
     ref = _rk4_delayed(S, u, fs, samples / fs)
-    assert np.max(np.abs(y - ref)) < 1e-7 * np.max(np.abs(ref))
+    assert np.max(np.abs(y - ref)) < 1e-12 * np.max(np.abs(ref))
 
 
 def test_delays_in_files_expressions_and_mat(tmp_path, capsys):

@@ -250,7 +250,7 @@ def test_cli_optimize(tmp_path, examples, capsys):
     (["--optimize"], "needs --partition"),
     (["--optimize", "--partition", "P", "--fix", "wobble=3"], "unknown knob"),
     (["--optimize", "--partition", "P", "--fix", "low_hz=abc"], "must be a number"),
-    (["--uncertainty", "U"], "needs --optimize"),
+    (["--max-hf-gain", "10"], "needs --optimize"),
     (["--method", "inverse", "--alpha", "15", "--optimize"], "go with --method hinf"),
     (["--optimize", "--partition", "P", "--budget", "0"], "--budget"),
 ])
@@ -268,7 +268,7 @@ def test_cli_design_with_partition_predicts_the_limit(tmp_path, examples, capsys
     part = tmp_path / "p.toml"
     part.write_text('[partition]\nfamily = "table_7_1"\nsweep = {start = 1.0, stop = 30.0, step = 1.0}\n')
     js = tmp_path / "s.json"
-    rc = main(["design", str(examples / "frame_eq6_17.toml"), "--partition", str(part),
+    rc = main(["design", str(examples / "frame_eq6_17.toml"), "--partition", str(part), "--seed-settings",
                "--out", str(tmp_path / "k.json"), "--json", str(js)])
     assert rc == 0
     assert "predicted RTHS limit" in capsys.readouterr().out

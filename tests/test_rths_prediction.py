@@ -223,7 +223,7 @@ def test_partition_files(tmp_path, examples):
 def test_analyze_command(examples, tmp_path, capsys):
     ctrl = tmp_path / "k.json"
     assert main(["design", str(examples / "frame_eq6_17.toml"), "--out", str(ctrl),
-                 "--filter-cutoff", "90", "--bandwidth", "100"]) == 0
+                 "--filter-cutoff", "90", "--bandwidth", "100", "--seed-settings"]) == 0
     part = tmp_path / "p.toml"
     part.write_text('[partition]\nfamily = "table_7_1"\nsweep = [1.0, 10.0, 25.0]\nshow = [25.0]\n')
     out = tmp_path / "a.json"

@@ -150,3 +150,27 @@ def test_workflow_finds_the_hidden_delay_and_its_design_wins(quick):
     assert lo is not None and hi is not None and lo - r["step_hz"] <= lim[fixed] <= hi + r["step_hz"]
     e_t = r["e_t"]
     assert e_t[fixed] is not None and (e_t[nominal] is None or e_t[fixed] < e_t[nominal])
+
+
+def _default_design_figures(r):
+    """Issue figures of the default design: every family plant designed with NCF margin >= 0.05
+    and a sampled loop stable over the default set, or exited with its reason; on the seed's
+    plants the chirp E_T within 1 pp of the seed's settings."""
+    for fam in r["family"]:
+        d = fam["default"]
+        assert "failure" in d or (d["margin"] >= 0.05 and d["rho"] < 1.0), d
+    for name, n in r["seed_plants"].items():
+        assert n["default_e_t"] <= n["seed_e_t"] + 1.0 and n["margin"] >= 0.05 and n["rho"] < 1.0, name
+
+
+def test_default_design_on_plants_not_the_seeds(quick):
+    r, _ = quick("default_design")
+    _default_design_figures(r)
+
+
+@pytest.mark.slow
+def test_default_design_on_the_whole_family(tmp_path):
+    """The issue's family: at least 30 plants, 2nd to 8th order, SISO and 2 x 2, 512-4096 Hz."""
+    r = STUDIES["default_design"].run(tmp_path)
+    assert r["size"] >= 30
+    _default_design_figures(r)

@@ -117,7 +117,10 @@ def test_physical_model_with_options_round_trips(tmp_path):
         assert coeffs(f.target) == coeffs(target)
 
 
-finite = st.floats(min_value=-1e12, max_value=1e12, allow_nan=False, allow_infinity=False)
+# 0 or at least 1e-100 in magnitude: subnormals and coefficient spans above 1e200 are refused by
+# the stated limits (docs/interfaces.md section 4b; tests/test_hostile_input.py)
+finite = st.floats(min_value=-1e12, max_value=1e12, allow_nan=False, allow_infinity=False,
+                   allow_subnormal=False).filter(lambda x: x == 0 or abs(x) >= 1e-100)
 nonzero = finite.filter(lambda x: abs(x) > 1e-12)
 names = st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=0x2FFF,
                                        blacklist_characters="\x7f."), min_size=1, max_size=12)

@@ -5,15 +5,15 @@
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 import numpy as np
 
-from ..design import COMPENSATOR_METHODS, compensator_design, rths_problem, scenario_limits
+from ..design import COMPENSATOR_METHODS, MIN_MARGIN, compensator_design, default_design, rths_problem, scenario_limits
 from ..exceptions import InputError
-from ..io import load_system, read_plant_file, save_controller
+from ..io import load_system, read_plant_file, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format
-from ..synthesis import loopshape
 from . import optimize
 from ._common import add_operating_point, check_rates, cutoff, default_output, finish, finite, linear_model
 
@@ -26,9 +26,12 @@ def add_arguments(d) -> None:
     g = d.add_mutually_exclusive_group()
     g.add_argument("--target", metavar="FILE", help="file whose [target] table is the target loop Gd")
     g.add_argument("--bandwidth", type=float, metavar="HZ",
-                   help="bandwidth f_b of the seed's eq. (6.16) target (default: eq. (6.16), 60.5 Hz)")
-    d.add_argument("--filter-cutoff", type=cutoff, default=50.0, metavar="HZ",
-                   help="Butterworth feedback filter cutoff, or 'none' (default 50)")
+                   help="bandwidth f_b of the seed's eq. (6.16) target (default: the rule's; the seed's 60.5 Hz)")
+    d.add_argument("--filter-cutoff", type=cutoff, default=argparse.SUPPRESS, metavar="HZ",
+                   help="Butterworth feedback filter cutoff, or 'none' (default: the rule's; the seed's 50)")
+    d.add_argument("--seed-settings", action="store_true",
+                   help="the seed's settings as they are (eq. (6.16), 50 Hz filter): no plant-aware rule, the "
+                        "margin floor reported but not enforced")
     d.add_argument("--filter-order", type=int, default=2, metavar="N", help="filter order (default 2)")
     d.add_argument("--rolloff", type=float, metavar="HZ", help="pre-compensator roll-off (default min(400, 0.4 fs))")
     gg = d.add_mutually_exclusive_group()
@@ -90,19 +93,36 @@ def run(args) -> int:
         return _compensator(args, G)
     if args.optimize:
         return optimize.run(args, f, G)
-    if robust_flags:
-        raise InputError(f"--{robust_flags[0].replace('_', '-')} needs --optimize")
+    if robust_flags and set(robust_flags) - {"uncertainty", "min_margin"}:
+        bad = sorted(set(robust_flags) - {"uncertainty", "min_margin"})[0]
+        raise InputError(f"--{bad.replace('_', '-')} needs --optimize")
     target, target_name = _target(args, f, G)
     spec = None
     if args.partition:          # read and checked before anything is designed or written
         spec = optimize.partition_family(args.partition)
         check_rates(args.fs, spec, "the design (--fs)")
-    d = loopshape(G, target, bandwidth_hz=args.bandwidth, rolloff_hz=args.rolloff,
-                  filter_cutoff_hz=args.filter_cutoff, filter_order=args.filter_order,
-                  gamma=args.gamma, gamma_factor=args.gamma_factor, fs=args.fs,
-                  prewarp_hz=args.prewarp, order=args.order, unit_dc_gain=args.unit_dc_gain)
+    fixed = {"filter_order": args.filter_order, "prewarp_hz": args.prewarp, "order": args.order,
+             "unit_dc_gain": args.unit_dc_gain,
+             **({"gamma": args.gamma} if args.gamma is not None else {"gamma_factor": args.gamma_factor}),
+             **{k: v for k, v in (("bandwidth_hz", args.bandwidth), ("rolloff_hz", args.rolloff),
+                                  ("target", target)) if v is not None}}
+    if hasattr(args, "filter_cutoff"):
+        fixed["filter_cutoff_hz"] = args.filter_cutoff
+    pset, set_label = None, None
+    if args.uncertainty:
+        pset = read_uncertainty(args.uncertainty, G.linear_plant())
+        set_label = f"{args.uncertainty}"
+    dd = default_design(G, fs=args.fs, plant_set=pset, set_label=set_label, fixed=fixed,
+                        min_margin=MIN_MARGIN if args.min_margin is None else args.min_margin,
+                        seed_settings=args.seed_settings, progress=True)
+    d = dd.design
+    if "target_pole_hz" in dd.settings:
+        target_name = (f"the eq. (6.16) shape at f_b {dd.settings['bandwidth_hz']:.4g} Hz, its pole at "
+                       f"{dd.settings['target_pole_hz']:.4g} Hz (the default rule)")
+    elif "bandwidth_hz" in dd.settings and args.bandwidth is None:
+        target_name = f"seed eq. (6.16) family at f_b = {dd.settings['bandwidth_hz']:.4g} Hz (the default rule)"
     out = default_output(args)
-    summary = {**d.summary(), "target": target_name, **({"linearized": said} if said else {})}
+    summary = {**d.summary(), "target": target_name, **dd.summary(), **({"linearized": said} if said else {})}
     table = d.closed_loop_table()
     figure = None
     if args.plot:   # drawn before anything is written, so a failure leaves no partial set
@@ -112,7 +132,7 @@ def run(args) -> int:
     delay = f", input delay {', '.join(f'{1e3 * x:.4g} ms' for x in d.delays)} (Pade order " \
         f"{d.settings['pade_order']} in the synthesis, exact in the sampled loop)" if np.any(d.delays) else ""
     lines = [f"{args.plant}: {G.ninputs} actuator(s){units}; plant order {d.plant.nstates}{delay}",
-             *d.report_lines(target_name, table)]
+             *d.report_lines(target_name, table), *dd.lines()]
     prediction = None
     if spec is not None:
         problem = rths_problem(G, spec.member, spec.sweep, parameter=spec.parameter, fs=d.fs)

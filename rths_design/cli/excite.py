@@ -20,7 +20,11 @@ from ..identify import band_limited_noise
 from ..io import read_plant_file, write_record
 from ..signals import controller_signal_names
 from ..simulate import simulate_tracking
+from ..validation import check_rate
 from ._common import band
+
+#: Most samples of one excitation record (about 13.6 hours at 1024 Hz).
+MAX_SAMPLES = 50_000_000
 
 
 def add_arguments(p) -> None:
@@ -45,6 +49,12 @@ def run(args) -> int:
             raise InputError(f"--{name} must be a positive number, got {v}")
     if not (np.isfinite(args.noise) and args.noise >= 0) or args.seed < 0:
         raise InputError("--noise and --seed must be >= 0")
+    check_rate(args.fs, "--fs")
+    if args.duration * args.fs > MAX_SAMPLES:
+        raise InputError(f"--duration {args.duration:g} s at --fs {args.fs:g} Hz is "
+                         f"{args.duration * args.fs:.3g} samples (at most {MAX_SAMPLES:.0e}: split the test)")
+    if args.duration * args.fs < 64:
+        raise InputError(f"--duration {args.duration:g} s at --fs {args.fs:g} Hz is under 64 samples")
     n = model.ninputs
     if not 1 <= args.actuator <= n:
         raise InputError(f"--actuator must be 1-{n} for {args.model}")

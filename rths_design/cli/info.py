@@ -43,21 +43,29 @@ def run(args) -> int:
         lines.append(f"  {txt:<32}  {fn:8.4g}   {z:7.4f}")
     record.update({"order": summ.order, "stable": summ.stable,
                    "poles": [[float(p.real), float(p.imag)] for p in summ.poles],
-                   "natural_frequencies_hz": [float(x) for x in summ.natural_frequencies_hz],
-                   "damping_ratios": [float(x) for x in summ.damping_ratios],
+                   "natural_frequencies_hz": [_finite(x) for x in summ.natural_frequencies_hz],
+                   "damping_ratios": [_finite(x) for x in summ.damping_ratios],
                    "dc_gain": [[float(x) if np.isfinite(x) else None for x in row] for row in summ.dc_gain],
                    "delay_band_hz": list(lo_hi)})
     lines.append("  DC gain: " + "; ".join(" ".join(fmt(x) for x in row) for row in summ.dc_gain))
     if G.ninputs == 1 and G.noutputs == 1:
         tau = model.equivalent_delay(lo_hi) if model is not None else equivalent_delay(G, lo_hi)
-        record["equivalent_delay_s"] = tau
-        lines.append(f"  equivalent delay over {lo_hi[0]:g}-{lo_hi[1]:g} Hz: {tau * 1e3:.3g} ms")
+        finite = bool(np.isfinite(tau))
+        record["equivalent_delay_s"] = float(tau) if finite else None     # null: undefined
+        lines.append(f"  equivalent delay over {lo_hi[0]:g}-{lo_hi[1]:g} Hz: "
+                     + (f"{tau * 1e3:.3g} ms" if finite else "undefined (no finite phase slope: a pole at "
+                        "s = 0 or a zero DC gain)"))
     if f.actuator is not None:
         a = f.actuator
         lines.append(f"  total flow-pressure coefficient Kc + Cl = {fmt(a.Kc_total)} in^3/s/psi")
     if f.target is not None and has_plant:
         lines.append(f"  target loop shape: {f.target.noutputs} x {f.target.ninputs}")
-    print("\n".join(lines))
-    if args.json:
+    if args.json:                   # written first: a refusal leaves no half-done output
         write_json(args.json, record)
+    print("\n".join(lines))
     return 0
+
+
+def _finite(x):
+    """``x`` as a float, or None (JSON null) where it is not finite (a pole at s = 0 has no damping)."""
+    return float(x) if np.isfinite(x) else None

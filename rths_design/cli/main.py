@@ -8,10 +8,12 @@ and ``run(args) -> int``.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import os
 import sys
 import traceback
+import warnings
 
 from .. import __version__
 from ..exceptions import InputError, NumericalError
@@ -57,8 +59,18 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split())
 
 
+#: Arguments that name an output file; one of them may be ``-`` (standard output).
+OUTPUT_ARGS = ("out", "json", "plot", "csv", "dest")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status instead of exiting.
+
+    **Decisions**: the warnings of numpy, scipy and python-control are not shown
+    (every number the CLI prints or writes has passed the toolbox's own checks;
+    ``RTHS_DESIGN_DEBUG=1`` shows them); an output named ``-`` goes to standard
+    output, the summary then to standard error; Ctrl-C ends with one line and
+    status 130; a closed pipe (``| head``) ends quietly with status 141.
 
     Parameters
     ----------
@@ -79,34 +91,71 @@ def main(argv: list[str] | None = None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     command = next((a for a in argv if not a.startswith("-")), None)
-    parser = _parser(command if command in COMMANDS else None)
+    name = command if command in COMMANDS else None
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # --help, --version and usage errors
-        return int(exc.code or 0)
-    if args.command is None:
-        parser.print_help()
+        parser = _parser(name)
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help, --version and usage errors
+            return int(exc.code or 0)
+        if args.command is None:
+            parser.print_help()
+            return 2
+        name = args.command
+        return _run(args)
+    except KeyboardInterrupt:
+        print(f"rths-design{' ' + name if name else ''}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:                 # the reader went away (``| head``): stop quietly
+        return _quiet_pipe()
+
+
+def _run(args) -> int:
+    dashes = [k for k in OUTPUT_ARGS if getattr(args, k, None) == "-"]
+    if len(dashes) > 1:
+        print(f"rths-design {args.command}: error: only one output can be - (standard output), got "
+              f"{', '.join('--' + k for k in dashes)}", file=sys.stderr)
         return 2
+    import numpy as np  # here: --help loads no numerical library
+
+    from ..io import set_stdout
+
+    debug = bool(os.environ.get("RTHS_DESIGN_DEBUG"))
+    real_stdout = sys.stdout
     try:
-        return _module(args.command).run(args)
+        with warnings.catch_warnings(), np.errstate(all="warn" if debug else "ignore"), \
+                contextlib.redirect_stdout(sys.stderr if dashes else sys.stdout):
+            if not debug:
+                warnings.simplefilter("ignore")
+            set_stdout(real_stdout if dashes else None)
+            try:
+                status = _module(args.command).run(args)
+            finally:
+                set_stdout(None)
+        sys.stdout.flush()              # a closed pipe is found here, not at interpreter exit
+        return status
     except InputError as exc:
         print(f"rths-design {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except NumericalError as exc:
         print(f"rths-design {args.command}: numerical failure: {_one_line(exc)}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"rths-design {args.command}: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:                 # the reader went away (``| head``): stop quietly
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 141
+    except (KeyboardInterrupt, BrokenPipeError):
+        raise
     except Exception as exc:  # noqa: BLE001 - the last line of defence
-        if os.environ.get("RTHS_DESIGN_DEBUG"):
+        if debug:
             traceback.print_exc()
         print(f"rths-design {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
               "(set RTHS_DESIGN_DEBUG=1 for the traceback)", file=sys.stderr)
         return 1
+
+
+def _quiet_pipe() -> int:
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    return 141
 
 
 def run() -> None:  # pragma: no cover - console-script entry point

@@ -25,6 +25,15 @@ A controller over a set (``rths_design.design.over_set``)
 controller_over_set, SetRobustness      stability and worst tracking over stacked realizations
 rths_limits_over_set                    sampled RTHS limit of every realization
 
+The default design (``rths_design.design.defaults``)
+----------------------------------------------------
+default_design, DefaultDesign           plant-aware settings, a margin floor, retuning, robustness
+plant_features, PlantFeatures           bandwidth, resonance, delays the rule reads
+default_rule, DefaultRule               the rule's starting point and ladder
+robustness, Robustness, loop_margins    NCF margin, the loop over a set, gain/phase margins per loop
+                                        (``rths_design.design.robustness``)
+MIN_MARGIN, FILTER_RATIOS               the default floor; the filter cutoffs tried
+
 Linear compensators (``rths_design.design.compensators``, ``.tuning``)
 ----------------------------------------------------------------------
 compensator_design, CompensatorDesign   Sec. 1.2's inverse / model-based export with its chirp E_T
@@ -33,18 +42,29 @@ tune, TuningCurve                       a compensator parameter by chirp E_T (Fi
 """
 
 from .compensators import COMPENSATOR_METHODS, CompensatorDesign, compensator_design
+from .defaults import (
+                       FILTER_RATIOS,
+                       MIN_MARGIN,
+                       DefaultDesign,
+                       DefaultRule,
+                       PlantFeatures,
+                       default_design,
+                       default_rule,
+                       plant_features,
+)
 from .evaluation import (
-                         FAILED_SCORE,
-                         PENALTY,
-                         UNSTABLE_SCORE,
-                         Evaluation,
-                         chirp_tracking_error,
-                         evaluate,
-                         hf_command_gain,
-                         scenario_limits,
+                       FAILED_SCORE,
+                       PENALTY,
+                       UNSTABLE_SCORE,
+                       Evaluation,
+                       chirp_tracking_error,
+                       evaluate,
+                       hf_command_gain,
+                       scenario_limits,
 )
 from .over_set import SetRobustness, controller_over_set, rths_limits_over_set
 from .problem import KNOBS, SEED_SETTINGS, DesignConstraints, Knob, RobustDesignProblem, Scenario, rths_problem
+from .robustness import Robustness, loop_margins, robustness
 from .search import RobustDesign, knob_sensitivity, limit_blas_threads, optimize_design
 from .tuning import TuningCurve, tune
 
@@ -53,4 +73,5 @@ __all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints
            "hf_command_gain", "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE", "optimize_design", "RobustDesign",
            "knob_sensitivity", "limit_blas_threads", "controller_over_set", "SetRobustness",
            "rths_limits_over_set", "compensator_design", "CompensatorDesign", "COMPENSATOR_METHODS", "tune",
-           "TuningCurve"]
+           "TuningCurve", "default_design", "DefaultDesign", "plant_features", "PlantFeatures", "default_rule",
+           "DefaultRule", "robustness", "Robustness", "loop_margins", "MIN_MARGIN", "FILTER_RATIOS"]

@@ -14,7 +14,7 @@ import numpy as np
 from ..delays import delayed_discrete
 from ..exceptions import InputError, NumericalError, SimulationDiverged
 from ..lti import tracking_loop
-from ..plants.model import linear_parts
+from ..plants.model import Model, linear_parts
 from ..rths.sweep import stability_limit
 from ..signals import chirp
 from ..simulate.tracking import simulate_tracking
@@ -119,8 +119,9 @@ def chirp_tracking_error(plant, controller, x_d) -> float:
 
     Parameters
     ----------
-    plant : control.LTI
-        Continuous plant ``x_c -> x_m`` (behind a zero-order hold at the controller's rate).
+    plant : control.LTI or Model
+        Continuous plant ``x_c -> x_m`` (behind a zero-order hold at the controller's rate); a
+        Model's linear plant and delays (a physical model's eq. (4.6)).
     controller : control.StateSpace
         Discrete two-input controller.
     x_d : ndarray
@@ -148,7 +149,8 @@ def chirp_tracking_error(plant, controller, x_d) -> float:
     t = np.arange(x_d.size) * K.dt
     X = np.tile(x_d, (L.ninputs, 1)) if L.ninputs > 1 else x_d
     try:
-        return simulate_tracking(plant, K, t, X, backend="linear").e_t
+        lin = Model(P, input_delay=tuple(delays)) if np.any(delays) else P   # a physical model: eq. (4.6)
+        return simulate_tracking(lin, K, t, X, backend="linear").e_t
     except SimulationDiverged:
         return math.inf
 

@@ -64,8 +64,16 @@ class Measured:
             raise InputError(f"record {self.label!r}: x_c and x_m must be 1-D, equal length, >= 64 samples")
         if not (np.all(np.isfinite(x_c)) and np.all(np.isfinite(x_m))):
             raise InputError(f"record {self.label!r}: non-finite samples")
-        if np.std(x_c) == 0:
+        with np.errstate(all="ignore"):
+            rms_c, rms_m = (float(np.sqrt(np.mean(np.square(a)))) for a in (x_c - np.mean(x_c), x_m))
+        if not rms_c > 1e-100:
             raise InputError(f"record {self.label!r}: the command is constant")
+        if not rms_m > 1e-100:
+            raise InputError(f"record {self.label!r}: x_m is zero throughout (no response: check the channel)")
+        if max(np.max(np.abs(x_c)), np.max(np.abs(x_m))) > 1e100:
+            raise InputError(f"record {self.label!r}: samples above 1e100 in magnitude (a corrupt channel)")
+        if not (isinstance(self.fs, (int, float, np.floating)) and math.isfinite(self.fs) and self.fs > 0):
+            raise InputError(f"record {self.label!r}: the rate must be a positive number of Hz, got {self.fs!r}")
         object.__setattr__(self, "x_c", x_c)
         object.__setattr__(self, "x_m", x_m)
 

@@ -107,6 +107,8 @@ def gap_percent(model: Model, records, part: str = "held_out") -> float:
         s = _part(r.x_m.size, part)
         num += float(np.sum(e[s] ** 2))
         den += float(np.sum(r.x_m[s] ** 2))
+    if not den > 0:
+        raise InputError(f"x_m is zero in the {'first' if part == 'fit' else 'second'} half of every record")
     return 100.0 * math.sqrt(num / den)
 
 
@@ -425,6 +427,8 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     xc_hold = np.concatenate([r.x_c[s] for r, s in zip(records, hold)])
     n_hold = int(xc_hold.size)
     xm_hold2 = float(sum(np.sum(r.x_m[s] ** 2) for r, s in zip(records, hold)))
+    if not xm_hold2 > 0:
+        raise InputError("x_m is zero in the second (held-out) half of every record: nothing to compare")
 
     def gap(ssr):                     # gap_percent from a held-out sum of squared residuals
         return 100.0 * math.sqrt(ssr / xm_hold2)

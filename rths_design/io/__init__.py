@@ -45,9 +45,10 @@ parse_rational, ExpressionError   rational expression in s -> (num, den); never 
 Output files (``rths_design.io``)
 ---------------------------------
 write_json, atomic_write    JSON (finite numbers only); any text or bytes, written atomically
+set_stdout                  where an output named ``-`` goes (the CLI's standard output)
 """
 
-from ._files import atomic_write, write_json
+from ._files import atomic_write, set_stdout, write_json
 from .controller import (
                       CONTROLLER_FORMAT,
                       CONTROLLER_VERSION,
@@ -82,4 +83,4 @@ __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "
            "write_record", "write_frame", "MIN_ROWS", "RecordMap", "read_record_map", "describe",
            "MAX_RECORD_BYTES", "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
            "read_ground_motion", "el_centro", "read_at2", "read_ground_csv", "parse_rational", "ExpressionError",
-           "write_json", "atomic_write"]
+           "write_json", "atomic_write", "set_stdout"]

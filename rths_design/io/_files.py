@@ -4,13 +4,18 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import stat
+import sys
 import tempfile
 import tomllib
 from pathlib import Path
 
 from ..exceptions import FileFormatError
+from ._validate import check_digits
 
-__all__ = ["read_bytes", "decode", "read_document", "atomic_write", "json_dumps", "write_json", "MAX_FILE_BYTES"]
+__all__ = ["read_bytes", "decode", "read_document", "atomic_write", "set_stdout", "json_dumps", "write_json",
+           "MAX_FILE_BYTES", "TEMP_PATTERN"]
 
 #: Largest system or controller file accepted (bytes); larger ones are not plant files.
 MAX_FILE_BYTES = 64 * 1024 * 1024
@@ -154,6 +159,7 @@ def read_document(path, suffix: str | None = None) -> dict:
     """
     suffix = (suffix or Path(path).suffix).lower()
     text = decode(path, read_bytes(path))
+    check_digits(path, text)
     if suffix == ".toml":
         try:
             doc = tomllib.loads(text)
@@ -176,16 +182,26 @@ def read_document(path, suffix: str | None = None) -> dict:
     return doc
 
 
-def atomic_write(path, data: bytes | str) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename.
+#: Temporary files of :func:`atomic_write`: ``.<name>.rths-<pid>-<random>.tmp`` beside the target.
+TEMP_PATTERN = re.compile(r"^\.(?P<name>.+)\.rths-(?P<pid>[0-9]{1,10})-[A-Za-z0-9_]+\.tmp$")
 
-    A reader never sees a half-written file, and an error leaves any earlier
-    file in place.
+
+def atomic_write(path, data: bytes | str) -> None:
+    """Write ``data`` to ``path`` through a temporary file, fsync and a rename.
+
+    A reader never sees a half-written file, and an error (or Ctrl-C) leaves any
+    earlier file in place. **Decisions**: a new file gets the permissions the
+    umask allows (``0666 & ~umask``), an existing one keeps its own; a symbolic
+    link is written through to its target (the link stays); a device, FIFO or
+    socket is refused (``-`` writes to standard output instead); the data and
+    then the directory are fsynced before the call returns; temporary files of
+    this pattern (:data:`TEMP_PATTERN`) that a killed run left beside the target
+    (their process is gone) are removed.
 
     Parameters
     ----------
     path : str or Path
-        Destination.
+        Destination, or ``"-"`` for standard output.
     data : bytes or str
         The content (text is written as UTF-8).
 
@@ -196,7 +212,8 @@ def atomic_write(path, data: bytes | str) -> None:
     Raises
     ------
     FileFormatError
-        If the file cannot be written (naming it and the reason).
+        If the file cannot be written (naming it and the reason), or the path is a
+        directory or a special file.
 
     Examples
     --------
@@ -206,18 +223,44 @@ def atomic_write(path, data: bytes | str) -> None:
     >>> open(p).read()
     'x_m in inches\\n'
     """
-    p = Path(path)
     if isinstance(data, str):
         data = data.encode("utf-8")
-    directory = p.parent if str(p.parent) else Path(".")
+    if str(path) == "-":
+        out = _STDOUT[0] or sys.stdout
+        out.flush()
+        if hasattr(out, "buffer"):
+            out.buffer.write(data)
+        else:                                   # a text stream without bytes (a test's capture)
+            out.write(data.decode("utf-8"))
+        out.flush()
+        return
+    p = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=directory)
+        target = Path(os.path.realpath(p)) if p.is_symlink() else p
+        st = os.stat(target)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise FileFormatError(str(path), None, "is a directory, not a file")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise FileFormatError(str(path), None, "is a device, FIFO or socket, not a regular file "
+                                               "(name - to write to standard output)")
+    directory = target.parent if str(target.parent) else Path(".")
+    _remove_stale(directory, target.name)
+    mode = (st.st_mode & 0o7777) if st is not None else (0o666 & ~_umask())
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.rths-{os.getpid()}-", suffix=".tmp", dir=directory)
     except OSError as exc:
         raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
-        os.replace(tmp, p)
+            fh.flush()
+            os.fchmod(fh.fileno(), mode)
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
     except BaseException as exc:
         try:
             os.unlink(tmp)
@@ -226,6 +269,74 @@ def atomic_write(path, data: bytes | str) -> None:
         if isinstance(exc, OSError):
             raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
         raise
+    _fsync_directory(directory)
+
+
+_STDOUT = [None]
+
+
+def set_stdout(stream) -> None:
+    """Where an output named ``-`` goes (None: ``sys.stdout``); the CLI sets it when it sends its
+    summary to standard error instead.
+
+    Parameters
+    ----------
+    stream : text stream or None
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> set_stdout(None)
+    """
+    _STDOUT[0] = stream
+
+
+def _umask() -> int:
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
+def _remove_stale(directory: Path, name: str) -> None:
+    """Remove ``.name.rths-<pid>-*.tmp`` files whose process is gone (a killed earlier write)."""
+    try:
+        entries = list(os.scandir(directory))
+    except OSError:
+        return
+    for e in entries:
+        m = TEMP_PATTERN.match(e.name)
+        if not m or m.group("name") != name or not e.is_file(follow_symlinks=False):
+            continue
+        pid = int(m.group("pid"))
+        if pid == os.getpid():
+            continue
+        try:
+            os.kill(pid, 0)
+            continue                       # still running: its write is in progress
+        except ProcessLookupError:
+            pass
+        except (PermissionError, OSError):
+            continue                       # someone else's live process
+        try:
+            os.unlink(e.path)
+        except OSError:
+            pass
+
+
+def _fsync_directory(directory: Path) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
 
 def json_dumps(doc: dict) -> str:

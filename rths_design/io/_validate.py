@@ -1,15 +1,83 @@
-"""Validation of parsed file data, shared by every reader of ``rths_design.io``."""
+"""Validation of parsed file data, shared by every reader of ``rths_design.io``.
+
+The stated limits (docs/interfaces.md section 0) are checked here, where data enters:
+
+* a number has at most :data:`MAX_DIGITS` digits (Python refuses to convert
+  integers of more than 4,300; no real coefficient needs more than 17), is
+  finite, and is 0 or at least the smallest normal double in magnitude (a
+  subnormal such as ``1e-320`` has lost its digits);
+* a polynomial has degree at most :data:`MAX_DEGREE` (the expression form's
+  cap too) and non-zero coefficients within :data:`MAX_COEFFICIENT_SPAN` of
+  each other, a state-space system at most :data:`MAX_STATES` states and
+  :data:`MAX_CHANNELS` inputs and outputs;
+* a system derived from the file (a polynomial, an expression, a physical
+  model) is checked before any computation starts (:meth:`Validator.system`):
+  its normalized coefficients and a state-space realization are finite and its
+  poles computable; a legal but hard plant (high order, wide scaling) is
+  balanced by the stages that use it, an unrealizable one is refused here
+  with the reason.
+"""
 
 from __future__ import annotations
 
 import math
 import re
+import sys
+import warnings
 
 import numpy as np
 
 from ..exceptions import FileFormatError
 
-__all__ = ["Validator", "entry_key"]
+__all__ = ["Validator", "entry_key", "check_digits", "MAX_DIGITS", "MAX_DEGREE", "MAX_COEFFICIENT_SPAN", "MAX_STATES",
+           "MAX_CHANNELS"]
+
+#: Most digits in one number (or index) of a file.
+MAX_DIGITS = 100
+#: Highest polynomial degree of a plant entry (coefficients or expression).
+MAX_DEGREE = 128
+#: Largest ratio of the largest to the smallest non-zero coefficient of one polynomial.
+MAX_COEFFICIENT_SPAN = 1e200
+#: Most states of a state-space plant, target or controller.
+MAX_STATES = 512
+#: Most inputs or outputs of a system.
+MAX_CHANNELS = 64
+
+_DIGIT_RUN = re.compile(r"[0-9]{%d,}" % (MAX_DIGITS + 1))
+
+
+def check_digits(path, text: str) -> None:
+    """Refuse a text holding a run of more than :data:`MAX_DIGITS` ASCII digits, naming its line.
+
+    Parameters
+    ----------
+    path : str
+        The file (named in the error).
+    text : str
+        Its content.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    FileFormatError
+        Such a run exists (a number or an index no file of this toolbox needs).
+
+    Examples
+    --------
+    >>> check_digits("p.toml", "den = [1, 577]")
+    >>> check_digits("p.toml", "num = [1]\\nden = [" + "9" * 101 + "]")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: p.toml: [line 2] holds a number of 101 digits (at most 100)
+    """
+    m = _DIGIT_RUN.search(text)
+    if m:
+        line = text.count("\n", 0, m.start()) + 1
+        raise FileFormatError(str(path), f"line {line}",
+                              f"holds a number of {m.end() - m.start()} digits (at most {MAX_DIGITS})")
 
 _NAME_OK = re.compile(r"^[^\x00-\x1f\x7f.]{1,200}$")  # python-control forbids "."
 
@@ -88,6 +156,9 @@ class Validator:
             raise self.fail(key, f"number {value} is too large") from None
         if not math.isfinite(x):
             raise self.fail(key, f"must be a finite number, got {x}")
+        if x != 0.0 and abs(x) < sys.float_info.min:
+            raise self.fail(key, f"{x!r} is below the smallest normal number ({sys.float_info.min:.3g}): "
+                                 "write 0 or change the unit")
         return x
 
     def vector(self, value, key) -> np.ndarray:
@@ -97,6 +168,73 @@ class Validator:
         if not value:
             raise self.fail(key, "must not be empty")
         return np.array([self.number(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float)
+
+    def rate(self, value, key) -> float:
+        """A sampling rate (Hz) within :data:`~rths_design.validation.RATE_LIMITS_HZ`."""
+        from ..validation import RATE_LIMITS_HZ
+
+        x = self.number(value, key)
+        if not RATE_LIMITS_HZ[0] <= x <= RATE_LIMITS_HZ[1]:
+            raise self.fail(key, f"must be a sampling rate of {RATE_LIMITS_HZ[0]:g} - {RATE_LIMITS_HZ[1]:g} Hz, "
+                                 f"got {x!r}")
+        return x
+
+    def polynomial(self, value, key) -> np.ndarray:
+        """Coefficients (highest power first) of degree at most :data:`MAX_DEGREE`."""
+        if isinstance(value, list) and len(value) > MAX_DEGREE + 1:
+            nonzero = [v for v in value[:len(value) - MAX_DEGREE - 1] if v != 0]
+            if nonzero:
+                raise self.fail(key, f"has degree {len(value) - 1} (at most {MAX_DEGREE})")
+        x = self.vector(value, key)
+        nz = np.abs(x[x != 0])
+        span = float(np.log10(nz.max()) - np.log10(nz.min())) if nz.size else 0.0
+        if span > math.log10(MAX_COEFFICIENT_SPAN):
+            raise self.fail(key, f"coefficients span {span:.0f} decades (at most "
+                                 f"{math.log10(MAX_COEFFICIENT_SPAN):.0f}): the smallest is zero to working "
+                                 "precision (write 0) or the units need rescaling")
+        return x
+
+    def system(self, G, key):
+        """``G`` (a python-control system derived from the file) if it can be computed with.
+
+        Refused with the reason: more than :data:`MAX_STATES` states or :data:`MAX_CHANNELS`
+        channels, coefficients that are not finite once each denominator is made monic, or a
+        realization whose matrices or poles are not finite (numpy's warnings are silenced:
+        the error says what they would have).
+        """
+        if max(G.ninputs, G.noutputs) > MAX_CHANNELS:
+            raise self.fail(key, f"has {G.noutputs} outputs x {G.ninputs} inputs (at most {MAX_CHANNELS})")
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if hasattr(G, "den"):
+                for r in range(G.noutputs):
+                    for c in range(G.ninputs):
+                        num, den = np.asarray(G.num[r][c], float), np.asarray(G.den[r][c], float)
+                        nz = den[np.flatnonzero(den)]
+                        lead = nz[0] if nz.size else 0.0
+                        if not (np.all(np.isfinite(num / lead)) and np.all(np.isfinite(den / lead))):
+                            where = key if G.ninputs * G.noutputs == 1 else f"{key}.{entry_key(r, c, *G.shape)}"
+                            raise self.fail(where, "coefficients overflow once the denominator is made monic "
+                                                   "(they span more than the double range): rescale the "
+                                                   "units or give poles and zeros")
+            try:
+                import control
+
+                S = control.ss(G)
+                n = S.nstates
+                if n > MAX_STATES:
+                    raise self.fail(key, f"has {n} states (at most {MAX_STATES})")
+                finite = all(np.all(np.isfinite(M)) for M in (S.A, S.B, S.C, S.D))
+                poles = np.linalg.eigvals(S.A) if finite and n else np.zeros(0)
+            except FileFormatError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - python-control / LAPACK raise several types
+                raise self.fail(key, f"has no computable state-space realization ({type(exc).__name__}: "
+                                     f"{' '.join(str(exc).split())})") from None
+        if not finite or not np.all(np.isfinite(poles)):
+            raise self.fail(key, "its state-space realization is not finite (the coefficients span more "
+                                 "than the double range): rescale the units or give poles and zeros")
+        return G
 
     def matrix(self, value, key) -> np.ndarray:
         """A list of equally long rows of numbers as a 2-D float array (``[]`` gives 0 x 0)."""
@@ -140,6 +278,10 @@ class Validator:
             raise self.fail(f"{prefix}D", "must not be empty")
         p, m = D.shape
         n = A.shape[0]
+        if n > MAX_STATES:
+            raise self.fail(f"{prefix}A", f"has {n} states (at most {MAX_STATES})")
+        if max(p, m) > MAX_CHANNELS:
+            raise self.fail(f"{prefix}D", f"is {p}x{m} (at most {MAX_CHANNELS} inputs and outputs)")
         if A.shape != (n, n):
             raise self.fail(f"{prefix}A", f"must be square, got {A.shape[0]}x{A.shape[1]}")
         if n == 0:

@@ -97,9 +97,7 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
     if not isinstance(doc["kind"], str) or not doc["kind"]:
         raise FileFormatError(path, "kind", "must be a non-empty string")
     v = Validator(path)
-    fs = v.number(doc["fs"], "fs")
-    if fs <= 0:
-        raise FileFormatError(path, "fs", f"must be a positive sample rate in Hz, got {fs!r}")
+    fs = v.rate(doc["fs"], "fs")
     names = {k: v.names(doc[k], k) for k in ("inputs", "outputs")}
     m, p = len(names["inputs"]), len(names["outputs"])
     if m != 2 * p:
@@ -123,8 +121,8 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
     description = doc.get("description")
     if description is not None and not isinstance(description, str):
         raise FileFormatError(path, "description", "must be a string")
-    sys = control.ss(A, B, C, D, 1.0 / float(fs), inputs=names["inputs"], outputs=names["outputs"],
-                     name=doc["kind"])
+    sys = v.system(control.ss(A, B, C, D, 1.0 / float(fs), inputs=names["inputs"], outputs=names["outputs"],
+                              name=doc["kind"]), "A")
     return ControllerFile(system=sys, kind=doc["kind"], fs=float(fs), design=design,
                           description=description)
 

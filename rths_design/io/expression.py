@@ -43,19 +43,19 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..exceptions import InputError
 from ..polynomial import cancel_s_powers, is_zero, rational_add, rational_div, rational_mul, rational_pow, strip
+from ._validate import MAX_DEGREE, MAX_DIGITS
 
 __all__ = ["ExpressionError", "parse_rational", "parse_delayed", "MAX_EXPONENT", "MAX_DEGREE", "MAX_LENGTH"]
 
 #: Largest exponent magnitude accepted in ``x^n``.
 MAX_EXPONENT = 64
-#: Largest polynomial degree an expression may produce.
-MAX_DEGREE = 128
 #: Longest expression text accepted (characters).
 MAX_LENGTH = 20_000
 _MAX_DEPTH = 60   # parenthesis levels (each costs about six Python frames)
@@ -66,7 +66,7 @@ _TOKEN = re.compile(
       | (?P<name>[A-Za-z_][A-Za-z_0-9]*)
       | (?P<op>\*\*|[-+*/^()])
     )""",
-    re.VERBOSE,
+    re.VERBOSE | re.ASCII,          # ASCII digits only: "\u0663" or a full-width "1" is not a number
 )
 _NAMES = {"s": (np.array([1.0, 0.0]), np.ones(1)),
           "pi": (np.array([math.pi]), np.ones(1))}
@@ -249,6 +249,8 @@ class _Parser:
             t = self.tok
             if t.kind != "number" or not t.text.isdigit():
                 raise ExpressionError("exponent must be a whole number", t.pos)
+            if len(t.text) > MAX_DIGITS:
+                raise ExpressionError(f"exponent {t.text[:12]}... is out of range (|n| <= {MAX_EXPONENT})", t.pos)
             self._advance()
             k = int(t.text)
             if k > MAX_EXPONENT:
@@ -282,8 +284,12 @@ class _Parser:
     def atom(self):
         t = self.tok
         if t.kind == "number":
+            if sum(ch.isdigit() for ch in t.text) > MAX_DIGITS:
+                raise ExpressionError(f"number of more than {MAX_DIGITS} digits", t.pos)
             self._advance()
             x = float(t.text)
+            if x != 0.0 and abs(x) < sys.float_info.min:
+                raise ExpressionError(f"number {t.text} is below the smallest normal number", t.pos)
             if not math.isfinite(x):
                 raise ExpressionError(f"number {t.text} overflows", t.pos)
             return np.array([x]), np.ones(1), 0.0
@@ -389,7 +395,10 @@ def parse_delayed(text: str) -> tuple[np.ndarray, np.ndarray, float]:
         raise ExpressionError("expression nested too deeply") from None
     num, den = cancel_s_powers(strip(num), strip(den))
     if den.size == 1 and den[0] != 1.0:   # a constant denominator is folded into the numerator
-        num, den = strip(num / den[0]), np.ones(1)
+        with np.errstate(all="ignore"):         # an overflow is refused just below
+            num, den = strip(num / den[0]), np.ones(1)
     if is_zero(den):  # pragma: no cover - rational_div already refuses this
         raise ExpressionError("denominator is identically zero")
+    if not (np.all(np.isfinite(num)) and np.all(np.isfinite(den))):     # e.g. 1e308 / 0.5 folded
+        raise ExpressionError("coefficients overflow to a non-finite value")
     return num, den, tau

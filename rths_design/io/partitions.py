@@ -25,6 +25,8 @@ two_floor).
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..exceptions import InputError
@@ -55,7 +57,11 @@ def _values(v: Validator, value, key) -> np.ndarray:
         a, b, s = (v.number(value[k], f"{key}.{k}") for k in ("start", "stop", "step"))
         if s == 0 or (b - a) / s < 0:
             raise v.fail(f"{key}.step", f"must move from start {a:g} toward stop {b:g}, got {s:g}")
-        count = int(np.floor((b - a) / s + 1e-9)) + 1
+        with np.errstate(all="ignore"):
+            span = (b - a) / s
+        if not span < MAX_SWEEP_POINTS:
+            raise v.fail(key, f"asks for more than {MAX_SWEEP_POINTS} points")
+        count = int(np.floor(span + 1e-9)) + 1
         if count > MAX_SWEEP_POINTS:
             raise v.fail(key, f"asks for {count} points (at most {MAX_SWEEP_POINTS})")
         return a + s * np.arange(count)
@@ -90,20 +96,31 @@ def _family_kwargs(v: Validator, t: dict, family: str) -> dict:
 
 
 def _build(v: Validator, key: str, fn):
+    """``fn()`` (a Partition), checked computable: its modes exist and are finite (a value
+    that overflows the totals, or a subnormal that divides by zero, is refused here)."""
     try:
-        return fn()
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            p = fn()
+            f = np.asarray(p.frequencies_hz, dtype=float)
+            mats = [np.asarray(getattr(p, k), dtype=float)
+                    for k in ("Mt", "Ct", "Kt", "Mn", "Cn", "Kn", "Me", "Ce", "Ke") if hasattr(p, k)]
     except InputError as exc:
         raise v.fail(key, str(exc)) from None
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        raise v.fail(key, f"gives a structure whose modes cannot be computed ({type(exc).__name__}): rescale "
+                          "the units") from None
+    if not (np.all(np.isfinite(f)) and all(np.all(np.isfinite(m)) for m in mats)):
+        raise v.fail(key, "gives a structure with non-finite matrices or modes (the values overflow): rescale "
+                          "the units")
+    return p
 
 
 def _rate(v: Validator, t: dict) -> float | None:
     """The optional loop rate of the test (Hz): a controller at another rate is refused."""
     if "fs" not in t:
         return None
-    fs = v.number(t["fs"], "partition.fs")
-    if fs <= 0:
-        raise v.fail("partition.fs", f"must be a positive rate in Hz, got {fs:g}")
-    return fs
+    return v.rate(t["fs"], "partition.fs")
 
 
 def read_partition(path) -> PartitionSpec:

@@ -37,15 +37,15 @@ from __future__ import annotations
 import io
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..exceptions import FileFormatError, InputError
 from ..records import Record
-from ._files import atomic_write, decode, read_bytes
+from ._files import atomic_write, read_document
 from ._tables import load_table
+from ._validate import Validator
 
 __all__ = ["RecordMap", "read_record_map", "read_record", "write_record", "write_frame", "describe", "MIN_ROWS",
            "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "MAX_RECORD_BYTES"]
@@ -54,6 +54,13 @@ __all__ = ["RecordMap", "read_record_map", "read_record", "write_record", "write
 MIN_ROWS = 16
 #: Largest record file accepted (bytes).
 MAX_RECORD_BYTES = 4 * 1024 ** 3
+#: Sampling rates a record may have (Hz); an RTHS DAQ runs at 100 Hz - 100 kHz, the limits are wider.
+RECORD_RATE_HZ = (1.0, 1e7)
+#: Largest magnitude of a channel value once converted to the record's unit (its squares and
+#: sums stay finite in double precision).
+MAX_RECORD_VALUE = 1e100
+#: Largest time stamp (s): UNIX times (1.7e9 s) pass, a corrupt column does not.
+MAX_TIME_STAMP_S = 1e12
 #: Length units -> inches.
 LENGTH_UNITS = {"in": 1.0, "mm": 1 / 25.4, "cm": 1 / 2.54, "m": 1 / 0.0254, "ft": 12.0}
 #: Force units -> pound-force.
@@ -156,15 +163,20 @@ class RecordMap:
         sc = {}
         for k, v in pairs(scale, "scale").items():
             try:
-                sc[k] = float(v)
+                sc[k] = float(v) if v.isascii() else math.nan
             except ValueError:
-                raise InputError(f"--scale {k}={v}: the factor must be a number") from None
+                sc[k] = math.nan
+            if not (math.isfinite(sc[k]) and sc[k] != 0 and abs(sc[k]) >= 1e-300):
+                raise InputError(f"--scale {k}={v}: the factor must be a finite non-zero number") from None
         rate = None
         if fs is not None:
             try:
-                rate = float(fs)
+                rate = float(fs) if not isinstance(fs, str) or fs.isascii() else math.nan
             except ValueError:
-                raise InputError(f"--fs must be a rate in Hz, got {fs!r}") from None
+                rate = math.nan
+            if not RECORD_RATE_HZ[0] <= rate <= RECORD_RATE_HZ[1]:
+                raise InputError(f"--fs must be a rate of {RECORD_RATE_HZ[0]:g} - {RECORD_RATE_HZ[1]:g} Hz, "
+                                 f"got {fs!r}") from None
         return cls(pairs(columns, "columns"), pairs(units, "units"), sc, rate)
 
 
@@ -194,10 +206,8 @@ def read_record_map(path) -> RecordMap:
     {'x_c': 'Command', 'x_m': 'LVDT1'}
     """
     path = str(path)
-    try:
-        doc = tomllib.loads(decode(path, read_bytes(path)))
-    except tomllib.TOMLDecodeError as exc:
-        raise FileFormatError(path, None, f"is not valid TOML ({exc})") from None
+    doc = read_document(path, ".toml")
+    v = Validator(path)
     extra = set(doc) - {"columns", "units", "scale", "fs", "description"}
     if extra:
         raise FileFormatError(path, sorted(extra)[0], "unknown key (expected [columns], [units], [scale], fs)")
@@ -206,16 +216,11 @@ def read_record_map(path) -> RecordMap:
         t = doc.get(key, {})
         if not isinstance(t, dict):
             raise FileFormatError(path, key, "must be a table")
-        for k, v in t.items():
-            want = (int, float) if key == "scale" else (str,)
-            if isinstance(v, bool) or not isinstance(v, want):
-                raise FileFormatError(path, f"{key}.{k}", "must be a number" if key == "scale" else "must be a string")
-        tables[key] = dict(t)
-    fs = doc.get("fs")
-    if fs is not None and (isinstance(fs, bool) or not isinstance(fs, (int, float))):
-        raise FileFormatError(path, "fs", "must be a number (Hz)")
+        tables[key] = {k: v.number(x, f"{key}.{k}") if key == "scale" else v.text(x, f"{key}.{k}")
+                       for k, x in t.items()}
+    fs = v.rate(doc["fs"], "fs") if "fs" in doc else None
     try:
-        return RecordMap(tables["columns"], tables["units"], tables["scale"], None if fs is None else float(fs))
+        return RecordMap(tables["columns"], tables["units"], tables["scale"], fs)
     except InputError as exc:
         raise FileFormatError(path, None, str(exc)) from None
 
@@ -275,6 +280,11 @@ def _check_names(path, chans: set) -> int:
 def _rate_from_stamps(path, t: np.ndarray, first_row: int) -> tuple[float, float, float]:
     """``(fs, t0, largest deviation in steps)`` from a time column, or the row where it breaks."""
     n = t.size
+    far = np.flatnonzero(~(np.abs(t) <= MAX_TIME_STAMP_S))
+    if far.size:
+        r = int(far[0])
+        raise FileFormatError(path, f"row {r + first_row}, t", f"the time stamp {t[r]:.6g} s is beyond "
+                                                               f"+/-{MAX_TIME_STAMP_S:g} s (check the time unit)")
     d = np.diff(t)
     back = np.flatnonzero(d < 0)
     if back.size:
@@ -396,6 +406,10 @@ def read_record(path, mapping: RecordMap | None = None, *, fs: float | None = No
     else:
         raise FileFormatError(path, "t", "missing: name the time column (--columns t=NAME) or declare the "
                                          "rate (--fs HZ)")
+    if not RECORD_RATE_HZ[0] <= rate <= RECORD_RATE_HZ[1]:
+        raise FileFormatError(path, "t" if how.startswith("time") else None,
+                              f"gives a sampling rate of {rate:.6g} Hz ({how}), outside "
+                              f"{RECORD_RATE_HZ[0]:g} Hz - {RECORD_RATE_HZ[1]:g} Hz: check the time unit")
     t = t0 + np.arange(n) / rate
     cols, units = {}, {}
     if "t" in idx and label["t"] != "t":
@@ -405,6 +419,11 @@ def read_record(path, mapping: RecordMap | None = None, *, fs: float | None = No
             continue
         f = mapping.factor(ch)
         cols[ch] = data[:, j] * f if f != 1.0 else data[:, j].copy()
+        big = np.flatnonzero(~(np.abs(cols[ch]) <= MAX_RECORD_VALUE))
+        if big.size:
+            raise FileFormatError(path, f"row {int(big[0]) + first_row}, {label[ch]}",
+                                  f"holds {data[big[0], j]:.6g} (at most {MAX_RECORD_VALUE:g} in magnitude "
+                                  "after the unit: a saturated or corrupt channel)")
         unit = mapping.units.get(ch) or (f"x {mapping.scale[ch]:g}" if ch in mapping.scale else "as read")
         units[ch] = f"{label[ch]} ({unit})" if label[ch] != ch or unit != "as read" else ch
     used = set(idx.values())

@@ -34,7 +34,7 @@ from ..plants.effects import EFFECTS, effect_spec
 from ..plants.model import Model
 from ..polynomial import degree, is_zero, strip
 from ._files import read_document
-from ._validate import Validator, entry_key
+from ._validate import MAX_CHANNELS, Validator, entry_key
 from .expression import ExpressionError, parse_delayed
 from .matlab import read_mat_document
 
@@ -45,7 +45,7 @@ __all__ = ["SystemFile", "read_system_file", "read_plant_file", "load_system", "
 SYSTEM_SUFFIXES = (".toml", ".json", ".mat")
 _TOP_KEYS = {"plant", "target", "actuator", "specimen", "nonlinear", "effects", "description", "source", "units"}
 _TEXT_KEYS = ("description", "source", "units")
-_ENTRY = re.compile(r"^G(?:(\d)(\d)|(\d+)_(\d+))$")
+_ENTRY = re.compile(r"^G(?:([0-9])([0-9])|([0-9]{1,3})_([0-9]{1,3}))$")
 
 
 @dataclass(frozen=True)
@@ -132,13 +132,15 @@ def _polynomials(ctx: Validator, table: dict, key: str) -> tuple[np.ndarray, np.
             num, den, tau = parse_delayed(text)
         except ExpressionError as exc:
             raise ctx.fail(f"{key}.expr", str(exc)) from None
+        for part, poly in (("numerator", num), ("denominator", den)):
+            ctx.polynomial(poly.tolist(), f"{key}.expr ({part})")
     else:
         tau = 0.0
         for part in ("num", "den"):
             if part not in table:
                 raise ctx.fail(f"{key}.{part}", "is missing")
-        num = strip(ctx.vector(table["num"], f"{key}.num"))
-        den = strip(ctx.vector(table["den"], f"{key}.den"))
+        num = strip(ctx.polynomial(table["num"], f"{key}.num"))
+        den = strip(ctx.polynomial(table["den"], f"{key}.den"))
         if is_zero(den):
             raise ctx.fail(f"{key}.den", "is identically zero")
     if not is_zero(num) and degree(num) > degree(den):
@@ -160,6 +162,8 @@ def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]):
             r, c = int(r), int(c)
             if r < 1 or c < 1:
                 raise ctx.fail(f"{key}.{k}", "row and column indices start at 1")
+            if max(r, c) > MAX_CHANNELS:
+                raise ctx.fail(f"{key}.{k}", f"a system has at most {MAX_CHANNELS} inputs and outputs")
             if (r, c) in entries:
                 raise ctx.fail(f"{key}.{k}", "entry given twice")
             entries[(r, c)] = k
@@ -182,7 +186,8 @@ def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]):
         A, B, C, D = ctx.state_space(*(ctx.matrix(table[p], f"{key}.{p}") for p in "ABCD"), prefix=f"{key}.")
         p, m = D.shape
         inputs, outputs = _io_names(ctx, table, key, m, p, default_io)
-        return control.ss(A, B, C, D, inputs=inputs, outputs=outputs), _delays(ctx, table, key, m, None)
+        G = ctx.system(control.ss(A, B, C, D, inputs=inputs, outputs=outputs), key)
+        return G, _delays(ctx, table, key, m, None)
 
     if entries:
         p = max(r for r, _ in entries)
@@ -215,11 +220,13 @@ def _lti(ctx: Validator, value, key: str, default_io: tuple[str, str]):
                     raise ctx.fail(key, f"the entries of input {c} have different delays exp(-tau s) "
                                         f"({sorted(col)}): a delay belongs to an input (input_delay)")
                 per_input.append(col.pop() if col else 0.0)
-        return control.tf(nums, dens, inputs=inputs, outputs=outputs), _delays(ctx, table, key, m, per_input)
+        G = ctx.system(control.tf(nums, dens, inputs=inputs, outputs=outputs), key)
+        return G, _delays(ctx, table, key, m, per_input)
 
     num, den, tau = _polynomials(ctx, table, key)
     inputs, outputs = _io_names(ctx, table, key, 1, 1, default_io)
-    return control.tf(num, den, inputs=inputs, outputs=outputs), _delays(ctx, table, key, 1, [tau] if tau else None)
+    G = ctx.system(control.tf(num, den, inputs=inputs, outputs=outputs), key)
+    return G, _delays(ctx, table, key, 1, [tau] if tau else None)
 
 
 def _delays(ctx: Validator, table: dict, key: str, m: int, from_expr) -> tuple | None:
@@ -277,10 +284,14 @@ def _physical(ctx: Validator, doc: dict) -> ActuatorModel:
     except ParameterError as exc:
         raise ctx.fail(f"nonlinear.{exc.name}", exc.reason) from None
     try:
-        return ActuatorModel(**values, nonlinear=nonlinear)
+        model = ActuatorModel(**values, nonlinear=nonlinear)
     except ParameterError as exc:
         section = "specimen" if exc.name in SPECIMEN_KEYS else "actuator"
         raise ctx.fail(f"{section}.{exc.name}", exc.reason) from None
+    with np.errstate(all="ignore"):
+        G = model.transfer_function()
+    ctx.system(G, "actuator")        # eq. (4.6) of these numbers must be computable
+    return model
 
 
 def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:

@@ -44,6 +44,10 @@ def _keyed(v: Validator, doc: dict, table: str, keys: set, value) -> dict:
     return out
 
 
+#: Most members of a parametric set read from a file.
+MAX_SAMPLES = 5000
+
+
 def _constraint(v: Validator):
     def value(k, x, key):
         if k == "stable_controller":
@@ -126,6 +130,9 @@ def read_uncertainty(path, nominal) -> PlantSet:
         r = v.vector(t.get("kp_ratio", [0.83, 1.17]), "uncertainty.kp_ratio")
         if r.size != 2:
             raise v.fail("uncertainty.kp_ratio", "must be [low, high]")
+        if not np.all((r >= 0.01) & (r <= 100)):
+            raise v.fail("uncertainty.kp_ratio", f"must be ratios of the nominal Kp within 0.01 - 100, got "
+                                                 f"{r.tolist()}")
         pts = t.get("points", 5)
         if isinstance(pts, bool) or not isinstance(pts, int):
             raise v.fail("uncertainty.points", "must be an integer")
@@ -133,9 +140,13 @@ def read_uncertainty(path, nominal) -> PlantSet:
         if not isinstance(dp, bool):
             raise v.fail("uncertainty.design_point", "must be true or false")
         try:
-            s = kp_set(nominal, float(r[0]), float(r[1]), pts, design_point=dp)
+            with np.errstate(all="ignore"):
+                s = kp_set(nominal, float(r[0]), float(r[1]), pts, design_point=dp)
         except InputError as exc:
             raise v.fail("uncertainty", str(exc)) from None
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            raise v.fail("uncertainty.kp_ratio", f"gives plants that cannot be computed ({type(exc).__name__})") \
+                from None
         labels, plants, fam, rng = s.labels, s.plants, s.design_family, s.design_range
     elif kind == "plants":
         files = t.get("files")
@@ -167,6 +178,9 @@ def read_uncertainty(path, nominal) -> PlantSet:
             if isinstance(val, bool) or not isinstance(val, int) or val < (1 if key == "samples" else 0):
                 raise v.fail(f"uncertainty.{key}", "must be a non-negative integer" if key == "seed"
                                                    else "must be a positive integer")
+        if n > MAX_SAMPLES:
+            raise v.fail("uncertainty.samples", f"must be at most {MAX_SAMPLES} (every member is checked "
+                                                "against the design: a set is for checking, not sampling)")
         try:
             fac = sample_factors(np.random.default_rng(seed), n, len(params), bound)
             real = realize(f.actuator, params, fac)
@@ -175,7 +189,7 @@ def read_uncertainty(path, nominal) -> PlantSet:
         plants = [real.system(i) for i in range(len(real))]
         labels, fam, rng = tuple(f"sample {i}" for i in range(len(plants))), None, None
     for lab, G in zip(labels, plants):
-        S = control.ss(G)
+        S = control.ss(v.system(G, f"uncertainty (member {lab})"))
         if (S.ninputs, S.noutputs) != (P.ninputs, P.noutputs):
             raise v.fail("uncertainty", f"member {lab} is {S.noutputs}x{S.ninputs}, the plant "
                                         f"{P.noutputs}x{P.ninputs}")

@@ -36,6 +36,7 @@ from ..validation import as_statespace, check_rate
 from .discretize import tustin, zoh
 from .ncf import DEFAULT_GAMMA_FACTOR, NcfResult, four_block, ncf_margin, ncfsyn
 from .precompensator import Precompensator, inverse_precompensator
+from .precompensator import shaping_error as _shaping_error
 from .shapes import butterworth, lowpass2, seed_target
 
 __all__ = ["LoopShapingDesign", "loopshape", "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "REPORT_HZ"]
@@ -341,6 +342,10 @@ def loopshape(G, target=None, *, bandwidth_hz: float | None = None,
         G, input_delay = G.linear_plant(), G.delays      # as given: a TF stays a TF, to the bit
     P = as_statespace(G, "G", square=True)
     m = P.ninputs
+    if isinstance(G, control.StateSpace):
+        # a physical realization (in, psi, spool stroke) spans ten decades: balanced first, and
+        # inverted in state space (the pre-compensator's module docstring)
+        P = G = balance(P)
     fs = check_rate(fs)
     if target is not None and bandwidth_hz is not None:
         raise ParameterError("bandwidth_hz", "give either a target loop or a bandwidth, not both")
@@ -499,11 +504,3 @@ def _evaluate(S: control.StateSpace, x) -> np.ndarray:
     for k, xk in enumerate(x):
         out[k] = S.D if n == 0 else S.C @ np.linalg.solve(xk * np.eye(n) - S.A, S.B) + S.D
     return out
-
-
-def _shaping_error(P: control.StateSpace, pre: Precompensator) -> float:
-    f = np.logspace(-2, math.log10(pre.rolloff_hz * 10), 200)
-    G = frequency_response(P, f).transpose(2, 0, 1)
-    W = frequency_response(pre.W, f).transpose(2, 0, 1)
-    S = frequency_response(pre.shaped, f).transpose(2, 0, 1)
-    return float(np.max(np.abs(G @ W - S)) / np.max(np.abs(S)))

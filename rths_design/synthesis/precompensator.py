@@ -25,6 +25,21 @@ The rational algebra is done with ``s`` scaled by ``w_r`` so that the
 coefficients of products of several 4th-order plant entries stay near unity;
 coefficients below ``1e-12`` of a polynomial's largest are treated as
 rounding and stripped. The realization is minimal to that tolerance.
+
+A multi-channel plant given in state space (a physical or coupled model, eight
+states and ten decades between its pressure and displacement units) is inverted
+in state space instead, where no polynomial of its entries is formed (:func:`_state_space_inverse`,
+the inverse of Silverman's structure algorithm): with relative degrees ``r_i``
+of the outputs and the decoupling matrix ``E`` (rows ``C_i A^(r_i - 1) B``),
+``u = E^-1 (y_F^(r) - C* x + sum a (y_F^(j) - C_i A^j x))`` drives a copy of
+the plant so that its output is ``y_F = Gd R w``; the error terms place the
+copy's tracking error at ``-w_r`` (its modes are uncontrollable from ``w`` and
+removed). Its poles are then the plant's transmission zeros; when one is in
+the right half-plane, ``E`` is singular, or ``G W`` misses ``Gd R`` by more than
+``1e-8`` (relative, :func:`shaping_error`: a small Markov parameter taken for the
+relative degree), the rational path above is taken. A single-channel plant
+always takes the rational path (its one polynomial division is exact), whatever
+form it is given in.
 """
 
 from __future__ import annotations
@@ -37,8 +52,8 @@ import control
 import numpy as np
 
 from ..exceptions import InputError, NumericalError, ParameterError
-from ..lti import balance
-from ..polynomial import strip
+from ..lti import balance, frequency_response
+from ..polynomial import degree, is_zero, strip
 from ..validation import as_statespace
 from ._checks import describe_mode
 
@@ -46,6 +61,10 @@ __all__ = ["Precompensator", "inverse_precompensator", "rolloff"]
 
 _STRIP = 1e-12
 _MAX_CHANNELS = 3
+#: Highest relative degree of a plant the inverse is formed for (an actuator has 3-5).
+_MAX_RELATIVE_DEGREE = 16
+#: The state-space inverse is kept only when ``G W`` meets ``Gd R`` to this (relative).
+_STATE_SPACE_ACCURACY = 1e-8
 
 
 @dataclass(frozen=True)
@@ -213,12 +232,21 @@ def _entries(sys, w0):
         row = []
         for c in range(sys.ninputs):
             if isinstance(sys, control.TransferFunction):
-                num, den = sys.num[r][c], sys.den[r][c]
-            else:
-                sub = control.ss(sys.A, sys.B[:, [c]], sys.C[[r], :], sys.D[[r], [c]])
-                e = control.tf(control.minreal(sub, tol=1e-8, verbose=False) if sub.nstates else sub)
-                num, den = e.num[0][0], e.den[0][0]
-            row.append(_normalize(_scaled(num, w0), _scaled(den, w0)))
+                row.append(_normalize(_scaled(sys.num[r][c], w0), _scaled(sys.den[r][c], w0)))
+                continue
+            # time scaled (s -> w0 x) before the polynomials are formed; the modes an entry
+            # does not see are removed only when that leaves its response (a fit with a pole
+            # five decades above the others loses real modes to minreal's tolerance)
+            sub = control.ss(sys.A / w0, sys.B[:, [c]] / w0, sys.C[[r], :], sys.D[[r], [c]])
+            e = control.tf(sub)
+            if sub.nstates:
+                small = control.tf(control.minreal(sub, tol=1e-8, verbose=False))
+                x = 1j * np.logspace(-3, 2, 60)
+                ref = frequency_response(sub, x.imag / (2 * math.pi))[0, 0]
+                got = np.polyval(small.num[0][0], x) / np.polyval(small.den[0][0], x)
+                if np.max(np.abs(got - ref)) <= 1e-9 * max(np.max(np.abs(ref)), 1e-300):
+                    e = small
+            row.append(_normalize(e.num[0][0], e.den[0][0]))
         out.append(row)
     return out
 
@@ -270,11 +298,33 @@ def inverse_precompensator(G, Gd, rolloff_hz: float, *, extra_order: int = 0) ->
         raise ParameterError("rolloff_hz", f"must be a positive number of Hz, got {rolloff_hz!r}")
     if not (isinstance(extra_order, int) and 0 <= extra_order <= 8):
         raise ParameterError("extra_order", f"must be an integer 0-8, got {extra_order!r}")
+    rel = _plant_relative_degree(G, P)
+    if rel > _MAX_RELATIVE_DEGREE:
+        raise InputError(f"the plant has relative degree {rel}: the inverse pre-compensator needs as many "
+                         f"roll-off poles and supports at most {_MAX_RELATIVE_DEGREE}")
     poles = P.poles()
     if poles.size and np.max(poles.real) >= 0:
         bad = poles[np.argmax(poles.real)]
         raise InputError(f"the plant has a pole at {describe_mode(bad)}: the inverse "
                          "pre-compensator would cancel it (stabilize the actuator first)")
+    if isinstance(G, control.StateSpace) and m > 1:
+        pre = _state_space_inverse(P, T, float(rolloff_hz), extra_order)
+        if pre is not None:
+            err = shaping_error(P, pre)
+            if err <= _STATE_SPACE_ACCURACY:
+                return pre
+            try:                                      # the more accurate of the two
+                other = _rational_inverse(G, Gd, P, T, float(rolloff_hz), extra_order)
+            except (InputError, NumericalError):
+                return pre
+            return other if shaping_error(P, other) < err else pre
+    return _rational_inverse(G, Gd, P, T, float(rolloff_hz), extra_order)
+
+
+def _rational_inverse(G, Gd, P: control.StateSpace, T: control.StateSpace, rolloff_hz: float,
+                      extra_order: int) -> Precompensator:
+    """The rational path of the module docstring (polynomial entries, exact division)."""
+    m = P.ninputs
     w0 = 2 * math.pi * float(rolloff_hz)
     Ge = _entries(G if isinstance(G, control.TransferFunction) else P, w0)
     Gde = _entries(Gd if isinstance(Gd, control.TransferFunction) else T, w0)
@@ -312,6 +362,15 @@ def inverse_precompensator(G, Gd, rolloff_hz: float, *, extra_order: int = 0) ->
                           reflected_zeros=tuple(reflected))
 
 
+def shaping_error(P: control.StateSpace, pre: Precompensator) -> float:
+    """Largest ``|G W - Gd R|`` over ``0.01 Hz - 10 rolloff_hz``, relative to ``max |Gd R|``."""
+    f = np.logspace(-2, math.log10(pre.rolloff_hz * 10), 200)
+    G = frequency_response(P, f).transpose(2, 0, 1)
+    W = frequency_response(pre.W, f).transpose(2, 0, 1)
+    S = frequency_response(pre.shaped, f).transpose(2, 0, 1)
+    return float(np.max(np.abs(G @ W - S)) / np.max(np.abs(S)))
+
+
 def _prod_sum(row, col) -> np.ndarray:
     """Polynomial dot product ``sum_k row[k] col[k]``."""
     total = np.zeros(1)
@@ -342,3 +401,88 @@ def _refuse_axis_zeros(z, w0, mimo: bool = False) -> None:
         kind = "transmission zero" if mimo else "zero"
         raise InputError(f"the plant has a {kind} on the imaginary axis at {describe_mode(bad)}: "
                          "no stable inverse pre-compensator exists")
+
+
+def _state_space_inverse(P: control.StateSpace, T: control.StateSpace, rolloff_hz: float,
+                         extra_order: int) -> Precompensator | None:
+    """``W = G^-1 Gd R`` realized in state space (module docstring), or None when the
+    structure does not allow it (a singular decoupling matrix, right half-plane transmission
+    zeros): the caller then takes the rational path."""
+    m = P.ninputs
+    w0 = 2 * math.pi * rolloff_hz
+    P = balance(control.ss(P.A / w0, P.B / w0, P.C, P.D))       # time scaled by w0: s -> s / w0
+    A, B, C, D = P.A, P.B, P.C, P.D
+    n = A.shape[0]
+    scale = max(1.0, float(np.linalg.norm(A, 2)))
+    r, E, Cstar = np.zeros(m, dtype=int), np.zeros((m, m)), np.zeros((m, n))
+    for i in range(m):
+        if np.linalg.norm(D[i]) > 1e-12 * max(1.0, np.linalg.norm(D)):
+            r[i], E[i], Cstar[i] = 0, D[i], C[i]
+            continue
+        row = C[i]
+        for j in range(1, n + 1):
+            e = row @ B
+            if np.linalg.norm(e) > 1e-10 * np.linalg.norm(C[i]) * np.linalg.norm(B) * scale ** (j - 1):
+                r[i], E[i], Cstar[i] = j, e, row @ A
+                break
+            row = row @ A
+        else:
+            return None
+    if np.linalg.cond(E) > 1e10:
+        return None
+    Tm = balance(control.ss(T.A / w0, T.B / w0, T.C, T.D))
+    rel_T = min(_relative_degree(Tm, i) for i in range(m))
+    k = max(0, int(r.max()) - rel_T) + extra_order
+    R = control.ss(rolloff(1.0 / (2 * math.pi), k))                # R at w0 = 1 in scaled time
+    F = control.ss(control.series(control.append(*([R] * m)) if m > 1 else R, Tm))
+    AF, BF, CF, DF = F.A, F.B, F.C, F.D
+    nF = AF.shape[0]
+    MF, Mx, N = np.zeros((m, nF)), np.zeros((m, n)), np.zeros((m, m))
+    for i in range(m):
+        ri = int(r[i])
+        coef = [math.comb(ri, j) for j in range(ri)]              # (s + 1)^r_i, scaled time
+        cf, cx = CF[i].copy(), C[i].copy()
+        for j in range(ri):
+            MF[i] += coef[j] * cf
+            Mx[i] -= coef[j] * cx
+            if j == ri - 1:
+                N[i] = cf @ BF
+            cf, cx = cf @ AF, cx @ A
+        MF[i] += cf
+        Mx[i] -= Cstar[i] if ri else C[i]
+        if ri == 0:
+            N[i] = DF[i]
+    Ei = np.linalg.inv(E)
+    AW = np.block([[AF, np.zeros((nF, n))], [B @ Ei @ MF, A + B @ Ei @ Mx]])
+    BW = np.vstack([BF, B @ Ei @ N])
+    W = control.ss(AW, BW, np.hstack([Ei @ MF, Ei @ Mx]), Ei @ N)
+    W = control.minreal(W, tol=1e-9, verbose=False) if W.nstates else W
+    wp = W.poles()
+    if wp.size and np.max(wp.real) >= -1e-9:
+        return None
+    W = balance(control.ss(w0 * W.A, w0 * W.B, W.C, W.D))
+    Rk = control.ss(rolloff(rolloff_hz, k))
+    shaped = control.ss(control.series(control.append(*([Rk] * m)) if m > 1 else Rk, T))
+    return Precompensator(W=W, shaped=shaped, rolloff_hz=rolloff_hz, rolloff_order=k, reflected_zeros=())
+
+
+def _plant_relative_degree(G, P: control.StateSpace) -> int:
+    """The largest relative degree of the plant's outputs (from the polynomials of a transfer
+    function: exact; from the Markov parameters of a state space)."""
+    if isinstance(G, control.TransferFunction):
+        rels = [min((degree(G.den[r][c]) - degree(G.num[r][c]) for c in range(G.ninputs)
+                     if not is_zero(G.num[r][c])), default=0) for r in range(G.noutputs)]
+        return max(rels)
+    return max(_relative_degree(P, i) for i in range(P.noutputs))
+
+
+def _relative_degree(S: control.StateSpace, i: int) -> int:
+    """Relative degree of output ``i`` of ``S`` (the smallest over its inputs)."""
+    if np.linalg.norm(S.D[i]) > 0:
+        return 0
+    row = S.C[i]
+    for j in range(1, S.nstates + 1):
+        if np.linalg.norm(row @ S.B) > 1e-12 * max(1.0, np.linalg.norm(S.C[i]) * np.linalg.norm(S.B)):
+            return j
+        row = row @ S.A
+    return S.nstates

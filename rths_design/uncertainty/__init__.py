@@ -27,6 +27,7 @@ relative_deviation                |G_i / G - 1| of a set over frequency
 Plant sets (``rths_design.uncertainty.plant_set``; the file reader is in ``rths_design.io``)
 --------------------------------------------------------------------------------------------
 PlantSet, kp_set                  the members a robust design must hold up on; the Kp family
+perturbation_set                  gain and pole/zero frequencies moved: the default design's check
 """
 
 from .cover import CoveringWeight, cover, relative_deviation
@@ -43,10 +44,10 @@ from .parametric import (
                          scale_interval,
                          step_responses,
 )
-from .plant_set import PlantSet, kp_set
+from .plant_set import PlantSet, kp_set, perturbation_set
 from .weights import makeweight, multiplicative_bounds, random_realizations
 
 __all__ = ["realize", "Realizations", "performance_degradation_curve", "PdcResult", "peaks_and_stability",
            "step_responses", "sample_factors", "scale_interval", "PARAMETER_NAMES", "DEFAULT_FLOOR",
            "default_grid", "makeweight", "multiplicative_bounds", "random_realizations", "cover",
-           "CoveringWeight", "relative_deviation", "PlantSet", "kp_set"]
+           "CoveringWeight", "relative_deviation", "PlantSet", "kp_set", "perturbation_set"]

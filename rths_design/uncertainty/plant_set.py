@@ -14,6 +14,9 @@ Three kinds of set (interfaces.md section 7a):
 - ``parametric``: Monte Carlo realizations of a physical model (Table 4.1
   parameters scaled uniformly within ``bound``, seeded; seed Sec. 4.2).
 
+:func:`perturbation_set` is the set a default design is checked on when none is given: any
+plant with its gain and its pole and zero frequencies moved (seeded draws and the corners).
+
 The file also holds the required limits (``[requirements]``: ``nominal``,
 ``set``, ``delay``) and the constraints (``[constraints]``) of the design.
 """
@@ -21,13 +24,17 @@ The file also holds the required limits (``[requirements]``: ``nominal``,
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import product
 
+import control
 import numpy as np
 
-from ..exceptions import ParameterError
+from ..exceptions import InputError, ParameterError
+from ..lti import balance
 from ..plants.families import KpFamily
+from ..validation import as_statespace
 
-__all__ = ["PlantSet", "kp_set"]
+__all__ = ["PlantSet", "kp_set", "perturbation_set"]
 
 
 @dataclass(frozen=True)
@@ -115,3 +122,145 @@ def kp_set(plant, low: float = 0.83, high: float = 1.17, points: int = 5, *,
     return PlantSet(labels=tuple(f"Kp x {r:.3f}" for r in ratios), plants=tuple(fam(r) for r in ratios),
                     design_family=fam if design_point else None,
                     design_range=(float(low), float(high)) if design_point else None)
+
+
+def perturbation_set(plant, gain: float = 0.15, frequency: float = 0.05, draws: int = 56,
+                     seed: int = 0) -> PlantSet:
+    """``plant`` with its gain and its pole and zero frequencies moved: the corners and seeded draws.
+
+    **Decision** (what "+/-15% gain, +/-5% on pole and zero frequencies" means for any plant):
+
+    - SISO: in zero-pole-gain form, every pole and every zero is scaled by its own
+      ``1 + d``, ``d`` uniform in ``[-frequency, frequency]`` (one ``d`` for a complex pair, so
+      its damping ratio stays), and the gain is set so that the DC gain is the nominal's times
+      ``g``, uniform in ``[1 - gain, 1 + gain]``.
+    - MIMO: in modal form ``G(s) = D + sum R_i / (s - p_i)``, every pole is scaled by its
+      ``1 + d_i`` and its residue with it (each mode's DC contribution stays), and column ``j``
+      (input ``j``) is scaled by its own ``g_j``; the transmission zeros move with them.
+    - The corners come first: ``g`` at both ends with all poles (and, SISO, all zeros) at
+      either end, 4 or 8 members; then ``draws`` seeded members. The nominal is not a member.
+
+    Parameters
+    ----------
+    plant : LTI
+        Continuous, stable, square plant with a finite non-zero DC gain (SISO) or a
+        diagonalizable ``A`` (MIMO).
+    gain : float
+        Relative gain range, in ``[0, 0.9]``.
+    frequency : float
+        Relative range of the pole and zero frequencies, in ``[0, 0.5]``.
+    draws : int
+        Seeded members after the corners (0-10000).
+    seed : int
+        Seed of the draws.
+
+    Returns
+    -------
+    PlantSet
+        Members labelled by their corner or draw; no requirements or constraints.
+
+    Raises
+    ------
+    ParameterError
+        A range or count out of bounds.
+    InputError
+        A plant that is unstable, has no finite non-zero DC gain (SISO) or a defective ``A``.
+
+    Examples
+    --------
+    >>> import control
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> s = perturbation_set(G, draws=2)
+    >>> s.labels[0], len(s.plants)
+    ('gain x 0.850, poles -5%', 6)
+    >>> round(float(s.plants[0].dcgain() / G.dcgain()), 6)
+    0.85
+    >>> [round(float(abs(p)) / (2 * 3.141592653589793), 2) for p in sorted(s.plants[0].poles(), key=abs)][::2]
+    [25.68, 60.06]
+    """
+    for name, v, hi in (("gain", gain, 0.9), ("frequency", frequency, 0.5)):
+        if not (isinstance(v, (int, float)) and np.isfinite(v) and 0 <= v <= hi):
+            raise ParameterError(name, f"must be a number in [0, {hi}], got {v!r}")
+    if not (isinstance(draws, int) and 0 <= draws <= 10000):
+        raise ParameterError("draws", f"must be an integer 0-10000, got {draws!r}")
+    P = balance(as_statespace(plant, "plant", square=True))
+    if P.nstates and np.max(P.poles().real) >= 0:
+        raise InputError("the plant is not stable: no perturbation set around it")
+    rng = np.random.default_rng(seed)
+    make = _siso_member(plant, P) if P.ninputs == 1 else _mimo_member(P)
+    npole, nzero = make.counts
+    labels, plants = [], []
+    zsigns = (-1, 1) if nzero else (0,)
+    for g, sp, sz in product((1 - gain, 1 + gain), (-1, 1), zsigns):
+        labels.append(f"gain x {g:.3f}, poles {sp * 100 * frequency:+.0f}%"
+                      + (f", zeros {sz * 100 * frequency:+.0f}%" if nzero else ""))
+        plants.append(make(np.full(P.ninputs, g), np.full(npole, sp * frequency), np.full(nzero, sz * frequency)))
+    for k in range(draws):
+        g = rng.uniform(1 - gain, 1 + gain, P.ninputs)
+        plants.append(make(g, rng.uniform(-frequency, frequency, npole), rng.uniform(-frequency, frequency, nzero)))
+        labels.append(f"draw {k + 1}")
+    return PlantSet(labels=tuple(labels), plants=tuple(plants))
+
+
+def _groups(roots: np.ndarray) -> list:
+    """Indices of ``roots`` grouped as they move together: a complex pair, or one real root."""
+    left, out = list(range(roots.size)), []
+    while left:
+        i = left.pop(0)
+        if abs(roots[i].imag) > 1e-9 * max(1.0, abs(roots[i])):
+            j = min(left, key=lambda k: abs(roots[k] - np.conj(roots[i])))
+            left.remove(j)
+            out.append((i, j))
+        else:
+            out.append((i,))
+    return out
+
+
+class _siso_member:
+    """Members of a SISO set from the zero-pole form of the plant: a transfer function's own
+    roots, or a state space's eigenvalues and transmission zeros (no polynomial conversion)."""
+
+    def __init__(self, plant, P):
+        if isinstance(plant, control.TransferFunction):
+            num, den = np.trim_zeros(plant.num[0][0], "f"), plant.den[0][0]
+            self.z, self.p = np.roots(num), np.roots(den)
+        else:
+            self.p = np.linalg.eigvals(P.A)
+            self.z = P.zeros()
+            self.z = self.z[np.isfinite(self.z)]
+        dc = complex(np.asarray(control.ss(P).dcgain()).ravel()[0])
+        if not np.isfinite(dc) or dc == 0 or np.any(np.abs(self.z) < 1e-12):
+            raise InputError("the plant has no finite non-zero DC gain: no perturbation set around it")
+        self.dc = dc.real
+        self.gz, self.gp = _groups(self.z), _groups(self.p)
+        self.counts = (len(self.gp), len(self.gz))
+
+    def __call__(self, g, dp, dz):
+        p, z = self.p.copy(), self.z.copy()
+        for d, grp in zip(dp, self.gp):
+            p[list(grp)] *= 1 + d
+        for d, grp in zip(dz, self.gz):
+            z[list(grp)] *= 1 + d
+        num, den = np.atleast_1d(np.real(np.poly(z))), np.atleast_1d(np.real(np.poly(p)))
+        k = g[0] * self.dc * den[-1] / num[-1]
+        return control.tf(k * num, den)
+
+
+class _mimo_member:
+    """Members of a MIMO set from the modal form of the balanced plant."""
+
+    def __init__(self, P):
+        lam, V = np.linalg.eig(P.A)
+        if np.linalg.cond(V) > 1e10:
+            raise InputError("the plant's A is (nearly) defective: no modal perturbation set around it")
+        self.P, self.lam, self.V, self.Vi = P, lam, V, np.linalg.inv(V)
+        self.gp = _groups(lam)
+        self.counts = (len(self.gp), 0)
+
+    def __call__(self, g, dp, dz):
+        scale = np.ones(self.lam.size)
+        for d, grp in zip(dp, self.gp):
+            scale[list(grp)] = 1 + d
+        A = np.real(self.V @ np.diag(self.lam * scale) @ self.Vi)
+        B = np.real(self.V @ np.diag(scale) @ self.Vi) @ self.P.B * g[None, :]
+        return control.ss(A, B, self.P.C, self.P.D * g[None, :])

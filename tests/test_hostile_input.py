@@ -1,0 +1,259 @@
+"""Issue 21's list of hostile inputs, one regression test each: every one ends in a correct load
+or a one-line error (exit 2: the input's fault; exit 1 "numerical failure": ours), never an
+internal error, a traceback, a printed warning, a hang or an unsafe output file.
+
+The cases are the ones the issue reports (generated malformed files, records, controllers and
+output paths); the fuzz campaign of ``tests/test_fuzz.py`` covers the space around them.
+"""
+
+import json
+import os
+import signal
+import stat
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from rths_design.cli import main
+from rths_design.exceptions import InputError
+from rths_design.io import read_system_file
+from rths_design.io._files import TEMP_PATTERN, atomic_write
+
+ACTUATOR = """
+[actuator]
+Kp = 3.0
+tau_v = 4.52e-3
+Kq = 38.97
+Kc = 2.53e-6
+A = 0.86
+Cl = 1e-6
+Vt = 32.33
+beta_e = {beta}
+
+[specimen]
+m = 0.06
+c = 17.45
+k = 200.32
+"""
+
+
+def _one_error_line(capsys, code_expected, argv) -> str:
+    code = main(argv)
+    cap = capsys.readouterr()
+    assert code == code_expected, cap.err
+    # as a terminal shows it: a progress bar rewrites its line with "\r" and clears it at the end
+    lines = [seg for ln in cap.err.split("\n") if (seg := ln.split("\r")[-1].strip())]
+    assert len(lines) == 1, cap.err
+    assert "internal error" not in cap.err and "Traceback" not in cap.err and "Warning" not in cap.err
+    return lines[0]
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+# --- bullet 1: the validation layer -------------------------------------------------------
+
+@pytest.mark.parametrize("text, reason", [
+    ("[plant]\nnum = [" + "9" * 4301 + "]\nden = [1, 2]\n", "4301 digits"),        # int limit
+    ("[plant]\n[plant.G" + "9" * 4301 + "_1]\nnum = [1]\nden = [1, 1]\n", "4301 digits"),
+    ("[plant]\n[plant.G999_1]\nnum = [1]\nden = [1, 1]\n", "at most 64"),
+    ("[plant]\nnum = [1]\nden = [" + ", ".join(["1"] * 10001) + "]\n", "degree 10000"),
+    ("[plant]\nnum = [1]\nden = [1e-308, 1e308]\n", "smallest normal"),
+    ("[plant]\nnum = [1]\nden = [1e-300, 1e300]\n", "span 600 decades"),
+    ("[plant]\nnum = [1e200]\nden = [1e-150, 1]\n", "overflow"),
+    (ACTUATOR.format(beta="1e308"), "overflow"),
+    (ACTUATOR.format(beta="1e-320"), "smallest normal"),
+    ('[plant]\nexpr = "\u0663/(s+1)"\n', "unexpected character"),           # Arabic-Indic three
+    ('[plant]\nexpr = "\uff11/(s+1)"\n', "unexpected character"),           # full-width one
+    ('[plant]\nexpr = "' + "9" * 150 + '/(s+1)"\n', "digits"),
+])
+def test_malformed_system_files_get_one_line(tmp_path, capsys, text, reason):
+    path = _write(tmp_path, "p.toml", text)
+    t0 = time.perf_counter()
+    line = _one_error_line(capsys, 2, ["info", path])
+    assert time.perf_counter() - t0 < 10
+    assert reason in line and "p.toml" in line
+
+
+def test_json_big_integer_is_refused(tmp_path):
+    path = _write(tmp_path, "p.json", '{"plant": {"num": [' + "1" * 5000 + '], "den": [1, 1]}}')
+    with pytest.raises(InputError, match="5000 digits"):
+        read_system_file(path)
+
+
+def test_a_legal_hard_plant_is_realized_or_refused_with_its_reason(tmp_path, capsys):
+    """1/(s+1)^64 is proper and stable: info describes it; design refuses it by its relative
+    degree (the inverse pre-compensator's stated limit), never an internal error."""
+    path = _write(tmp_path, "p64.toml", '[plant]\nexpr = "1/(s+1)^64"\n')
+    assert main(["info", path]) == 0
+    assert "order 64, stable" in capsys.readouterr().out
+    line = _one_error_line(capsys, 2, ["design", path, "--out", str(tmp_path / "k.json")])
+    assert "relative degree 64" in line
+    assert not (tmp_path / "k.json").exists()
+
+
+def test_info_json_with_an_undefined_delay(tmp_path, capsys):
+    """An integrator has no equivalent delay: JSON null, and the summary says why."""
+    path = _write(tmp_path, "i.toml", "[plant]\nnum = [1]\nden = [1, 0]\n")
+    out = tmp_path / "i.json"
+    assert main(["info", path, "--json", str(out)]) == 0
+    cap = capsys.readouterr()
+    assert "undefined" in cap.out and cap.err == ""
+    rec = json.loads(out.read_text())
+    assert rec["equivalent_delay_s"] is None and rec["dc_gain"] == [[None]]
+
+
+# --- bullet 2: records, diagnose, controllers ----------------------------------------------
+
+def _record(tmp_path, name, t, x_c, x_m, sep=","):
+    rows = [sep.join(("t", "x_c", "x_m"))] + [sep.join(f"{v:.9g}" for v in r) for r in zip(t, x_c, x_m)]
+    return _write(tmp_path, name, "\n".join(rows) + "\n")
+
+
+@pytest.fixture
+def noise():
+    t = np.arange(4096) / 1024.0
+    return t, 0.02 * np.random.default_rng(0).standard_normal(t.size)
+
+
+@pytest.mark.parametrize("case, reason", [
+    ("zero", "zero throughout"),
+    ("huge", "at most 1e+100"),
+    ("slow", "outside 1 Hz"),
+])
+def test_diagnose_refuses_broken_records(examples, tmp_path, capsys, noise, case, reason):
+    t, x_c = noise
+    x_m = {"zero": 0 * t, "huge": 1e308 + 0 * t, "slow": x_c}[case]
+    tt = t * 1e6 * 1024 if case == "slow" else t                   # a 1e6 s time step
+    path = _record(tmp_path, f"{case}.csv", tt, x_c, x_m)
+    line = _one_error_line(capsys, 2, ["diagnose", "--model", str(examples / "spring_eq6_14.toml"),
+                                       "--data", path])
+    assert reason in line
+
+
+@pytest.mark.parametrize("sep", [";", "\t"])
+def test_semicolon_and_tab_records_are_read(examples, tmp_path, capsys, noise, sep):
+    t, x_c = noise
+    path = _record(tmp_path, "r.csv", t, x_c, 0.9 * x_c, sep=sep)
+    assert main(["identify", path, "--poles", "1", "--zeros", "0"]) == 0, capsys.readouterr().err
+
+
+def test_ambiguous_and_short_records(examples, tmp_path, capsys, noise):
+    """Both x_c and x_c1: refused, not silently one of them. Too short for the command that
+    reads it: the reader says how many rows that command needs."""
+    t, x_c = noise
+    both = _write(tmp_path, "both.csv", "t,x_c,x_c1,x_m\n" + "\n".join(
+        f"{a:.9g},{b:.9g},{b:.9g},{b:.9g}" for a, b in zip(t, x_c)) + "\n")
+    assert "not both" in _one_error_line(capsys, 2, ["identify", both, "--poles", "2"])
+    short = _record(tmp_path, "short.csv", t[:16], x_c[:16], x_c[:16])
+    assert "at least" in _one_error_line(capsys, 2, ["identify", short, "--poles", "2"])
+    line = _one_error_line(capsys, 2, ["diagnose", "--model", str(examples / "spring_eq6_14.toml"), "--data", short])
+    assert "16 data rows (at least" in line
+
+
+def test_controller_with_an_absurd_rate(examples, tmp_path, capsys):
+    k = tmp_path / "k.json"
+    assert main(["design", str(examples / "spring_eq6_14.toml"), "--seed-settings", "--out", str(k)]) == 0
+    capsys.readouterr()
+    doc = json.loads(k.read_text())
+    doc["fs"] = 1e-300
+    bad = tmp_path / "k300.json"
+    bad.write_text(json.dumps(doc))
+    line = _one_error_line(capsys, 2, ["analyze", str(examples / "spring_eq6_14.toml"), "--controller", str(bad),
+                                       "--partition", str(examples / "partition_table7_1.toml")])
+    assert "[fs]" in line
+
+
+# --- bullet 2: interrupts and pipes (real processes) ---------------------------------------
+
+def test_ctrl_c_exits_130_with_one_line(examples, tmp_path):
+    """A search of 10^5 candidates (minutes) is interrupted once its progress bar shows."""
+    p = subprocess.Popen([sys.executable, "-m", "rths_design", "design", str(examples / "spring_eq6_14.toml"),
+                          "--optimize", "--partition", str(examples / "partition_table7_1.toml"), "--budget",
+                          "100000", "--out", str(tmp_path / "k.json")],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    first = p.stderr.read(1)                   # blocks until the command has started its work
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    out, rest = p.communicate(timeout=120)
+    err = (first + rest).decode()
+    assert p.returncode == 130, err
+    lines = [ln for ln in err.replace("\r", "\n").splitlines() if ln.strip()]
+    assert lines[-1].endswith("interrupted") and "Traceback" not in err
+    assert not (tmp_path / "k.json").exists()
+    assert not [f for f in os.listdir(tmp_path) if TEMP_PATTERN.match(f)]
+
+
+def test_closed_pipe_exits_quietly(examples):
+    p = subprocess.Popen([sys.executable, "-m", "rths_design", "info", str(examples / "two_floor_eq8_4.toml")],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    err = p.stderr.read()
+    assert p.wait(timeout=60) == 141 and err == b""
+
+
+# --- bullet 3: output files ----------------------------------------------------------------
+
+def test_output_honours_the_umask(tmp_path):
+    old = os.umask(0o027)
+    try:
+        atomic_write(tmp_path / "a.json", "{}")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(os.stat(tmp_path / "a.json").st_mode) == 0o640
+
+
+def test_existing_file_keeps_its_mode_and_a_symlink_is_written_through(tmp_path):
+    real = tmp_path / "real.json"
+    real.write_text("old")
+    os.chmod(real, 0o600)
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    atomic_write(link, "new")
+    assert link.is_symlink() and real.read_text() == "new"
+    assert stat.S_IMODE(os.stat(real).st_mode) == 0o600
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs on this platform")
+def test_special_files_are_refused_and_dash_is_stdout(tmp_path, capsys, examples):
+    fifo = tmp_path / "f.json"
+    os.mkfifo(fifo)
+    line = _one_error_line(capsys, 2, ["info", str(examples / "frame_eq6_17.toml"), "--json", str(fifo)])
+    assert "FIFO" in line
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert "device" in _one_error_line(capsys, 2, ["info", str(examples / "frame_eq6_17.toml"), "--json",
+                                                   os.devnull])
+    assert main(["info", str(examples / "frame_eq6_17.toml"), "--json", "-"]) == 0
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["order"] == 4 and "stable" in cap.err     # the summary moved to stderr
+
+
+def test_a_killed_write_is_cleaned_up_by_the_next(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f".out.json.rths-{dead.pid}-abc123.tmp"
+    stale.write_text("half")
+    other = tmp_path / f".other.json.rths-{dead.pid}-abc123.tmp"
+    other.write_text("half")
+    atomic_write(tmp_path / "out.json", "{}")
+    assert not stale.exists() and other.exists()          # only the target's own leftovers
+    assert (tmp_path / "out.json").read_text() == "{}"
+
+
+def test_a_failed_write_leaves_nothing(tmp_path, monkeypatch):
+    target = tmp_path / "k.json"
+    target.write_text("earlier")
+
+    def boom(fd):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(os, "fsync", boom)
+    with pytest.raises(InputError, match="No space left"):
+        atomic_write(target, "new")
+    assert target.read_text() == "earlier"
+    assert sorted(os.listdir(tmp_path)) == ["k.json"]
