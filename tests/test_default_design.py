@@ -152,6 +152,20 @@ def test_default_prints_and_records_its_robustness(tmp_path, capsys):
     assert read_controller(out).design["robustness"]["loop_margins"][0]["gain_margin_db"] > 0
 
 
+def test_a_safe_loop_that_hardly_tracks_says_so(tmp_path, capsys):
+    """16 ms of pure delay on eq. (6.17): the default keeps its margin, and the output warns
+    that its chirp E_T (above POOR_TRACKING_PCT) is poor; without the delay, no warning."""
+    from rths_design.design.defaults import POOR_TRACKING_PCT
+    p = tmp_path / "d16.toml"
+    p.write_text("[plant]\nnum = [4.52e9]\nden = [1, 577, 2.68e5, 6.28e7, 4.93e9]\ninput_delay = 0.016\n")
+    assert main(["design", str(p), "--out", str(tmp_path / "k.json")]) == 0
+    text = capsys.readouterr().out
+    e_t = float(text.split("chirp E_T ")[1].split("%")[0])
+    assert e_t >= POOR_TRACKING_PCT and "warning: chirp E_T" in text
+    assert main(["design", "examples/frame_eq6_17.toml", "--out", str(tmp_path / "k0.json")]) == 0
+    assert "warning" not in capsys.readouterr().out
+
+
 def test_no_setting_reaching_the_floor_exits_1_and_writes_nothing(tmp_path, capsys):
     """A floor no setting reaches: exit 1, 'numerical failure: margin ... below 0.9', the best
     setting named, no controller file."""

@@ -127,6 +127,10 @@ class PlantFeatures:
                 f"loop rate {self.fs:g} Hz"]
 
 
+#: A chirp tracking error (percent) from which the design's lines warn that the loop hardly tracks.
+POOR_TRACKING_PCT = 50.0
+
+
 def plant_features(plant, fs: float = 1024.0) -> PlantFeatures:
     """Bandwidth, resonance, delays of a plant at a loop rate (module docstring, step 1).
 
@@ -302,6 +306,10 @@ class DefaultDesign:
             out.append(f"  chosen: {target}, filter {'none' if fc is None else f'{fc:.3g} Hz'}, "
                        f"chirp E_T {self.e_t:.2f}% ({len(self.tried)} candidates designed)")
         out += self.robustness.lines()
+        if self.e_t >= POOR_TRACKING_PCT:
+            out.append(f"  warning: chirp E_T {self.e_t:.3g}% (at least {POOR_TRACKING_PCT:g}%): the loop is safe but "
+                       "hardly tracks; the plant's delay or resonance bounds its bandwidth (a delay compensator, "
+                       "a faster loop rate or a stiffer inner loop would help)")
         if self.robustness.margin < self.floor:
             out.append(f"  NCF margin {self.robustness.margin:.4f} below the floor {self.floor:g}: exported "
                        "because the seed's settings were asked for")
