@@ -11,7 +11,13 @@ from __future__ import annotations
 import numpy as np
 import scipy.signal
 
+from .exceptions import ParameterError
+
 __all__ = ["chirp", "tracking_error", "controller_signal_names"]
+
+
+#: Most samples of the chirp (20 s at 1 MHz).
+MAX_CHIRP_SAMPLES = 2e7
 
 
 def chirp(amplitude: float = 0.3, f0: float = 0.0, f1: float = 10.0, duration: float = 20.0,
@@ -42,6 +48,9 @@ def chirp(amplitude: float = 0.3, f0: float = 0.0, f1: float = 10.0, duration: f
     >>> t.size, round(float(x_d[0]), 12), round(float(abs(x_d).max()), 3)
     (20480, 0.0, 0.3)
     """
+    if not duration * fs <= MAX_CHIRP_SAMPLES:
+        raise ParameterError("fs", f"the chirp of {duration:g} s at {fs:g} Hz has {duration * fs:.3g} samples "
+                                   f"(at most {MAX_CHIRP_SAMPLES:.0e}: a loop rate above 1 MHz?)")
     t = np.arange(int(round(duration * fs))) / fs
     return t, amplitude * scipy.signal.chirp(t, f0, duration, f1, method="linear", phi=-90)
 

@@ -7,6 +7,7 @@ output paths); the fuzz campaign of ``tests/test_fuzz.py`` covers the space arou
 """
 
 import json
+import math
 import os
 import signal
 import stat
@@ -257,3 +258,76 @@ def test_a_failed_write_leaves_nothing(tmp_path, monkeypatch):
         atomic_write(target, "new")
     assert target.read_text() == "earlier"
     assert sorted(os.listdir(tmp_path)) == ["k.json"]
+
+
+# --- what the fuzz campaign found (tests/test_fuzz.py), one regression each ----------------
+
+@pytest.mark.parametrize("argv, reason", [
+    (["identify", "{rec}", "--poles", "\u0663"], "ASCII"),                     # an Arabic-Indic three
+    (["excite", "{spring}", "--out", "{tmp}/r.csv", "--fs", "\u0661\u0660\u0662\u0664"], "ASCII"),
+    (["excite", "{spring}", "--out", "{tmp}/r.csv", "--duration", "1e308"], "at most 5e+07"),
+    (["excite", "{spring}", "--out", "{tmp}/r.csv", "--duration", "1e6", "--fs", "1e6"], "at most 5e+07"),
+    (["convert", "{target}", "{tmp}/" + "x" * 300 + ".json"], "cannot be written"),
+    (["simulate", "{spring}", "--controller", "{ctrl}", "--partition", "{part}", "--member", "5e-324"],
+     "smallest normal"),
+    (["simulate", "{spring}", "--controller", "{ctrl}", "--partition", "{part}", "--member", "1e-300"],
+     "1e-06 - 1e+06 Hz"),
+    (["simulate", "{spring}", "--controller", "{ctrl}", "--partition", "{part}", "--scale", "1e308"], "at most 1e6"),
+    (["design", "{spring}", "--fs", "1e9", "--out", "{tmp}/k.json"], "at most 2e+07"),
+    (["design", "{spring}", "--gamma", "1e308", "--out", "{tmp}/k.json"], "at most 1e6 gamma_min"),
+])
+def test_cli_values_found_by_the_fuzz_campaign(examples, tmp_path, capsys, noise, argv, reason):
+    t, x_c = noise
+    ctrl = tmp_path / "k0.json"
+    assert main(["design", str(examples / "spring_eq6_14.toml"), "--seed-settings", "--out", str(ctrl)]) == 0
+    capsys.readouterr()
+    fill = {"rec": _record(tmp_path, "r0.csv", t, x_c, 0.9 * x_c), "spring": str(examples / "spring_eq6_14.toml"),
+            "target": str(examples / "target_eq6_16.toml"), "part": str(examples / "partition_table7_1.toml"),
+            "ctrl": str(ctrl), "tmp": str(tmp_path)}
+    line = _one_error_line(capsys, 2, [a.format(**fill) for a in argv])
+    assert reason in line
+
+
+@pytest.mark.parametrize("name, text, reason", [
+    ("p.toml", '[plant]\nexpr = "1e+308/0.5"\n', "overflow"),
+    ("p.toml", '[plant]\nexpr = "1e-300^-3"\n', "overflow"),
+    ("part.toml", "[partition]\nfamily = \"table_7_1\"\nsweep = {start = -1e308, stop = 1e308, step = 1e-300}\n",
+     "more than 2000 points"),
+    ("part.toml", '[partition]\nfamily = "table_7_1"\nsweep = [5e-324]\n', "smallest normal"),
+    ("part.toml", '[partition]\nfamily = "two_floor"\nstiffness_ratio = 1e308\n', "cannot be computed"),
+    ("part.toml", '[partition]\nfamily = "explicit"\nnumerical = {M = 1e308, C = 1e308, K = 1e308}\n'
+                  'experimental = {M = 1e308, C = 1e308, K = 1e308}\n', "cannot be computed"),
+])
+def test_files_found_by_the_fuzz_campaign(tmp_path, name, text, reason):
+    from rths_design.io import read_partition
+    path = _write(tmp_path, name, text)
+    with pytest.raises(InputError, match=reason):
+        read_partition(path) if name.startswith("part") else read_system_file(path)
+
+
+def test_uncertainty_files_found_by_the_fuzz_campaign(examples, tmp_path):
+    from rths_design.io import load_system, read_uncertainty
+    G = load_system(examples / "spring_eq6_14.toml")
+    kp = _write(tmp_path, "u.toml", '[uncertainty]\nkind = "kp_family"\nkp_ratio = [0.5, 1e308]\n')
+    with pytest.raises(InputError, match="0.01 - 100"):
+        read_uncertainty(kp, G)
+    many = _write(tmp_path, "u2.toml", f'[uncertainty]\nkind = "parametric"\nmodel = '
+                                       f'"{examples / "actuator_table4_1.toml"}"\nparams = ["Kp"]\nsamples = 100000\n')
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match="at most 5000"):
+        read_uncertainty(many, G)
+    assert time.perf_counter() - t0 < 10
+
+
+@pytest.mark.parametrize("rows, reason", [
+    ("-1e308,0,0\n", "beyond +/-1e+12 s"),                 # a corrupt first stamp
+    (None, "zero throughout"),                              # subnormal x_m: squares underflow to 0
+])
+def test_records_found_by_the_fuzz_campaign(examples, tmp_path, capsys, rows, reason):
+    i = range(256)
+    body = "".join(f"{k / 1024!r},{math.sin(k / 7)!r},{'1e-320' if rows is None else repr(math.sin(k / 7))}\n"
+                   for k in i[1:])
+    first = rows if rows is not None else "0.0,0.0,1e-320\n"
+    path = _write(tmp_path, "r.csv", "t,x_c,x_m\n" + first + body)
+    line = _one_error_line(capsys, 2, ["diagnose", "--model", str(examples / "spring_eq6_14.toml"), "--data", path])
+    assert reason in line

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
 
 from ..exceptions import InputError, SimulationDiverged
 from ..io import read_controller, read_ground_motion, read_partition, read_plant_file, write_frame, write_json
@@ -57,8 +56,11 @@ def run(args) -> int:
     if p.dofs != G.ninputs or ctrl.system.ninputs != 2 * G.ninputs:
         raise InputError("plant, controller and partition disagree on the number of actuators")
     gm = read_ground_motion(args.motion)
-    if not np.isfinite(args.scale):
-        raise InputError(f"--scale must be finite, got {args.scale}")
+    if not 0 < abs(args.scale) <= 1e6:
+        raise InputError(f"--scale must be a non-zero factor of at most 1e6 in magnitude, got {args.scale:g}")
+    for name in ("noise_xm", "noise_fm"):
+        if getattr(args, name) is not None and not getattr(args, name) <= 1e6:
+            raise InputError(f"--{name.replace('_', '-')} must be at most 1e6 (RMS), got {getattr(args, name):g}")
     noise_xm = G.noise_rms if args.noise_xm is None and G.noise_rms is not None else (args.noise_xm or 0.0)
     if args.delay < 0 or noise_xm < 0 or args.noise_fm < 0 or args.seed < 0:
         raise InputError("--delay, --noise-xm, --noise-fm and --seed must be >= 0")

@@ -74,7 +74,7 @@ class Evaluation:
     >>> round(ev.constraints["tracking_error_pct"], 2), round(ev.violations["tracking_error_pct"], 3)
     (2.56, 0.282)
     >>> evaluate(p, {"gamma_factor": 0.5}).failure
-    'gamma_factor: must be a number > 1, got 0.5'
+    'gamma_factor: must be a number in (1, 1e6], got 0.5'
     """
 
     settings: dict

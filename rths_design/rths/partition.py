@@ -182,6 +182,8 @@ class Partition:
         which the analyses handle.
         """
         f = _positive("frequency_hz", frequency_hz)
+        if not 1e-6 <= f <= 1e6:
+            raise ParameterError("frequency_hz", f"must be within 1e-06 - 1e+06 Hz, got {f:g}")
         Kn = stiffness_ratio * Ke
         Kt = Ke + Kn
         Mt = Kt / (2 * math.pi * f) ** 2

@@ -420,14 +420,17 @@ def ncfsyn(G, W1=None, W2=None, gamma=None, *, gamma_factor: float = DEFAULT_GAM
 
 def _choose_gamma(gamma, factor, gamma_min) -> float:
     if gamma is None:
-        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 1.0):
-            raise ParameterError("gamma_factor", f"must be a number > 1, got {factor!r}")
+        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and 1.0 < factor <= 1e6):
+            raise ParameterError("gamma_factor", f"must be a number in (1, 1e6], got {factor!r}")
         return float(factor) * gamma_min
     if not (isinstance(gamma, (int, float)) and math.isfinite(gamma)):
         raise ParameterError("gamma", f"must be a finite number, got {gamma!r}")
     if gamma <= gamma_min * (1.0 + 1e-6):
         raise ParameterError("gamma", f"must exceed gamma_min = {gamma_min:.6g} (the optimal "
                                       f"controller is not a proper state-space system), got {gamma}")
+    if gamma > 1e6 * gamma_min:
+        raise ParameterError("gamma", f"must be at most 1e6 gamma_min = {1e6 * gamma_min:.6g} (an NCF margin "
+                                      f"below 1e-6 gamma_min^-1 is no design), got {gamma:g}")
     return float(gamma)
 
 
