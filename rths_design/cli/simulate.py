@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-
 from ..exceptions import InputError, SimulationDiverged
 from ..io import read_controller, read_ground_motion, read_partition, read_plant_file, write_frame, write_json
 from ..plotting import figure_format, simulation_figure
