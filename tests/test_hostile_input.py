@@ -331,3 +331,14 @@ def test_records_found_by_the_fuzz_campaign(examples, tmp_path, capsys, rows, re
     path = _write(tmp_path, "r.csv", "t,x_c,x_m\n" + first + body)
     line = _one_error_line(capsys, 2, ["diagnose", "--model", str(examples / "spring_eq6_14.toml"), "--data", path])
     assert reason in line
+
+
+def test_a_pole_at_1e159_rad_s_is_refused_before_slycot_sees_it(tmp_path):
+    """Found by the local campaign: SLICOT's td04ad did not return in 45 minutes on this target
+    (poles at 1.8e159 rad/s); it is refused at once by the poles' stated limit."""
+    path = _write(tmp_path, "t.json", '{"target": {"num": [-462.54, -461.44, -4.03e-157, -462.54], '
+                                      '"den": [-4.03e-157, -741.18, -741.18, -395.79]}}')
+    t0 = time.perf_counter()
+    with pytest.raises(InputError, match="beyond 6.28e"):
+        read_system_file(path)
+    assert time.perf_counter() - t0 < 10

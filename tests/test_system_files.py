@@ -117,11 +117,12 @@ def test_physical_model_with_options_round_trips(tmp_path):
         assert coeffs(f.target) == coeffs(target)
 
 
-# 0 or at least 1e-100 in magnitude: subnormals and coefficient spans above 1e200 are refused by
-# the stated limits (docs/interfaces.md section 4b; tests/test_hostile_input.py)
-finite = st.floats(min_value=-1e12, max_value=1e12, allow_nan=False, allow_infinity=False,
+# 0 or at least 1e-100 in magnitude, and poles within the Cauchy bound 1 + 1e7 / 1e-2 < 2 pi 1e9:
+# subnormals, coefficient spans above 1e200 and poles beyond 1 GHz are refused by the stated
+# limits (docs/interfaces.md section 4b; tests/test_hostile_input.py)
+finite = st.floats(min_value=-1e7, max_value=1e7, allow_nan=False, allow_infinity=False,
                    allow_subnormal=False).filter(lambda x: x == 0 or abs(x) >= 1e-100)
-nonzero = finite.filter(lambda x: abs(x) > 1e-12)
+nonzero = finite.filter(lambda x: abs(x) > 1e-2)
 names = st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=0x2FFF,
                                        blacklist_characters="\x7f."), min_size=1, max_size=12)
 

@@ -212,11 +212,15 @@ class Validator:
                         num, den = np.asarray(G.num[r][c], float), np.asarray(G.den[r][c], float)
                         nz = den[np.flatnonzero(den)]
                         lead = nz[0] if nz.size else 0.0
+                        where = key if G.ninputs * G.noutputs == 1 else f"{key}.{entry_key(r, c, *G.shape)}"
                         if not (np.all(np.isfinite(num / lead)) and np.all(np.isfinite(den / lead))):
-                            where = key if G.ninputs * G.noutputs == 1 else f"{key}.{entry_key(r, c, *G.shape)}"
                             raise self.fail(where, "coefficients overflow once the denominator is made monic "
                                                    "(they span more than the double range): rescale the "
                                                    "units or give poles and zeros")
+                        _check_roots(self, den, where, "pole")
+                        _check_roots(self, num, where, "zero")
+            else:
+                _check_roots(self, np.asarray(G.A, float), key, "pole", matrix=True)
             try:
                 import control
 
@@ -295,6 +299,28 @@ class Validator:
             raise self.fail(f"{prefix}C", f"must be {p}x{n} (A is {n}x{n}, D is {p}x{m}), "
                                           f"got {C.shape[0]}x{C.shape[1]}")
         return A, B, C, D
+
+
+#: Largest pole or zero magnitude (rad/s) of a plant read from a file: 1e9 Hz.
+MAX_ROOT_RAD_S = 2 * math.pi * 1e9
+
+
+def _check_roots(v: Validator, p, key, what: str, matrix: bool = False) -> None:
+    """Refuse poles (zeros: only non-finite ones) that are not finite or lie beyond
+    :data:`MAX_ROOT_RAD_S`, before any realization is attempted (SLICOT's conversion did not
+    return in 45 minutes on a denominator whose poles sit at 1e159 rad/s)."""
+    p = np.asarray(p, float)
+    if matrix:
+        roots = np.linalg.eigvals(p) if p.size else np.zeros(0)
+    else:
+        nz = np.flatnonzero(p)
+        roots = np.roots(p[nz[0]:]) if nz.size and p.size - nz[0] > 1 else np.zeros(0)
+    if roots.size and not np.all(np.isfinite(roots)):
+        raise v.fail(key, f"its {what}s cannot be computed (the coefficients are too badly scaled)")
+    big = roots[np.abs(roots) > MAX_ROOT_RAD_S] if what == "pole" else roots[:0]
+    if big.size:
+        raise v.fail(key, f"has a {what} at |s| = {abs(big[0]):.3g} rad/s, beyond {MAX_ROOT_RAD_S:.3g} rad/s "
+                          "(1 GHz): a coefficient is misplaced or the units need rescaling")
 
 
 def _kind(v) -> str:
