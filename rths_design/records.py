@@ -13,7 +13,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Record"]
+__all__ = ["Record", "MAX_RECORD_VALUE"]
+
+#: Largest magnitude of a record's sample in its unit: squares and sums over a record stay
+#: finite in double precision (the readers and the diagnosis refuse larger ones).
+MAX_RECORD_VALUE = 1e100
 
 
 @dataclass(frozen=True)

@@ -132,7 +132,7 @@ def _coupled(rng):
 def plant_family(size: int = 32, seed: int = 2026) -> tuple[list, int]:
     """``(plants, rejected)``: ``size`` plants, kinds in turn (physical, fitted, coupled), seeded."""
     rng = np.random.default_rng(seed)
-    plants, rejected, i = [], 0, 0
+    plants, rejected = [], 0
     kinds = ("physical", "fitted", "coupled")
     while len(plants) < size:
         kind = kinds[len(plants) % 3]
@@ -143,7 +143,6 @@ def plant_family(size: int = 32, seed: int = 2026) -> tuple[list, int]:
             G, note = _fitted(rng, fs, FIT_ORDERS[(len(plants) // 3) % len(FIT_ORDERS)])
         else:
             G, note = _coupled(rng)
-        i += 1
         if G is None:
             rejected += 1
             continue

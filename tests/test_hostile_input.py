@@ -271,7 +271,7 @@ def test_a_failed_write_leaves_nothing(tmp_path, monkeypatch):
     (["simulate", "{spring}", "--controller", "{ctrl}", "--partition", "{part}", "--member", "5e-324"],
      "smallest normal"),
     (["simulate", "{spring}", "--controller", "{ctrl}", "--partition", "{part}", "--member", "1e-300"],
-     "1e-06 - 1e+06 Hz"),
+     "1e-06 - 1e+09 Hz"),
     (["simulate", "{spring}", "--controller", "{ctrl}", "--partition", "{part}", "--scale", "1e308"], "at most 1e6"),
     (["design", "{spring}", "--fs", "1e9", "--out", "{tmp}/k.json"], "at most 2e+07"),
     (["design", "{spring}", "--gamma", "1e308", "--out", "{tmp}/k.json"], "at most 1e6 gamma_min"),

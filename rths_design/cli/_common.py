@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 from ..exceptions import InputError
@@ -40,8 +41,8 @@ def ascii_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not math.isfinite(x):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    if x != 0.0 and abs(x) < 2.2250738585072014e-308:
-        raise argparse.ArgumentTypeError(f"{text!r} is below the smallest normal number (2.2e-308)")
+    if x != 0.0 and abs(x) < sys.float_info.min:
+        raise argparse.ArgumentTypeError(f"{text!r} is below the smallest normal number ({sys.float_info.min:.3g})")
     return x
 
 

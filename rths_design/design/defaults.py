@@ -17,9 +17,11 @@ design therefore:
    about 4 per plant pole above ``f_p``; at most half a cycle of pure delay at crossover; below
    a lightly damped resonance (peak over 2, 6 dB) -- the last only for resonances the roll-off
    cannot reach. The feedback filter is a second-order Butterworth at ``r f_b`` with ``r`` one
-   of ``0.83`` (the seed's 50 Hz at 60.5), ``1.2``, ``2`` or ``4`` (kept below ``0.45 fs``);
-   the roll-off is the seed's Nyquist rule ``min(400 Hz, 0.4 fs)``.
-3. **Proves a margin and retunes**: for each filter ratio the largest ``f_b`` on the ladder
+   of :data:`FILTER_RATIOS` (``0.826``, the seed's 50 Hz at 60.5, then ``0.9``, ``1``, ``1.2``,
+   ``2``, ``4``; kept below ``0.45 fs``), each with the eq. (6.16) shape and a wide shape (its
+   roll-off pole at ``min(5 f_b, 0.6 roll-off)``); the roll-off is the seed's Nyquist rule
+   ``min(400 Hz, 0.4 fs)``.
+3. **Proves a margin and retunes**: for each filter ratio and shape the largest ``f_b`` on the ladder
    ``f_b0 0.92^k`` (down to ``f_b0 / 20``) whose final-loop NCF margin ``b(G, H Fs)`` reaches
    the floor (default 0.05) is found by bisection (the margin grows as ``f_b`` falls on every
    plant measured); among those, the one with the lowest chirp E_T (eq. (6.15), the seed's
@@ -66,10 +68,10 @@ __all__ = ["PlantFeatures", "plant_features", "default_rule", "DefaultRule", "de
 
 #: The default floor on the final-loop NCF margin ``b(G, H Fs)``.
 MIN_MARGIN = 0.05
-#: The feedback filter's cutoff as a multiple of the target bandwidth: the seed's (50 / 60.5),
-#: then wider.
 #: The seed's target bandwidth ``f_b`` of eq. (6.16) (Hz): the top of the rule.
 SEED_BANDWIDTH_HZ = SEED_TARGET[0] / (2 * math.pi * SEED_TARGET[1][1])
+#: The feedback filter's cutoff as a multiple of the target bandwidth: the seed's (50 / 60.5),
+#: then wider.
 FILTER_RATIOS = (DEFAULT_FILTER_CUTOFF_HZ / SEED_BANDWIDTH_HZ, 0.9, 1.0, 1.2, 2.0, 4.0)
 #: Eq. (6.16)'s two poles (Hz): the leaky integrator's corner and the roll-off pole.
 SEED_POLES_HZ = tuple(sorted(float(abs(r)) / (2 * math.pi) for r in np.roots(SEED_TARGET[1])))
@@ -399,7 +401,7 @@ def default_design(plant, *, fs: float = 1024.0, plant_set: PlantSet | None = No
         inverse_precompensator(P, seed_target(channels=P.ninputs), rule.rolloff_hz)
     except NumericalError:
         pass                        # a setting's matter: the search retunes
-    search = _Search(plant, fs, rule, fixed, min_margin, x_d, progress)
+    search = _Search(plant, P.ninputs, fs, rule, fixed, min_margin, x_d, progress)
     best = search.run(plant_set, delays)
     rob = robustness(plant, best["design"], plant_set, set_label)
     return DefaultDesign(design=best["design"], settings=best["settings"], features=features, rule=rule,
@@ -410,9 +412,9 @@ def default_design(plant, *, fs: float = 1024.0, plant_set: PlantSet | None = No
 class _Search:
     """The retuning of the module docstring, step 3: the largest passing f_b per shape."""
 
-    def __init__(self, plant, fs, rule, fixed, floor, x_d, progress):
-        self.plant, self.fs, self.rule, self.fixed, self.floor, self.x_d = plant, fs, rule, fixed, floor, x_d
-        self.m = linear_parts(plant)[0].ninputs
+    def __init__(self, plant, m, fs, rule, fixed, floor, x_d, progress):
+        self.plant, self.m, self.fs, self.rule, self.fixed, self.floor, self.x_d = \
+            plant, m, fs, rule, fixed, floor, x_d
         self.tried, self.cache = [], {}
         free_target = "target" not in fixed
         self.ladder = rule.ladder() if free_target and "bandwidth_hz" not in fixed else \

@@ -10,11 +10,13 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..delays import delayed_zoh
+from ..delays import delayed_discrete
+from ..lti import frequency_response, tracking_loop
 from ..plants.model import linear_parts
 from ..uncertainty.plant_set import PlantSet, perturbation_set
 
 __all__ = ["Robustness", "robustness", "loop_margins", "DEFAULT_SET_LABEL"]
+
 
 @dataclass(frozen=True)
 class Robustness:
@@ -111,14 +113,8 @@ def loop_margins(plant, controller) -> tuple:
     P, delays = linear_parts(plant)
     m = P.ninputs
     f = np.geomspace(0.01, 0.5 * fs * (1 - 1e-6), 6000)
-    z = np.exp(2j * np.pi * f / fs)
-    dz = delayed_zoh(P.A, P.B, delays, fs)
-    Cx = dz.output(P.C)
-    n = dz.Ad.shape[0]
-    Pd = np.linalg.solve(z[:, None, None] * np.eye(n)[None] - dz.Ad[None], np.broadcast_to(dz.Bd, (f.size, n, m)))
-    Pd = Cx[None] @ Pd                                                   # (F, m, m)
-    Km = K[:, m:]
-    Kf = _evaluate(Km, z)                                                # (F, m, m)
+    Pd = frequency_response(delayed_discrete(P, delays, fs), f).transpose(2, 0, 1)        # (F, m, m)
+    Kf = frequency_response(K[:, m:], f).transpose(2, 0, 1)                            # (F, m, m)
     L = -Kf @ Pd
     out = []
     for i in range(m):
@@ -129,16 +125,6 @@ def loop_margins(plant, controller) -> tuple:
             li = li - (L[:, [i]][:, :, o] @ inner)[:, 0, 0]
         out.append(_margins(f, li))
     return tuple(out)
-
-
-def _evaluate(S, z):
-    """``S(z)`` of a discrete state space on points ``z``, shape ``(F, p, m)``."""
-    S = control.ss(S)
-    if not S.nstates:
-        return np.broadcast_to(S.D, (z.size,) + S.D.shape).astype(complex)
-    X = np.linalg.solve(z[:, None, None] * np.eye(S.nstates)[None] - S.A[None],
-                        np.broadcast_to(S.B, (z.size,) + S.B.shape))
-    return S.C[None] @ X + S.D[None]
 
 
 def _margins(f, ratio) -> dict:
@@ -206,15 +192,11 @@ DEFAULT_SET_LABEL = "the default set (+/-15% gain, +/-5% pole and zero frequenci
 
 
 def _set_radii(plant_set: PlantSet, delays, K) -> np.ndarray:
-    """Spectral radius of the sampled tracking loop of every member (the nominal's delays)."""
+    """Spectral radius of the sampled tracking loop of every member (the nominal's delays): the
+    loop :func:`~rths_design.synthesis.loopshape` verifies on the nominal."""
     fs = 1.0 / K.dt
     out = np.empty(len(plant_set.plants))
     for i, G in enumerate(plant_set.plants):
-        S = control.ss(G)
-        dz = delayed_zoh(S.A, S.B, delays, fs)
-        C = dz.output(S.C)
-        m = S.ninputs
-        Bm, Dm = K.B[:, m:], K.D[:, m:]
-        A = np.block([[dz.Ad + dz.Bd @ Dm @ C, dz.Bd @ K.C], [Bm @ C, K.A]])
+        A = tracking_loop(delayed_discrete(G, delays, fs), K).A
         out[i] = np.max(np.abs(np.linalg.eigvals(A))) if A.size else 0.0
     return out

@@ -17,7 +17,8 @@ import numpy as np
 from ..exceptions import InputError
 from ..plants.effects import effect_spec
 from ..plants.model import Model
-from ..records import Record
+from ..records import MAX_RECORD_VALUE, Record
+from ..validation import check_rate
 
 __all__ = ["Measured", "Candidate", "Diagnosis"]
 
@@ -70,10 +71,10 @@ class Measured:
             raise InputError(f"record {self.label!r}: the command is constant")
         if not rms_m > 1e-100:
             raise InputError(f"record {self.label!r}: x_m is zero throughout (no response: check the channel)")
-        if max(np.max(np.abs(x_c)), np.max(np.abs(x_m))) > 1e100:
-            raise InputError(f"record {self.label!r}: samples above 1e100 in magnitude (a corrupt channel)")
-        if not (isinstance(self.fs, (int, float, np.floating)) and math.isfinite(self.fs) and self.fs > 0):
-            raise InputError(f"record {self.label!r}: the rate must be a positive number of Hz, got {self.fs!r}")
+        if max(np.max(np.abs(x_c)), np.max(np.abs(x_m))) > MAX_RECORD_VALUE:
+            raise InputError(f"record {self.label!r}: samples above {MAX_RECORD_VALUE:g} in magnitude "
+                             "(a corrupt channel)")
+        check_rate(self.fs, f"record {self.label!r}: fs")
         object.__setattr__(self, "x_c", x_c)
         object.__setattr__(self, "x_m", x_m)
 

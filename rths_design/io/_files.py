@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import re
+import secrets
 import stat
 import sys
-import tempfile
 import tomllib
 from pathlib import Path
 
@@ -249,16 +250,16 @@ def atomic_write(path, data: bytes | str) -> None:
                                                "(name - to write to standard output)")
     directory = target.parent if str(target.parent) else Path(".")
     _remove_stale(directory, target.name)
-    mode = (st.st_mode & 0o7777) if st is not None else (0o666 & ~_umask())
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.rths-{os.getpid()}-", suffix=".tmp", dir=directory)
+        fd, tmp = _create_temporary(directory, target.name)
     except OSError as exc:
         raise FileFormatError(str(path), None, f"cannot be written: {exc.strerror or exc}") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
-            os.fchmod(fh.fileno(), mode)
+            if st is not None:                 # an existing file keeps its mode; a new one the umask's
+                os.fchmod(fh.fileno(), st.st_mode & 0o7777)
             os.fsync(fh.fileno())
         os.replace(tmp, target)
     except BaseException as exc:
@@ -294,10 +295,16 @@ def set_stdout(stream) -> None:
     _STDOUT[0] = stream
 
 
-def _umask() -> int:
-    old = os.umask(0o022)
-    os.umask(old)
-    return old
+def _create_temporary(directory: Path, name: str) -> tuple[int, str]:
+    """A new temporary file of :data:`TEMP_PATTERN` beside ``name``, created ``0666`` so that the
+    kernel applies the umask (``mkstemp`` would make it ``0600``)."""
+    for _ in range(100):
+        tmp = str(directory / f".{name}.rths-{os.getpid()}-{secrets.token_hex(6)}.tmp")
+        try:
+            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
+        except FileExistsError:
+            continue
+    raise FileExistsError(errno.EEXIST, "no free temporary name")
 
 
 def _remove_stale(directory: Path, name: str) -> None:

@@ -1,6 +1,6 @@
 """Validation of parsed file data, shared by every reader of ``rths_design.io``.
 
-The stated limits (docs/interfaces.md section 0) are checked here, where data enters:
+The stated limits (docs/interfaces.md section 4b) are checked here, where data enters:
 
 * a number has at most :data:`MAX_DIGITS` digits (Python refuses to convert
   integers of more than 4,300; no real coefficient needs more than 17), is
@@ -12,8 +12,9 @@ The stated limits (docs/interfaces.md section 0) are checked here, where data en
   :data:`MAX_CHANNELS` inputs and outputs;
 * a system derived from the file (a polynomial, an expression, a physical
   model) is checked before any computation starts (:meth:`Validator.system`):
-  its normalized coefficients and a state-space realization are finite and its
-  poles computable; a legal but hard plant (high order, wide scaling) is
+  its poles are finite and within :data:`MAX_ROOT_RAD_S` (found before any
+  realization is attempted), its monic coefficients and a state-space
+  realization are finite; a legal but hard plant (high order, wide scaling) is
   balanced by the stages that use it, an unrealizable one is refused here
   with the reason.
 """
@@ -27,7 +28,8 @@ import warnings
 
 import numpy as np
 
-from ..exceptions import FileFormatError
+from ..exceptions import FileFormatError, ParameterError
+from ..validation import check_rate
 
 __all__ = ["Validator", "entry_key", "check_digits", "MAX_DIGITS", "MAX_DEGREE", "MAX_COEFFICIENT_SPAN", "MAX_STATES",
            "MAX_CHANNELS"]
@@ -171,13 +173,10 @@ class Validator:
 
     def rate(self, value, key) -> float:
         """A sampling rate (Hz) within :data:`~rths_design.validation.RATE_LIMITS_HZ`."""
-        from ..validation import RATE_LIMITS_HZ
-
-        x = self.number(value, key)
-        if not RATE_LIMITS_HZ[0] <= x <= RATE_LIMITS_HZ[1]:
-            raise self.fail(key, f"must be a sampling rate of {RATE_LIMITS_HZ[0]:g} - {RATE_LIMITS_HZ[1]:g} Hz, "
-                                 f"got {x!r}")
-        return x
+        try:
+            return check_rate(self.number(value, key), key)
+        except ParameterError as exc:
+            raise self.fail(key, exc.reason) from None
 
     def polynomial(self, value, key) -> np.ndarray:
         """Coefficients (highest power first) of degree at most :data:`MAX_DEGREE`."""

@@ -37,12 +37,13 @@ from __future__ import annotations
 import io
 import math
 import re
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..exceptions import FileFormatError, InputError
-from ..records import Record
+from ..records import MAX_RECORD_VALUE, Record
 from ._files import atomic_write, read_document
 from ._tables import load_table
 from ._validate import Validator
@@ -56,9 +57,6 @@ MIN_ROWS = 16
 MAX_RECORD_BYTES = 4 * 1024 ** 3
 #: Sampling rates a record may have (Hz); an RTHS DAQ runs at 100 Hz - 100 kHz, the limits are wider.
 RECORD_RATE_HZ = (1.0, 1e7)
-#: Largest magnitude of a channel value once converted to the record's unit (its squares and
-#: sums stay finite in double precision).
-MAX_RECORD_VALUE = 1e100
 #: Largest time stamp (s): UNIX times (1.7e9 s) pass, a corrupt column does not.
 MAX_TIME_STAMP_S = 1e12
 #: Length units -> inches.
@@ -120,13 +118,15 @@ class RecordMap:
             if u not in _UNITS[_kind(k)]:
                 raise InputError(f"unit {u!r} of {k}: use one of {', '.join(_UNITS[_kind(k)])}")
         for k, v in self.scale.items():
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v != 0):
+            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                    and abs(v) >= sys.float_info.min):
                 raise InputError(f"scale of {k} must be a finite non-zero number, got {v!r}")
         both = set(self.units) & set(self.scale)
         if both:
             raise InputError(f"give {sorted(both)[0]} a unit or a scale factor, not both")
-        if self.fs is not None and not (math.isfinite(self.fs) and self.fs > 0):
-            raise InputError(f"the declared rate must be a positive number of Hz, got {self.fs!r}")
+        if self.fs is not None and not RECORD_RATE_HZ[0] <= self.fs <= RECORD_RATE_HZ[1]:
+            raise InputError(f"the declared rate must be {RECORD_RATE_HZ[0]:g} - {RECORD_RATE_HZ[1]:g} Hz, "
+                             f"got {self.fs!r}")
         sources = [v for v in self.columns.values()]
         if len(set(sources)) != len(sources):
             raise InputError("two channels map to the same column")
@@ -160,23 +160,15 @@ class RecordMap:
                     raise InputError(f"--{what} takes channel=value pairs joined by commas, got {item!r}")
                 out[key.strip()] = val.strip()
             return out
-        sc = {}
-        for k, v in pairs(scale, "scale").items():
+        def number(text, what):             # ranges are the map's own checks (__post_init__)
             try:
-                sc[k] = float(v) if v.isascii() else math.nan
+                if not isinstance(text, str) or text.isascii():
+                    return float(text)
             except ValueError:
-                sc[k] = math.nan
-            if not (math.isfinite(sc[k]) and sc[k] != 0 and abs(sc[k]) >= 1e-300):
-                raise InputError(f"--scale {k}={v}: the factor must be a finite non-zero number") from None
-        rate = None
-        if fs is not None:
-            try:
-                rate = float(fs) if not isinstance(fs, str) or fs.isascii() else math.nan
-            except ValueError:
-                rate = math.nan
-            if not RECORD_RATE_HZ[0] <= rate <= RECORD_RATE_HZ[1]:
-                raise InputError(f"--fs must be a rate of {RECORD_RATE_HZ[0]:g} - {RECORD_RATE_HZ[1]:g} Hz, "
-                                 f"got {fs!r}") from None
+                pass
+            raise InputError(f"{what} must be a number in ASCII digits, got {text!r}")
+        sc = {k: number(v, f"--scale {k}=: the factor") for k, v in pairs(scale, "scale").items()}
+        rate = None if fs is None else number(fs, "--fs")
         return cls(pairs(columns, "columns"), pairs(units, "units"), sc, rate)
 
 
@@ -218,7 +210,7 @@ def read_record_map(path) -> RecordMap:
             raise FileFormatError(path, key, "must be a table")
         tables[key] = {k: v.number(x, f"{key}.{k}") if key == "scale" else v.text(x, f"{key}.{k}")
                        for k, x in t.items()}
-    fs = v.rate(doc["fs"], "fs") if "fs" in doc else None
+    fs = v.number(doc["fs"], "fs") if "fs" in doc else None
     try:
         return RecordMap(tables["columns"], tables["units"], tables["scale"], fs)
     except InputError as exc:

@@ -20,6 +20,7 @@ import numpy as np
 import scipy.linalg
 
 from ..exceptions import ParameterError
+from ..validation import RATE_LIMITS_HZ
 
 __all__ = ["Partition", "PartitionFamily", "PartitionSpec", "TABLE_7_1", "TABLE_8_3_KG", "EQ_8_9_LB_PER_IN",
            "KG_PER_LB_S2_PER_IN", "rayleigh"]
@@ -182,8 +183,9 @@ class Partition:
         which the analyses handle.
         """
         f = _positive("frequency_hz", frequency_hz)
-        if not 1e-6 <= f <= 1e6:
-            raise ParameterError("frequency_hz", f"must be within 1e-06 - 1e+06 Hz, got {f:g}")
+        if not RATE_LIMITS_HZ[0] <= f <= RATE_LIMITS_HZ[1]:      # (2 pi f)^2 must neither under- nor overflow
+            raise ParameterError("frequency_hz", f"must be within {RATE_LIMITS_HZ[0]:g} - {RATE_LIMITS_HZ[1]:g} Hz, "
+                                                 f"got {f:g}")
         Kn = stiffness_ratio * Ke
         Kt = Ke + Kn
         Mt = Kt / (2 * math.pi * f) ** 2

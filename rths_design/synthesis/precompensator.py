@@ -411,23 +411,14 @@ def _state_space_inverse(P: control.StateSpace, T: control.StateSpace, rolloff_h
     m = P.ninputs
     w0 = 2 * math.pi * rolloff_hz
     P = balance(control.ss(P.A / w0, P.B / w0, P.C, P.D))       # time scaled by w0: s -> s / w0
-    A, B, C, D = P.A, P.B, P.C, P.D
+    A, B, C = P.A, P.B, P.C
     n = A.shape[0]
-    scale = max(1.0, float(np.linalg.norm(A, 2)))
     r, E, Cstar = np.zeros(m, dtype=int), np.zeros((m, m)), np.zeros((m, n))
     for i in range(m):
-        if np.linalg.norm(D[i]) > 1e-12 * max(1.0, np.linalg.norm(D)):
-            r[i], E[i], Cstar[i] = 0, D[i], C[i]
-            continue
-        row = C[i]
-        for j in range(1, n + 1):
-            e = row @ B
-            if np.linalg.norm(e) > 1e-10 * np.linalg.norm(C[i]) * np.linalg.norm(B) * scale ** (j - 1):
-                r[i], E[i], Cstar[i] = j, e, row @ A
-                break
-            row = row @ A
-        else:
+        structure = _markov_structure(P, i)
+        if structure is None:
             return None
+        r[i], E[i], Cstar[i] = structure
     if np.linalg.cond(E) > 1e10:
         return None
     Tm = balance(control.ss(T.A / w0, T.B / w0, T.C, T.D))
@@ -476,13 +467,26 @@ def _plant_relative_degree(G, P: control.StateSpace) -> int:
     return max(_relative_degree(P, i) for i in range(P.noutputs))
 
 
+def _markov_structure(S: control.StateSpace, i: int):
+    """``(r, e, c)`` of output ``i``: its relative degree ``r``, the first non-zero Markov row
+    ``e = C_i A^(r-1) B`` (``D_i`` for ``r = 0``) and ``c = C_i A^r``; None when every Markov
+    parameter vanishes. A row counts as non-zero above ``1e-10 |C_i| |B| |A|^(j-1)`` (relative
+    to how the powers of ``A`` grow)."""
+    A, B, C, D = S.A, S.B, S.C, S.D
+    if np.linalg.norm(D[i]) > 1e-12 * max(1.0, np.linalg.norm(D)):
+        return 0, D[i], C[i]
+    scale = max(1.0, float(np.linalg.norm(A, 2))) if A.size else 1.0
+    row = C[i]
+    for j in range(1, A.shape[0] + 1):
+        e = row @ B
+        if np.linalg.norm(e) > 1e-10 * np.linalg.norm(C[i]) * np.linalg.norm(B) * scale ** (j - 1):
+            return j, e, row @ A
+        row = row @ A
+    return None
+
+
 def _relative_degree(S: control.StateSpace, i: int) -> int:
-    """Relative degree of output ``i`` of ``S`` (the smallest over its inputs)."""
-    if np.linalg.norm(S.D[i]) > 0:
-        return 0
-    row = S.C[i]
-    for j in range(1, S.nstates + 1):
-        if np.linalg.norm(row @ S.B) > 1e-12 * max(1.0, np.linalg.norm(S.C[i]) * np.linalg.norm(S.B)):
-            return j
-        row = row @ S.A
-    return S.nstates
+    """Relative degree of output ``i`` of ``S`` (the smallest over its inputs; the number of
+    states when every Markov parameter vanishes)."""
+    structure = _markov_structure(S, i)
+    return S.nstates if structure is None else structure[0]
