@@ -529,9 +529,10 @@ def system_case(suffix: str, content, workdir: Path, cli: bool = False) -> Outco
     if o.kind == "ok" and suffix == ".toml":
         doc = _clean_tf(text)
         if doc is not None:
-            G = o.value.plant
-            if not (np.array_equal(G.den[0][0], _trimmed(doc["den"])) and
-                    np.array_equal(G.num[0][0], _trimmed(doc["num"]))):
+            G, num, den = o.value.plant, _trimmed(doc["num"]), _trimmed(doc["den"])
+            if not np.any(num):
+                den = np.ones(1)        # python-control writes a zero transfer function as 0/1
+            if not (np.array_equal(G.den[0][0], den) and np.array_equal(G.num[0][0], num)):
                 return Outcome("wrong", f"read num/den {G.num[0][0]} / {G.den[0][0]} from {doc}", "check")
     return o
 
@@ -607,15 +608,20 @@ def _neg(v):
 
 
 def _arith(op, a, b):
+    """Value and magnitude scale of ``a op b``. The scale is the expression evaluated with every
+    leaf and intermediate replaced by its magnitude (an upper bound on |value|), so a result that
+    cancels to zero keeps the scale of the terms that cancelled (a value of 0 carries no
+    information about its rounding)."""
     va, ma, vb, mb = a[2], a[3], b[2], b[3]
     if va is None or vb is None:
         return None, None
     try:
         if op in "+-":
             return (va + vb if op == "+" else va - vb), ma + mb
-        v = va * vb if op == "*" else va / vb
-        ra, rb = ma / abs(va) if va else 0.0, mb / abs(vb) if vb else 0.0
-        return v, abs(v) * (ra + rb + 1.0)
+        if op == "*":
+            return va * vb, ma * mb
+        v = va / vb
+        return v, (ma + abs(va) * mb / abs(vb)) / abs(vb)
     except (ZeroDivisionError, OverflowError):
         return None, None
 
@@ -627,9 +633,9 @@ def _pow(a, n):
     try:
         if v == 0 and n < 0:
             return None, None
-        r = m / abs(v) if v else 0.0
-        w = v ** n
-        return w, abs(w) * (abs(n) * r + 1.0)
+        if n >= 0:
+            return v ** n, m ** n
+        return v ** n, ((1.0 + m / abs(v)) / abs(v)) ** -n
     except (ZeroDivisionError, OverflowError):
         return None, None
 
@@ -674,7 +680,7 @@ def check_expression(text: str, value, bound):
             return None
         got = np.polyval(num, S0) / d * np.exp(-tau * S0)
         slack = 1e-6 * (bound + abs(value) + np.polyval(np.abs(num), abs(S0)) / abs(d)
-                        * (1 + np.polyval(np.abs(den), abs(S0)) / abs(d)))
+                        * (1 + np.polyval(np.abs(den), abs(S0)) / abs(d))) + 1e-250   # underflow floor
         if not abs(got - value) <= slack:
             return f"value at s = {S0}: parsed {got:.6g}, expected {value:.6g} (num {num.tolist()}, den {den.tolist()})"
         return None
@@ -756,7 +762,8 @@ def record_texts(draw):
                                                                                                     "bom", "crlf")
     expected = {"x_c": [float(r[1]) for r in rows], "x_m": [float(r[2]) for r in rows]} if plain else None
     suffix = draw(st.sampled_from([".csv", ".csv", ".tsv", ".txt", ".dat", "", ".CSV", ".xyz"]))
-    return suffix, text, expected, any(has_foreign_digit(cell) for _, _, cell in overrides) and bool(rows)
+    # from the cells as written: a later override can replace a non-ASCII one in the same cell
+    return suffix, text, expected, any(has_foreign_digit(cell) for row in rows for cell in row)
 
 
 def check_record(expected, foreign):

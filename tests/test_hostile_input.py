@@ -305,6 +305,17 @@ def test_files_found_by_the_fuzz_campaign(tmp_path, name, text, reason):
         read_partition(path) if name.startswith("part") else read_system_file(path)
 
 
+def test_an_overflowing_family_parameter_is_named_as_the_partitions(tmp_path):
+    """The fuzz campaign's report: a two-floor stiffness_ratio that overflows was blamed on
+    configurations_kg (tried first). The family's parameters are now checked on a seed member."""
+    from rths_design.io import read_partition
+    path = _write(tmp_path, "part.toml", '[partition]\nfamily = "two_floor"\nstiffness_ratio = 1e307\n'
+                                         'configurations_kg = [[8000, 8000]]\n')
+    with pytest.raises(InputError) as info:
+        read_partition(path)
+    assert "[partition]" in str(info.value) and "configurations_kg" not in str(info.value)
+
+
 def test_uncertainty_files_found_by_the_fuzz_campaign(examples, tmp_path):
     from rths_design.io import load_system, read_uncertainty
     G = load_system(examples / "spring_eq6_14.toml")
@@ -342,3 +353,25 @@ def test_a_pole_at_1e159_rad_s_is_refused_before_slycot_sees_it(tmp_path):
     with pytest.raises(InputError, match="beyond 6.28e"):
         read_system_file(path)
     assert time.perf_counter() - t0 < 10
+
+
+def _warn_and_report():
+    import warnings as w
+    with w.catch_warnings(record=True) as seen:
+        w.warn("a worker's warning", RuntimeWarning)      # recorded only if the filter lets it through
+        np.log(np.zeros(1))                                # a numpy divide warning
+    return len(seen), np.geterr()["divide"]
+
+
+@pytest.mark.parametrize("debug, expected", [(False, (0, "ignore")), (True, (2, "warn"))])
+def test_optimize_workers_hide_warnings_like_the_main_process(debug, expected):
+    """``design --optimize --workers N`` processes start with the CLI's warning policy (the fuzz
+    campaign saw warnings printed by workers). A spawned worker inherits nothing, so this holds
+    whatever the start method."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from rths_design.cli.optimize import _worker_setup
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_worker_setup, initargs=(debug,)) as pool:
+        assert pool.submit(_warn_and_report).result() == expected

@@ -201,14 +201,17 @@ def read_partition(path) -> PartitionSpec:
                              sweep=np.zeros(0), shown=(("explicit", p),), fs=_rate(v, t))
     kw = _family_kwargs(v, t, family)
     sweep = _values(v, t["sweep"], "partition.sweep") if "sweep" in t else np.zeros(0)
+    # The family's own parameters first, on a seed member, so that a value that overflows is
+    # named as the partition's and not as the configuration or frequency tried next.
+    member = PartitionFamily(family, kw)
+    _build(v, "partition", lambda: member(1.0) if family == "table_7_1"
+           else Partition.two_floor(*TABLE_8_3_KG[1], **kw))
     if family == "table_7_1":
-        member = PartitionFamily("table_7_1", kw)
         parameter = "reference frequency (Hz)"
         shown_values = _values(v, t["show"], "partition.show") if "show" in t else np.array([1.0, 5.0, 8.0])
         shown = tuple((f"Table 7.1 at {f:g} Hz", _build(v, "partition.show", lambda f=f: member(f)))
                       for f in shown_values)
     else:
-        member = PartitionFamily("two_floor", kw)
         parameter = "mass per floor (kg)"
         if "configurations_kg" in t:
             configs = v.matrix(t["configurations_kg"], "partition.configurations_kg")
