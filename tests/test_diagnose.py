@@ -162,3 +162,28 @@ def test_library_names_are_the_interface_names():
                             "unmodeled_mode", "specimen_damping", "specimen_mass", "stiffness_nonlinearity",
                             "sensor_noise"}
     assert nominal_model().noise_rms == NOISE
+
+
+def test_localize_compares_with_the_models_delay_and_hold(examples, tmp_path):
+    """The README's hidden-delay records (``excite`` on the physical actuator with 3 ms): the FRF
+    band flagged against the nominal model starts at the low end of the excitation (the delay's
+    phase grows from there), while against the model with the diagnosed delay nothing is flagged
+    below the band edge region (what is left, near the 30 Hz edge of the 0.5-30 Hz excitation,
+    is the Welch estimate's leakage there). Before the fix the delay was left out of the
+    comparison and the fixed model was flagged from 4 Hz, as the nominal one."""
+    from rths_design.diagnose import Measured
+    from rths_design.diagnose.workflow import localize
+    from rths_design.io import read_record
+    records = []
+    for rms, seed in ((0.01, 1), (0.05, 2)):
+        out = tmp_path / f"wn{seed}.csv"
+        assert main(["excite", str(examples / "actuator_hidden_delay.toml"), "--rms", str(rms), "--band", "0.5:30",
+                     "--duration", "3", "--seed", str(seed), "--out", str(out)]) == 0
+        r = read_record(out)
+        records.append(Measured(r.columns["x_c"], r.columns["x_m"], r.fs, out.name))
+    nominal = read_system_file(examples / "actuator_table4_1.toml").model
+    fixed = nominal.with_effect("time_delay", (0.003,))
+    before = localize(nominal, records)["band_hz"]
+    after = localize(fixed, records)["band_hz"]
+    assert all(b is not None and b[0] < 10.0 for b in before)
+    assert all(a is None or a[0] > 25.0 for a in after)

@@ -47,6 +47,7 @@ def run(args) -> int:
     G = fit.G
     lines = [f"{', '.join(args.data)}: {n} actuator(s), fs {records[0].fs:g} Hz, "
              f"{frf.averages} averages ({frf.estimator}), fit over {fit.f_hz[0]:.3g}-{fit.f_hz[-1]:.3g} Hz"
+             + (f" (the FRF bins in --band, {frf.f_hz[0]:.3g} Hz apart)" if fit_band else "")
              + (", the D/A's hold divided out" if args.hold == "zoh" else ", no hold"),
              f"  {args.poles} poles, {args.zeros} zeros" + (f", input delay {fit.delay_s * 1e3:.3f} ms"
                                                          if args.delay else ""),

@@ -125,7 +125,9 @@ class PlantFeatures:
         res = (f"resonance peak {self.resonance_peak:.2f} at {self.resonance_hz:.3g} Hz"
                if self.resonance_hz is not None else "no resonance above the DC gain")
         return [f"plant: bandwidth {self.bandwidth_hz:.3g} Hz (-3 dB), {res}, input delay "
-                f"{1e3 * self.input_delay_s:.3g} ms, equivalent delay {1e3 * self.equivalent_delay_s:.3g} ms, "
+                f"{1e3 * self.input_delay_s:.3g} ms, rational part's equivalent delay "
+                f"{1e3 * self.equivalent_delay_s:.3g} ms over {0.1 * self.bandwidth_hz:.3g}-"
+                f"{self.bandwidth_hz:.3g} Hz, "
                 f"loop rate {self.fs:g} Hz"]
 
 

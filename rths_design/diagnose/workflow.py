@@ -50,8 +50,10 @@ import scipy.optimize
 import scipy.signal
 import scipy.stats
 
+from ..delays import delayed_discrete
 from ..exceptions import InputError, ParameterError
 from ..identify.frf import estimate_frf
+from ..lti import frequency_response
 from ..plants.effect_forms import predict
 from ..plants.effects import EFFECTS, effect_spec
 from ..plants.model import Model
@@ -280,6 +282,16 @@ def _refit(model: Model, found: list, records, fit_idx):
     return refit, out
 
 
+def _sampled_response(model: Model, f_hz, fs: float) -> np.ndarray:
+    """The SISO model's FRF as a record at ``fs`` sees it: the linear part and the delays behind
+    a zero-order hold (what :func:`predict` simulates); a plant with direct feedthrough, which
+    has no such form here, gives its continuous response."""
+    try:
+        return frequency_response(delayed_discrete(model.linear_plant(), model.delays, fs), f_hz)[0, 0]
+    except ParameterError:
+        return model.frequency_response(f_hz)[0, 0]
+
+
 def localize(model: Model, records) -> dict:
     """Where the model and the records disagree (module docstring, step 2).
 
@@ -292,7 +304,9 @@ def localize(model: Model, records) -> dict:
     -------
     dict
         ``band_hz``: per record, ``[low, high]`` (Hz) of the bins where the measured FRF is
-        more than 3 standard errors from the model's linear part (coherence above 0.5), or
+        more than 3 standard errors from the model's linear part with its delays, behind the
+        command's zero-order hold as :func:`~rths_design.plants.predict` simulates it
+        (coherence above 0.5), or
         None; ``amplitude``: per record, its label, command RMS (in) and gap (percent, whole
         record); ``residual_vs_velocity_sign`` and ``residual_vs_x_m_cubed``: correlations of
         the residual; ``whiteness_p``: Ljung-Box p-value (20 lags) of the residual;
@@ -320,9 +334,9 @@ def localize(model: Model, records) -> dict:
         frf = estimate_frf(r.x_c, r.x_m, r.fs)
         f = frf.f_hz
         Hm = frf.H[0, 0]
-        Gz = model.linear_plant()(2j * np.pi * f)
+        Gz = _sampled_response(model, f, r.fs)
         se = np.maximum(frf.std_error[0, 0], 1e-12) if frf.std_error is not None else np.full(f.size, np.inf)
-        z = np.abs(Hm - Gz) / se
+        z = np.abs(Hm - Gz) / (se * np.maximum(np.abs(Hm), 1e-300))     # std_error is relative to |H|
         coh = frf.coherence[0, 0]
         ok = (coh > 0.5) & (f > 0)
         bad = f[ok & (z > 3)]

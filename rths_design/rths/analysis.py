@@ -110,9 +110,19 @@ class Analysis:
                 lines.append(f"  {m} limit over {sw.parameter}: stable over the whole sweep "
                              f"({sw.values[0]:g} to {sw.values[-1]:g})")
             else:
-                lines.append(f"  {m} limit over {sw.parameter}: stable to {sw.limit:.4g}, unstable from "
-                             f"{sw.first_unstable:.4g}")
+                lo, hi = _distinct(sw.limit, sw.first_unstable)
+                lines.append(f"  {m} limit over {sw.parameter}: stable to {lo}, unstable from {hi}")
         return lines
+
+
+def _distinct(a: float, b: float) -> tuple[str, str]:
+    """``a`` and ``b`` with 4 significant digits, or as many more as it takes to tell them apart
+    (a bracket printed as "stable to 19.84, unstable from 19.84" hides its width)."""
+    for digits in range(4, 18):
+        sa, sb = f"{a:.{digits}g}", f"{b:.{digits}g}"
+        if sa != sb:
+            break
+    return sa, sb
 
 
 def sampled_response(partition: Partition, plant, controller, f_hz, *, integrator="cr",
