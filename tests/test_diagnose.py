@@ -164,13 +164,15 @@ def test_library_names_are_the_interface_names():
     assert nominal_model().noise_rms == NOISE
 
 
-def test_localize_compares_with_the_models_delay_and_hold(examples, tmp_path):
-    """The README's hidden-delay records (``excite`` on the physical actuator with 3 ms): the FRF
-    band flagged against the nominal model starts at the low end of the excitation (the delay's
-    phase grows from there), while against the model with the diagnosed delay nothing is flagged
-    below the band edge region (what is left, near the 30 Hz edge of the 0.5-30 Hz excitation,
-    is the Welch estimate's leakage there). Before the fix the delay was left out of the
-    comparison and the fixed model was flagged from 4 Hz, as the nominal one."""
+def test_localize_compares_like_with_like(examples, tmp_path):
+    """The README's hidden-delay records (``excite`` on the physical actuator, 3 ms of delay, an
+    independent simulation): against the nominal model the FRF is flagged from the low end of
+    the 0.5-30 Hz excitation (the delay's phase), against the model with the delay nowhere.
+    Before the fix the comparison left the delay and the command's hold out and took the FRF's
+    relative standard error as absolute; the fixed model was flagged from 4 Hz like the nominal
+    one, and a continuous-time comparison with the delay still flagged 28-56 Hz, where the
+    Welch estimate leaks at the excitation's edge. The model's FRF is now estimated from its own
+    response to the same command, so the hold, the delays and the leakage are in both."""
     from rths_design.diagnose import Measured
     from rths_design.diagnose.workflow import localize
     from rths_design.io import read_record
@@ -186,4 +188,4 @@ def test_localize_compares_with_the_models_delay_and_hold(examples, tmp_path):
     before = localize(nominal, records)["band_hz"]
     after = localize(fixed, records)["band_hz"]
     assert all(b is not None and b[0] < 10.0 for b in before)
-    assert all(a is None or a[0] > 25.0 for a in after)
+    assert after == [None, None]

@@ -50,10 +50,8 @@ import scipy.optimize
 import scipy.signal
 import scipy.stats
 
-from ..delays import delayed_discrete
 from ..exceptions import InputError, ParameterError
 from ..identify.frf import estimate_frf
-from ..lti import frequency_response
 from ..plants.effect_forms import predict
 from ..plants.effects import EFFECTS, effect_spec
 from ..plants.model import Model
@@ -282,16 +280,6 @@ def _refit(model: Model, found: list, records, fit_idx):
     return refit, out
 
 
-def _sampled_response(model: Model, f_hz, fs: float) -> np.ndarray:
-    """The SISO model's FRF as a record at ``fs`` sees it: the linear part and the delays behind
-    a zero-order hold (what :func:`predict` simulates); a plant with direct feedthrough, which
-    has no such form here, gives its continuous response."""
-    try:
-        return frequency_response(delayed_discrete(model.linear_plant(), model.delays, fs), f_hz)[0, 0]
-    except ParameterError:
-        return model.frequency_response(f_hz)[0, 0]
-
-
 def localize(model: Model, records) -> dict:
     """Where the model and the records disagree (module docstring, step 2).
 
@@ -304,9 +292,10 @@ def localize(model: Model, records) -> dict:
     -------
     dict
         ``band_hz``: per record, ``[low, high]`` (Hz) of the bins where the measured FRF is
-        more than 3 standard errors from the model's linear part with its delays, behind the
-        command's zero-order hold as :func:`~rths_design.plants.predict` simulates it
-        (coherence above 0.5), or
+        more than 3 standard errors (coherence above 0.5) from the model's own FRF: the
+        response of :func:`~rths_design.plants.predict` to the same command, estimated with the
+        same Welch settings, so that the command's hold, the delays, the nonlinear effects and
+        the estimator's leakage at the edges of the excitation are in both; or
         None; ``amplitude``: per record, its label, command RMS (in) and gap (percent, whole
         record); ``residual_vs_velocity_sign`` and ``residual_vs_x_m_cubed``: correlations of
         the residual; ``whiteness_p``: Ljung-Box p-value (20 lags) of the residual;
@@ -326,27 +315,31 @@ def localize(model: Model, records) -> dict:
     >>> records = [Measured(x_c, x_m, 256.0, "wn 0.05 in")]
     >>> w = localize(Model(G), records)
     >>> w["band_hz"], round(w["amplitude"][0]["gap_pct"], 1), round(w["max_input_residual_correlation"], 2)
-    ([[8.0, 36.0]], 36.9, 0.8)
+    ([[8.0, 44.0]], 36.9, 0.8)
+    >>> localize(rig, records)["band_hz"]                               # the right model: nowhere
+    [None]
     """
     out = {}
-    bands, amps = [], []
+    bands, amps, residuals = [], [], []
     for r in records:
         frf = estimate_frf(r.x_c, r.x_m, r.fs)
         f = frf.f_hz
         Hm = frf.H[0, 0]
-        Gz = _sampled_response(model, f, r.fs)
+        xp = predict(model, r.x_c, r.fs)
+        Gz = estimate_frf(r.x_c, xp, r.fs).H[0, 0]       # like with like (docstring)
         se = np.maximum(frf.std_error[0, 0], 1e-12) if frf.std_error is not None else np.full(f.size, np.inf)
         z = np.abs(Hm - Gz) / (se * np.maximum(np.abs(Hm), 1e-300))     # std_error is relative to |H|
         coh = frf.coherence[0, 0]
         ok = (coh > 0.5) & (f > 0)
         bad = f[ok & (z > 3)]
         bands.append([float(bad.min()), float(bad.max())] if bad.size else None)
-        e = r.x_m - predict(model, r.x_c, r.fs)
+        e = r.x_m - xp
+        residuals.append(e)
         amps.append({"record": r.label, "command_rms_in": float(np.std(r.x_c)),
                      "gap_pct": float(100 * np.sqrt(np.mean(e ** 2) / np.mean(r.x_m ** 2)))})
     out["band_hz"] = bands
     out["amplitude"] = amps
-    es = np.concatenate([r.x_m - predict(model, r.x_c, r.fs) for r in records])
+    es = np.concatenate(residuals)
     xm = np.concatenate([r.x_m for r in records])
     xc = np.concatenate([r.x_c for r in records])
     v = np.sign(np.gradient(xm))
