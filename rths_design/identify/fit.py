@@ -290,11 +290,8 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
     if delay_max_s > 0:
         lb[-1], ub[-1] = 0.0, delay_max_s
         p0[-1] = min(max(p0[-1], 0.0), delay_max_s)
-    # 200 evaluations: every fit of the tests, studies and README converges in at most 22 (a
-    # 32-parameter MIMO fit); a request the data cannot support (10 poles and 4 zeros on 0.5 s
-    # of noise) used up 2000 in 8.5 s of finite-difference Jacobians and ends here in a tenth.
     sol = scipy.optimize.least_squares(resid, p0, bounds=(lb, ub), method="trf", x_scale="jac",
-                                       max_nfev=200, xtol=1e-12, ftol=1e-12)
+                                       max_nfev=2000, xtol=1e-12, ftol=1e-12)
     if not np.all(np.isfinite(sol.x)):
         raise NumericalError("the nonlinear fit diverged")
     Gm, Dc = model(sol.x)
