@@ -7,6 +7,7 @@ seeded, so a fit error is the fitter's, not a discretization artefact.
 
 import re
 
+import control
 import numpy as np
 import pytest
 import scipy.linalg
@@ -226,3 +227,41 @@ def test_fixed_dc_gain_and_band(spring):
     fit = fit_rational(f, H, 4, dc_gain=1.0, band_hz=(2.0, 60.0))
     assert abs(complex(fit.G(0)) - 1.0) < 1e-12
     assert fit.f_hz[0] >= 2.0 and fit.f_hz[-1] <= 60.0
+
+
+@pytest.mark.parametrize("kind", ["delay", "dc", "two_entries_delay_dc", "two_entries"])
+def test_refinement_jacobian_matches_finite_differences(monkeypatch, kind):
+    """The nonlinear refinement's analytic Jacobian against scipy's central differences of its own residual.
+
+    The reference is ``scipy.optimize._numdiff.approx_derivative`` (3-point),
+    not code of ours; its truncation error is ``(w h)^2 / 6`` on the delay
+    column (``w`` up to 628 rad/s, ``h`` about 6e-6 s: 3e-6 relative) and
+    rounding about 1e-10 elsewhere, so 1e-5 of the largest entry is the bound.
+    Checked at perturbed parameters (off the start, with an odd pole count).
+    """
+    import scipy.optimize
+    from scipy.optimize._numdiff import approx_derivative
+
+    checked = []
+    real = scipy.optimize.least_squares
+
+    def spy(fun, x0, jac=None, **kw):
+        rng = np.random.default_rng(3)
+        lb, ub = kw["bounds"]
+        for _ in range(3):
+            p = np.clip(x0 + 0.2 * rng.standard_normal(x0.size), lb, ub)
+            Jn = approx_derivative(fun, p, method="3-point")
+            checked.append(float(np.max(np.abs(jac(p) - Jn)) / np.max(np.abs(Jn))))
+        return real(fun, x0, jac=jac, **kw)
+
+    monkeypatch.setattr(scipy.optimize, "least_squares", spy)
+    G = control.tf([2.59e9, 1e3], [1, 6.12e2, 2.82e5, 4.59e7, 2.60e9, 1e9])   # 5 poles: a first-order section
+    f = np.geomspace(1.0, 100.0, 200)
+    H = frequency_response(G, f)[0, 0] * np.exp(-2j * np.pi * f * 1e-3)
+    two = np.vstack([H, 2 * H])
+    args = {"delay": (H, 5, 1, {"delay_max_s": 2e-3}),
+            "dc": (H, 5, 1, {"dc_gain": float(G.dcgain())}),
+            "two_entries_delay_dc": (two, 4, 2, {"delay_max_s": 2e-3, "dc_gain": [1.0, 2.0]}),
+            "two_entries": (two, 4, 2, {})}[kind]
+    fit_rational(f, args[0], args[1], args[2], **args[3])
+    assert len(checked) == 3 and max(checked) < 1e-5, checked

@@ -13,6 +13,9 @@ of degree ``zeros``.
    coherence; 1 without one), with ``D`` a product of second-order sections
    ``s^2 + e^a s + e^b`` (and one ``s + e^c`` for an odd count), so every
    iterate is stable; the numerator is free (zeros may be non-minimum phase).
+   The Jacobian is analytic (``dG = -G dq/q`` for a section ``q``): finite
+   differences cost one residual per parameter an iteration, 8x the time of
+   a 10-pole fit that runs to the 2,000-evaluation cap.
 3. **Delay** (optional): a grid search of ``tau`` with the linear start at
    each point (gradient fits from ``tau = 0`` get stuck in the phase's
    wraps), then ``tau`` refined with the rest in step 2.
@@ -153,10 +156,10 @@ def _sections_from_roots(roots):
 def _den_from_params(theta, nq, has_first):
     e = np.exp(np.clip(np.asarray(theta, dtype=float), -60.0, 60.0))   # no overflow in a trial step
     D = np.ones(1)
-    for i in range(nq):
-        D = np.polymul(D, [1.0, e[2 * i], e[2 * i + 1]])
+    for i in range(nq):         # np.convolve is np.polymul without its poly1d overhead (monic: nothing to trim)
+        D = np.convolve(D, [1.0, e[2 * i], e[2 * i + 1]])
     if has_first:
-        D = np.polymul(D, [1.0, e[2 * nq]])
+        D = np.convolve(D, [1.0, e[2 * nq]])
     return D
 
 
@@ -285,12 +288,39 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
         r = (G - Hs) / (Hs * eps)
         return np.concatenate([r.real.ravel(), r.imag.ravel()])
 
+    def jac(p):
+        """Analytic Jacobian of ``resid`` (columns: section parameters, numerators, delay)."""
+        G, Dc = model(p)
+        th = np.asarray(p[:nth], dtype=float)
+        ex = np.exp(np.clip(th, -60.0, 60.0))               # the section coefficients, as _den_from_params
+        ev = ex * (np.abs(th) < 60.0)                       # their derivatives (0 where clipped)
+        inv_D = np.exp(-1j * w * (p[-1] if delay_max_s > 0 else 0.0)) / np.polyval(Dc, x)   # delay / D
+        dG = np.zeros((E, x.size, p.size), dtype=complex)
+        for i in range(nq):                                 # dG = -G dq / q for the section q
+            q = x * x + ex[2 * i] * x + ex[2 * i + 1]
+            dG[:, :, 2 * i] = -G * (ev[2 * i] * x / q)[None, :]
+            dG[:, :, 2 * i + 1] = -G * (ev[2 * i + 1] / q)[None, :]
+        if has_first:
+            dG[:, :, 2 * nq] = -G * (ev[2 * nq] / (x + ex[2 * nq]))[None, :]
+        if dc is not None:          # b_0 = g D(0), and D(0) is the product of the constant terms
+            for k in [2 * i + 1 for i in range(nq)] + ([2 * nq] if has_first else []):
+                if ev[k]:
+                    dG[:, :, k] += (dc * Dc[-1])[:, None] * inv_D[None, :]
+        k0 = 1 if dc is not None else 0
+        for e in range(E):
+            for j in range(nb):
+                dG[e, :, nth + e * nb + j] = x ** (j + k0) * inv_D
+        if delay_max_s > 0:
+            dG[:, :, -1] = -1j * w[None, :] * G
+        J = dG / (Hs * eps)[:, :, None]
+        return np.concatenate([J.real.reshape(-1, p.size), J.imag.reshape(-1, p.size)])
+
     lb = np.full(p0.size, -np.inf)
     ub = np.full(p0.size, np.inf)
     if delay_max_s > 0:
         lb[-1], ub[-1] = 0.0, delay_max_s
         p0[-1] = min(max(p0[-1], 0.0), delay_max_s)
-    sol = scipy.optimize.least_squares(resid, p0, bounds=(lb, ub), method="trf", x_scale="jac",
+    sol = scipy.optimize.least_squares(resid, p0, jac=jac, bounds=(lb, ub), method="trf", x_scale="jac",
                                        max_nfev=2000, xtol=1e-12, ftol=1e-12)
     if not np.all(np.isfinite(sol.x)):
         raise NumericalError("the nonlinear fit diverged")
