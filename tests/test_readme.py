@@ -6,11 +6,16 @@ The tour's ``console`` blocks are run in order, in a scratch directory that sees
 ``...`` stands for any number of lines). The ``>>>`` examples run as doctests in the same
 directory. The robust design (``--optimize``) takes a minute as written: the default run makes
 it with a small budget and checks only that it succeeds; the slow run checks its output too.
+The default run calls the CLI's ``main`` in this process (each command would otherwise pay the
+3-4 s import again: 80 of the tour's 119 s); the slow run starts every command as its own
+process, as a user's shell does (and tests/test_cli.py runs the console script as a process).
 """
 
 from __future__ import annotations
 
+import contextlib
 import doctest
+import io
 import os
 import re
 import shlex
@@ -82,15 +87,32 @@ def _run_tour(tour_dir: Path, *, full: bool):
         if "--optimize" in argv and not full:
             argv = [a if i == 0 or argv[i - 1] != "--budget" else "16" for i, a in enumerate(argv)]
             check = False
-        proc = subprocess.run([sys.executable, "-m", "rths_design", *argv], cwd=tour_dir, env=env,
-                              capture_output=True, text=True, timeout=900)
-        if proc.returncode != 0:
-            failures.append(f"rths-design {' '.join(argv)}: exit {proc.returncode}: {proc.stderr.strip()}")
+        if full:
+            proc = subprocess.run([sys.executable, "-m", "rths_design", *argv], cwd=tour_dir, env=env,
+                                  capture_output=True, text=True, timeout=900)
+            rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
+        else:
+            rc, stdout, stderr = _in_process(argv, tour_dir)
+        if rc != 0:
+            failures.append(f"rths-design {' '.join(argv)}: exit {rc}: {stderr.strip()}")
             continue
-        missing = _matches(expected, proc.stdout.splitlines()) if check else None
+        missing = _matches(expected, stdout.splitlines()) if check else None
         if missing is not None:
-            failures.append(f"rths-design {' '.join(argv)}: does not print {missing!r}; it printed:\n{proc.stdout}")
+            failures.append(f"rths-design {' '.join(argv)}: does not print {missing!r}; it printed:\n{stdout}")
     assert not failures, "\n\n".join(failures)
+
+
+def _in_process(argv: list, cwd: Path) -> tuple:
+    """``(exit status, stdout, stderr)`` of the CLI's ``main(argv)`` run in ``cwd`` in this process.
+
+    The streams are text over bytes, as a terminal's are (an output named ``-`` writes to
+    ``sys.stdout.buffer``)."""
+    from rths_design.cli import main
+
+    out, err = (io.TextIOWrapper(io.BytesIO(), encoding="utf-8", write_through=True) for _ in "oe")
+    with contextlib.chdir(cwd), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = main(list(argv))
+    return rc, out.buffer.getvalue().decode("utf-8"), err.buffer.getvalue().decode("utf-8")
 
 
 def test_readme_tour_runs_as_written(tour_dir):
