@@ -14,8 +14,9 @@ of degree ``zeros``.
    ``s^2 + e^a s + e^b`` (and one ``s + e^c`` for an odd count), so every
    iterate is stable; the numerator is free (zeros may be non-minimum phase).
    The Jacobian is analytic (``dG = -G dq/q`` for a section ``q``): finite
-   differences cost one residual per parameter an iteration, 8x the time of
-   a 10-pole fit that runs to the 2,000-evaluation cap.
+   differences cost one residual per parameter an iteration, 3x the time of
+   a 10-pole fit that runs to the 2,000-evaluation cap
+   (benchmarks/bench_identify.py).
 3. **Delay** (optional): a grid search of ``tau`` with the linear start at
    each point (gradient fits from ``tau = 0`` get stuck in the phase's
    wraps), then ``tau`` refined with the rest in step 2.
