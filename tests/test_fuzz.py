@@ -52,6 +52,7 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
+from cli_in_process import run_main
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
@@ -157,17 +158,10 @@ def run_case(fn, check=None) -> Outcome:
 
 def run_cli(argv: list[str], workdir: Path, numeric=()) -> Outcome:
     """``main(argv)`` in ``workdir``; exit status and stderr checked against the CLI contract."""
-    out, err = (io.TextIOWrapper(io.BytesIO(), encoding="utf-8", write_through=True) for _ in "oe")
-
-    def call():                          # text streams with a .buffer, as a real stdout has ("--json -")
-        with contextlib.chdir(workdir), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            return main(list(argv))
-
-    o = run_case(call)
+    o = run_case(lambda: run_main(argv, workdir))
     if o.kind != "ok":
         return o
-    err.flush()
-    rc, text = o.value, err.buffer.getvalue().decode("utf-8", "replace")
+    rc, _, text = o.value
     lines = text.splitlines()
     first = lines[0][:300] if lines else ""
     if "Traceback" in text:

@@ -13,9 +13,7 @@ process, as a user's shell does (and tests/test_cli.py runs the console script a
 
 from __future__ import annotations
 
-import contextlib
 import doctest
-import io
 import os
 import re
 import shlex
@@ -24,6 +22,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_in_process import run_main
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -92,7 +91,7 @@ def _run_tour(tour_dir: Path, *, full: bool):
                                   capture_output=True, text=True, timeout=900)
             rc, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
         else:
-            rc, stdout, stderr = _in_process(argv, tour_dir)
+            rc, stdout, stderr = run_main(argv, tour_dir)
         if rc != 0:
             failures.append(f"rths-design {' '.join(argv)}: exit {rc}: {stderr.strip()}")
             continue
@@ -100,19 +99,6 @@ def _run_tour(tour_dir: Path, *, full: bool):
         if missing is not None:
             failures.append(f"rths-design {' '.join(argv)}: does not print {missing!r}; it printed:\n{stdout}")
     assert not failures, "\n\n".join(failures)
-
-
-def _in_process(argv: list, cwd: Path) -> tuple:
-    """``(exit status, stdout, stderr)`` of the CLI's ``main(argv)`` run in ``cwd`` in this process.
-
-    The streams are text over bytes, as a terminal's are (an output named ``-`` writes to
-    ``sys.stdout.buffer``)."""
-    from rths_design.cli import main
-
-    out, err = (io.TextIOWrapper(io.BytesIO(), encoding="utf-8", write_through=True) for _ in "oe")
-    with contextlib.chdir(cwd), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(list(argv))
-    return rc, out.buffer.getvalue().decode("utf-8"), err.buffer.getvalue().decode("utf-8")
 
 
 def test_readme_tour_runs_as_written(tour_dir):

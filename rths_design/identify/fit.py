@@ -154,8 +154,15 @@ def _sections_from_roots(roots):
     return quads, first
 
 
+def _section_coefficients(theta):
+    """``e^theta`` clipped to ``e^+/-60`` (no overflow in a trial step), and its derivative (0 where clipped)."""
+    th = np.asarray(theta, dtype=float)
+    e = np.exp(np.clip(th, -60.0, 60.0))
+    return e, e * (np.abs(th) < 60.0)
+
+
 def _den_from_params(theta, nq, has_first):
-    e = np.exp(np.clip(np.asarray(theta, dtype=float), -60.0, 60.0))   # no overflow in a trial step
+    e, _ = _section_coefficients(theta)
     D = np.ones(1)
     for i in range(nq):         # np.convolve is np.polymul without its poly1d overhead (monic: nothing to trim)
         D = np.convolve(D, [1.0, e[2 * i], e[2 * i + 1]])
@@ -273,29 +280,27 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
     nth = len(theta0)
 
     def model(p):
+        """``(G, D coefficients, D(x), exp(-j w tau))`` at the parameters ``p``."""
         Dc = _den_from_params(p[:nth], nq, has_first)
         Dv = np.polyval(Dc, x)
-        tau = p[-1] if delay_max_s > 0 else 0.0
+        z = np.exp(-1j * w * (p[-1] if delay_max_s > 0 else 0.0))
         out = []
         for e in range(E):
             b = p[nth + e * nb: nth + (e + 1) * nb]
             if dc is not None:
                 b = np.concatenate([[dc[e] * Dc[-1]], b])
-            out.append(np.polyval(b[::-1], x) / Dv * np.exp(-1j * w * tau))
-        return np.array(out), Dc
+            out.append(np.polyval(b[::-1], x) / Dv * z)
+        return np.array(out), Dc, Dv, z
 
     def resid(p):
-        G, _ = model(p)
-        r = (G - Hs) / (Hs * eps)
+        r = (model(p)[0] - Hs) / (Hs * eps)
         return np.concatenate([r.real.ravel(), r.imag.ravel()])
 
     def jac(p):
         """Analytic Jacobian of ``resid`` (columns: section parameters, numerators, delay)."""
-        G, Dc = model(p)
-        th = np.asarray(p[:nth], dtype=float)
-        ex = np.exp(np.clip(th, -60.0, 60.0))               # the section coefficients, as _den_from_params
-        ev = ex * (np.abs(th) < 60.0)                       # their derivatives (0 where clipped)
-        inv_D = np.exp(-1j * w * (p[-1] if delay_max_s > 0 else 0.0)) / np.polyval(Dc, x)   # delay / D
+        G, Dc, Dv, z = model(p)
+        ex, ev = _section_coefficients(p[:nth])
+        inv_D = z / Dv
         dG = np.zeros((E, x.size, p.size), dtype=complex)
         for i in range(nq):                                 # dG = -G dq / q for the section q
             q = x * x + ex[2 * i] * x + ex[2 * i + 1]
@@ -325,7 +330,7 @@ def fit_rational(f_hz, H, poles, zeros=0, *, weights=None, dc_gain=None, delay_m
                                        max_nfev=2000, xtol=1e-12, ftol=1e-12)
     if not np.all(np.isfinite(sol.x)):
         raise NumericalError("the nonlinear fit diverged")
-    Gm, Dc = model(sol.x)
+    Gm, Dc = model(sol.x)[:2]
     tau = float(sol.x[-1]) if delay_max_s > 0 else 0.0
     # back to s: coefficients of x = s / w0
     nd = Dc.size - 1
