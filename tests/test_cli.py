@@ -18,7 +18,7 @@ from rths_design.synthesis import loopshape
 def test_help_and_version(capsys):
     assert main(["--help"]) == 0
     out = capsys.readouterr().out
-    for command in ("info", "convert", "design", "identify", "pdc", "analyze", "simulate", "diagnose"):
+    for command in ("info", "convert", "design", "identify", "pdc", "analyze", "simulate", "diagnose", "export"):
         assert command in out
     assert main(["--version"]) == 0
     assert __version__ in capsys.readouterr().out

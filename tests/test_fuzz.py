@@ -1021,7 +1021,7 @@ def cli_argvs(draw, workdir: Path):
                             str(workdir / ("x" * 300 + ".json")), str(workdir / "o.mat"), str(workdir / "o.toml"),
                             str(workdir / "o.csv"), "-"])
     cmd = draw(st.sampled_from(["info", "info", "convert", "excite", "excite", "design", "pdc", "simulate",
-                                "identify", "nosuch"]))
+                                "identify", "export", "nosuch"]))
     model = draw(st.sampled_from([str(SPRING), str(ACTUATOR), str(EXAMPLES / "two_floor_eq8_4.toml"),
                                   str(EXAMPLES / "target_eq6_16.toml"), str(workdir / "missing.toml"), str(workdir)]))
     argv, numeric = [cmd], []
@@ -1071,6 +1071,17 @@ def cli_argvs(draw, workdir: Path):
         opt("--seed", ints)
         opt("--csv", outs)
         opt("--motion", st.sampled_from(["el-centro", "missing.AT2", str(SPRING), "", "EL-CENTRO"]))
+    elif cmd == "export":
+        argv.append(draw(st.sampled_from([str(workdir / "k0.json"), str(workdir / "k.json"), str(SPRING),
+                                          str(workdir / "missing.h"), str(workdir / "o.mat"), str(workdir)])))
+        opt("--c", st.sampled_from([str(workdir / "cdir"), str(workdir / "k0.json"), "/proc/cdir", "",
+                                    str(workdir / ("x" * 300)), str(workdir / "ö€")]))
+        opt("--simulink", outs)
+        opt("--name", st.sampled_from(["k", "int", "9x", "", "ö", "a" * 100, 'k; system("x")', "K_1"]))
+        opt("--vars", st.sampled_from(["A=A", "A", "=", "A=Ak,A=B", "Ts=" + "x" * 300, "fs=fs,A=A"]))
+        opt("--realization", st.sampled_from(["auto", "balanced", "schur", "as-designed", "bogus"]))
+        if draw(st.booleans()):
+            argv.append("--float")
     elif cmd == "identify":
         argv += [str(workdir / "r0.csv"), "--poles", draw(ints)]
         numeric.append(argv[-1])

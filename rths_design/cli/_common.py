@@ -12,7 +12,8 @@ from ..io import RecordMap, describe, read_record, read_record_map, write_json
 from ..plotting import save_figure
 
 __all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "fmt", "finite", "default_output", "finish", "add_record_arguments",
-           "read_records", "add_operating_point", "linear_model", "check_rates"]
+           "read_records", "add_operating_point", "linear_model", "check_rates", "add_vars_argument",
+           "controller_variables"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -158,3 +159,27 @@ def check_rates(fs: float, spec, what: str) -> None:
     ``what`` names the controller (its file, or the design's --fs) in the message."""
     if spec.fs is not None and abs(spec.fs - fs) > 1e-9 * spec.fs:
         raise InputError(f"{spec.path}: the test runs at {spec.fs:g} Hz, but {what} at {fs:g} Hz")
+
+
+def add_vars_argument(p) -> None:
+    """``--vars``: the names of a lab's own .mat controller's variables."""
+    p.add_argument("--vars", metavar="A=..,B=..,C=..,D=..,Ts=..",
+                   help="a lab's own .mat controller: the names of its A, B, C, D and Ts (or fs, Hz) variables "
+                        "(default A, B, C, D, Ts; inputs x_d then x_m)")
+
+
+def controller_variables(args) -> dict | None:
+    """``--vars KEY=NAME,...`` as a dict (None without it)."""
+    text = getattr(args, "vars", None)
+    if text is None:
+        return None
+    out = {}
+    for item in text.split(","):
+        key, sep, name = item.partition("=")
+        key, name = key.strip(), name.strip()
+        if not sep or not key or not name:
+            raise InputError(f"--vars: expected KEY=NAME pairs separated by commas, got {item!r}")
+        if key in out:
+            raise InputError(f"--vars: {key} is given twice")
+        out[key] = name
+    return out

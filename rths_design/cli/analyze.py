@@ -8,12 +8,14 @@ from ..exceptions import InputError
 from ..io import read_controller, read_partition, read_plant_file
 from ..plotting import analysis_figure, figure_format
 from ..rths import analyze
-from ._common import add_operating_point, check_rates, finish, linear_model
+from ._common import add_operating_point, add_vars_argument, check_rates, controller_variables, finish, linear_model
 
 
 def add_arguments(p) -> None:
     p.add_argument("plant", metavar="PLANT", help="plant file")
-    p.add_argument("--controller", required=True, metavar="CTRL.json", help="controller file (interfaces.md section 2)")
+    p.add_argument("--controller", required=True, metavar="CTRL",
+                   help="controller file (.json, .mat; a lab's own .mat with --vars; the .h/.c of export --c)")
+    add_vars_argument(p)
     p.add_argument("--partition", required=True, metavar="FILE", help="partition file (.toml, .json)")
     p.add_argument("--method", choices=["both", "sampled", "continuous"], default="both")
     p.add_argument("--integrator", choices=["cr", "newmark"], default="cr",
@@ -27,7 +29,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     f = read_plant_file(args.plant, "to analyze")
     G, said = linear_model(args, f)
-    ctrl = read_controller(args.controller)
+    ctrl = read_controller(args.controller, controller_variables(args))
     K = ctrl.system
     if K.ninputs != 2 * G.ninputs:
         raise InputError(f"{args.controller}: has {K.ninputs // 2} actuator(s), the plant "

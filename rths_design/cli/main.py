@@ -34,6 +34,8 @@ COMMANDS = {
     "simulate": "run the RTHS loop in the time domain for a ground motion (seed Ch. 7-8)",
     "diagnose": "find where a model and measured records disagree, name the missing effect, add it and "
                 "show the gap shrink",
+    "export": "write a controller as C99 code for a real-time target or as Simulink Discrete State-Space "
+              "parameters (.mat)",
     "excite": "a dry run of an identification test: white noise through the model, written as a record",
 }
 

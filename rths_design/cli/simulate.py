@@ -6,12 +6,14 @@ from ..exceptions import InputError, SimulationDiverged
 from ..io import read_controller, read_ground_motion, read_partition, read_plant_file, write_frame, write_json
 from ..plotting import figure_format, simulation_figure
 from ..simulate import simulate_rths
-from ._common import check_rates, finish
+from ._common import add_vars_argument, check_rates, controller_variables, finish
 
 
 def add_arguments(p) -> None:
     p.add_argument("plant", metavar="PLANT")
-    p.add_argument("--controller", required=True, metavar="CTRL.json")
+    p.add_argument("--controller", required=True, metavar="CTRL",
+                   help="controller file (.json, .mat; a lab's own .mat with --vars; the .h/.c of export --c)")
+    add_vars_argument(p)
     p.add_argument("--partition", required=True, metavar="FILE")
     p.add_argument("--member", type=float, metavar="V",
                    help="family member: reference frequency (Hz, table_7_1) or mass per floor (kg, two_floor)")
@@ -48,7 +50,7 @@ def run(args) -> int:
     G = f.model
     for line in G.describe():
         print(f"model: {line}")
-    ctrl = read_controller(args.controller)
+    ctrl = read_controller(args.controller, controller_variables(args))
     spec = read_partition(args.partition)
     check_rates(ctrl.fs, spec, args.controller)
     label, p = _partition(args, spec)

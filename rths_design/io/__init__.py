@@ -20,6 +20,14 @@ load_controller             discrete StateSpace of a controller file
 read_controller, ControllerFile   with kind, fs and the design record
 save_controller             write .json (or .mat), atomically
 CONTROLLER_FORMAT, CONTROLLER_VERSION   the format tag and version written
+LAB_VARIABLES               a lab's own .mat controller: the variables read (A, B, C, D, Ts)
+save_simulink               the variables of a Simulink Discrete State-Space block (.mat)
+
+Controllers in C, section 2b (``rths_design.io.ccode``)
+--------------------------------------------------------
+write_c, CExport            C99 header and source of a linear controller, in a robust realization
+read_c                      the controller of such a pair (parsed, never compiled)
+harness_source              a C test driver: binary doubles in, the commands out
 
 Records, section 3 (``rths_design.io.records``)
 -----------------------------------------------
@@ -49,13 +57,16 @@ set_stdout                  where an output named ``-`` goes (the CLI's standard
 """
 
 from ._files import atomic_write, set_stdout, write_json
+from .ccode import CExport, harness_source, read_c, write_c
 from .controller import (
                       CONTROLLER_FORMAT,
                       CONTROLLER_VERSION,
+                      LAB_VARIABLES,
                       ControllerFile,
                       load_controller,
                       read_controller,
                       save_controller,
+                      save_simulink,
 )
 from .expression import ExpressionError, parse_rational
 from .ground_motion import el_centro, read_at2, read_ground_csv, read_ground_motion
@@ -79,7 +90,8 @@ from .uncertainty import read_uncertainty
 
 __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "parse_system_document",
            "save_system", "system_document", "SYSTEM_SUFFIXES", "load_controller", "read_controller",
-           "ControllerFile", "save_controller", "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "read_record",
+           "ControllerFile", "save_controller", "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "LAB_VARIABLES",
+           "save_simulink", "write_c", "CExport", "read_c", "harness_source", "read_record",
            "write_record", "write_frame", "MIN_ROWS", "RecordMap", "read_record_map", "describe",
            "MAX_RECORD_BYTES", "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
            "read_ground_motion", "el_centro", "read_at2", "read_ground_csv", "parse_rational", "ExpressionError",

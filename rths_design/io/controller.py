@@ -23,10 +23,13 @@ from ._files import atomic_write, json_dumps, read_document
 from ._validate import Validator
 from .matlab import read_mat_variables
 
-__all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller",
-           "CONTROLLER_FORMAT", "CONTROLLER_VERSION"]
+__all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller", "save_simulink",
+           "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "LAB_VARIABLES"]
 
 CONTROLLER_FORMAT = "rths-design.controller"
+#: The variables of a lab's own ``.mat`` controller (a Simulink Discrete State-Space block's
+#: parameters) and their default names; ``variables=`` maps them to the file's names.
+LAB_VARIABLES = {"A": "A", "B": "B", "C": "C", "D": "D", "Ts": "Ts"}
 CONTROLLER_VERSION = 1
 _KEYS = {"format", "version", "kind", "fs", "inputs", "outputs", "A", "B", "C", "D", "design",
          "description"}
@@ -127,13 +130,25 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
                           description=description)
 
 
-def read_controller(path) -> ControllerFile:
-    """Read a controller file (``.json`` or ``.mat``) with its design record.
+def read_controller(path, variables: dict | None = None) -> ControllerFile:
+    """Read a controller file with its design record (docs/interfaces.md sections 2, 2a, 2b).
+
+    Three kinds of file:
+
+    - ``.json``, or ``.mat`` with the same names (this toolbox's controller files);
+    - a lab's own ``.mat`` (no ``format`` variable): a discrete state-space as a Simulink
+      Discrete State-Space block takes it, the variables ``A, B, C, D, Ts`` (or the names
+      ``variables`` maps them to, e.g. ``{"A": "Ak", "Ts": "dt"}``; ``fs`` in Hz may replace
+      ``Ts``), the inputs ``[x_d; x_m]`` in that order (checked against ``inputs`` /
+      ``outputs`` cell arrays where the file has them), an initial state ``x0`` if any zero;
+    - ``.h`` or ``.c``: the C pair of ``rths-design export --c`` (:func:`rths_design.io.read_c`).
 
     Parameters
     ----------
     path : str or Path
-        A ``.json`` or ``.mat`` controller file (docs/interfaces.md section 2).
+        The file.
+    variables : dict, optional
+        For a lab's ``.mat``: the file's names of ``A, B, C, D, Ts`` (or ``fs``).
 
     Returns
     -------
@@ -159,13 +174,20 @@ def read_controller(path) -> ControllerFile:
     (0.001953125, 'two actuators, gain 2')
     """
     suffix = Path(path).suffix.lower()
+    if variables is not None and suffix != ".mat":
+        raise InputError(f"{path}: variable names are for a lab's .mat controller, not a {suffix or 'file'} file")
     if suffix == ".json":
         doc = read_document(path, ".json")
     elif suffix == ".mat":
-        doc = _mat_to_document(path)
+        doc = _mat_to_document(path, variables)
+    elif suffix in (".h", ".c"):
+        from .ccode import read_c
+
+        return read_c(path)
     else:
         kind = repr(suffix) if suffix else "(none)"
-        raise FileFormatError(str(path), None, f"has an unsupported type {kind} (use .json or .mat)")
+        raise FileFormatError(str(path), None, f"has an unsupported type {kind} (use .json, .mat, or the .h/.c "
+                                               "of rths-design export)")
     return _from_document(doc, str(path))
 
 
@@ -305,8 +327,13 @@ def _write_mat(path, doc):
     atomic_write(path, buf.getvalue())
 
 
-def _mat_to_document(path) -> dict:
+def _mat_to_document(path, variables=None) -> dict:
     v = read_mat_variables(path)
+    if "format" not in v:
+        return _lab_mat_document(path, v, variables)
+    if variables is not None:
+        raise InputError(f"{path}: is an rths-design controller file (it has 'format'); variable names are for "
+                         "a lab's own .mat")
     doc: dict = {}
     for k in ("format", "kind"):
         if k not in v:
@@ -333,3 +360,140 @@ def _mat_to_document(path) -> dict:
             raise FileFormatError(str(path), k, "must be a numeric matrix")
         doc[k] = arr.astype(float).tolist() if arr.size else []
     return doc
+
+
+def _lab_numeric(path, name, value):
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iuf":
+        raise FileFormatError(str(path), name, "must be a real numeric matrix")
+    if arr.ndim > 2:
+        raise FileFormatError(str(path), name, f"must be a matrix, got {arr.ndim} dimensions")
+    return np.atleast_2d(arr.astype(float)) if arr.size else np.zeros((0, 0))
+
+
+def _lab_mat_document(path, v: dict, variables) -> dict:
+    """The controller document of a lab's own ``.mat`` (:func:`read_controller`)."""
+    names = dict(LAB_VARIABLES)
+    for key, name in (variables or {}).items():
+        if key not in LAB_VARIABLES and key != "fs":
+            raise InputError(f"variables: {key!r} is not one of A, B, C, D, Ts, fs")
+        if not isinstance(name, str) or not name:
+            raise InputError(f"variables: the name of {key} must be a variable name, got {name!r}")
+        if key == "fs":
+            names.pop("Ts")
+        names[key] = name
+    if "Ts" in names and names["Ts"] not in v and "fs" in v and not (variables or {}).get("Ts"):
+        names.pop("Ts")
+        names["fs"] = "fs"
+    missing = [f"{k} (as {n!r})" for k, n in names.items() if n not in v]
+    if missing:
+        raise FileFormatError(str(path), None, f"is not an rths-design controller file (no 'format') and lacks the "
+                                               f"state-space variables {', '.join(missing)}; name them with --vars "
+                                               f"(e.g. --vars A=Ak,B=Bk,C=Ck,D=Dk,Ts=Ts)")
+    A, B, C, D = (_lab_numeric(path, names[k], v[names[k]]) for k in "ABCD")
+    rate_key = "Ts" if "Ts" in names else "fs"
+    r = np.asarray(v[names[rate_key]])
+    if r.dtype.kind not in "iuf" or r.size != 1 or not np.isfinite(float(r.ravel()[0])) or float(r.ravel()[0]) <= 0:
+        raise FileFormatError(str(path), names[rate_key], "must be one positive number "
+                                                          f"({'the sample time, s' if rate_key == 'Ts' else 'Hz'})")
+    fs = 1.0 / float(r.ravel()[0]) if rate_key == "Ts" else float(r.ravel()[0])
+    if D.size == 0:
+        raise FileFormatError(str(path), names["D"], "must not be empty")
+    p, m = D.shape
+    if m != 2 * p:
+        hint = ("; an error-feedback controller K(x_d - x_m) is [x_d; x_m] -> x_c with B = [Bk, -Bk] and "
+                "D = [Dk, -Dk]" if m == p else "")
+        raise FileFormatError(str(path), names["D"], f"is {p}x{m}: a controller takes {2 * p} inputs, x_d then "
+                                                     f"x_m, for {p} output(s){hint}")
+    if "x0" in v:
+        x0 = _lab_numeric(path, "x0", v["x0"])
+        if x0.size and np.any(x0 != 0):
+            raise FileFormatError(str(path), "x0", "is not zero: the toolbox starts every controller from rest")
+    inputs, outputs = controller_signal_names(p)
+    doc = {"format": CONTROLLER_FORMAT, "version": CONTROLLER_VERSION, "fs": fs, "inputs": inputs,
+           "outputs": outputs, "kind": "imported"}
+    for key in ("inputs", "outputs"):
+        if key in v:
+            doc[key] = [str(np.asarray(x).ravel()[0]) if np.asarray(x).size else "" for x in np.asarray(v[key]).ravel()]
+    if "kind" in v and np.asarray(v["kind"]).dtype.kind == "U" and np.asarray(v["kind"]).size:
+        doc["kind"] = str(np.asarray(v["kind"]).ravel()[0]) or "imported"
+    n = A.shape[0]
+    doc.update({"A": A.tolist() if n else [], "B": B.tolist() if n else [], "C": C.tolist() if n else [],
+                "D": D.tolist()})
+    return doc
+
+
+def save_simulink(path, controller, *, form: str = "as-designed") -> dict:
+    """Write the variables of a Simulink Discrete State-Space block to a ``.mat`` file.
+
+    ``A, B, C, D`` (the block's matrices), ``Ts`` (its sample time, s), ``x0`` (its initial
+    state, zero), and for the reader ``inputs`` and ``outputs`` (the order of the block's input
+    vector ``[x_d; x_m]``, e.g. a Mux, and of its output), ``fs``, ``kind`` and ``realization``.
+    A lab model sets the block's parameters to these names and loads the file as it is;
+    :func:`read_controller` reads it back (a lab ``.mat``: no ``format`` variable).
+
+    **Decision**: the matrices are the controller's own (``form="as-designed"``) unless another
+    realization is asked for (:func:`rths_design.synthesis.realize`): Simulink computes in
+    double, where every form is exact to rounding, and the file then holds the matrices the
+    controller file holds.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.mat`` destination (MATLAB v5), written atomically.
+    controller : ControllerFile or control.StateSpace
+        A discrete controller ``[x_d; x_m] -> x_c``.
+    form : str
+        ``"as-designed"``, ``"auto"``, ``"balanced"`` or ``"schur"``.
+
+    Returns
+    -------
+    dict
+        The variables written.
+
+    Raises
+    ------
+    InputError
+        Not a ``.mat`` path, or a controller :func:`save_controller` would refuse.
+
+    Examples
+    --------
+    >>> import control, os, tempfile
+    >>> K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    >>> path = os.path.join(tempfile.mkdtemp(), "k_simulink.mat")
+    >>> v = save_simulink(path, K)
+    >>> sorted(v)
+    ['A', 'B', 'C', 'D', 'Ts', 'fs', 'inputs', 'kind', 'outputs', 'realization', 'x0']
+    >>> f = read_controller(path)
+    >>> f.fs, f.system.A.tolist(), f.kind
+    (1024.0, [[0.5]], 'linear')
+    """
+    import io
+
+    import scipy.io
+
+    from ..synthesis.realization import realize  # here: reading files does not load the synthesis
+
+    if Path(path).suffix.lower() != ".mat":
+        raise InputError(f"{path}: a Simulink parameter file must be a .mat file")
+    if isinstance(controller, ControllerFile):
+        K, kind, fs = controller.system, controller.kind, controller.fs
+    else:
+        K = controller
+        kind = K.name if isinstance(getattr(K, "name", None), str) and not K.name.startswith("sys[") else "linear"
+        if K.dt in (0, None) or K.dt is True:
+            raise InputError("the controller must be discrete-time (dt = 1/fs)")
+        fs = 1.0 / float(K.dt)
+    doc = _document(K, kind, fs, None, None)
+    real = realize(K, form)
+    S = real.system
+    n, p, m = S.nstates, S.noutputs, S.ninputs
+    out = {"A": np.asarray(S.A, float).reshape(n, n), "B": np.asarray(S.B, float).reshape(n, m),
+           "C": np.asarray(S.C, float).reshape(p, n), "D": np.asarray(S.D, float).reshape(p, m),
+           "Ts": 1.0 / doc["fs"], "x0": np.zeros((n, 1)), "fs": doc["fs"], "kind": kind,
+           "inputs": np.array(doc["inputs"], dtype=object)[None, :],
+           "outputs": np.array(doc["outputs"], dtype=object)[None, :], "realization": real.form}
+    buf = io.BytesIO()
+    scipy.io.savemat(buf, out, format="5")
+    atomic_write(path, buf.getvalue())
+    return out

@@ -35,6 +35,12 @@ no_compensation                    x_c = x_d (the inner loop alone)
 Discretization (``rths_design.synthesis.discretize``)
 ------------------------------------------------------
 tustin, zoh                        controller (bilinear) and plant (D/A hold) at fs
+
+Realizations for real-time targets (``rths_design.synthesis.realization``)
+--------------------------------------------------------------------------
+realize, Realization               balanced / Schur / as-designed form with the least rounding error, checked
+rounding_error                     predicted relative error of a realization in float or double
+REALIZATIONS                       the forms offered
 """
 
 from .compensators import inverse_compensator, model_based_compensator, model_based_filter, no_compensation
@@ -42,10 +48,11 @@ from .discretize import tustin, zoh
 from .loopshape import DEFAULT_FILTER_CUTOFF_HZ, DEFAULT_ROLLOFF_HZ, REPORT_HZ, LoopShapingDesign, loopshape
 from .ncf import NcfResult, NormalizedCoprimeFactors, four_block, ncf_factors, ncf_margin, ncfsyn
 from .precompensator import Precompensator, inverse_precompensator, rolloff
+from .realization import REALIZATIONS, Realization, realize, rounding_error
 from .shapes import SEED_TARGET, butterworth, lowpass2, seed_target, target_loop
 
 __all__ = ["ncfsyn", "NcfResult", "ncf_factors", "NormalizedCoprimeFactors", "ncf_margin", "four_block",
            "loopshape", "LoopShapingDesign", "seed_target", "butterworth", "target_loop", "lowpass2",
            "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "REPORT_HZ", "SEED_TARGET", "inverse_precompensator", "Precompensator",
            "rolloff", "inverse_compensator", "model_based_compensator", "model_based_filter",
-           "no_compensation", "tustin", "zoh"]
+           "no_compensation", "tustin", "zoh", "realize", "Realization", "rounding_error", "REALIZATIONS"]

@@ -1,0 +1,469 @@
+"""C99 code of a linear controller for a real-time target, and reading it back.
+
+docs/interfaces.md section 2b. :func:`write_c` writes ``<name>.h`` and ``<name>.c``:
+
+- static state, no allocation, no library call beyond ``<string.h>`` (``memset``,
+  ``memcpy``); ``<name>_init()``, ``<name>_reset()`` (state to zero) and
+  ``<name>_step(x_d, x_m, x_c)`` once per tick at the rate in the header;
+- the header states the rate, the signal order, the kind, the realization and its predicted
+  rounding error, and defines ``<NAME>_NSTATES``, ``<NAME>_NACT``, ``<NAME>_FS``,
+  ``<NAME>_TS``, ``<NAME>_KIND``, ``<NAME>_REALIZATION`` and the type ``<name>_real``
+  (``double``, or ``float`` with ``precision="float"``);
+- the step computes each output and then each state update as one sum, the terms in the order
+  ``C x`` then ``D u`` (``A x`` then ``B u``) with ``u = [x_d; x_m]``: the arithmetic of the
+  toolbox's own step (:func:`rths_design.lti.dlsim`), so that double-precision code repeats it
+  to rounding;
+- the matrices are written in the realization of :func:`rths_design.synthesis.realize`
+  (``"auto"``: the smallest predicted single-precision error), with every digit (the shortest
+  decimal that rounds back to the same double or float).
+
+:func:`read_c` reads such a pair back (either file; the other must sit next to it). It parses the
+numbers only, with one fixed grammar: it does not compile, include or evaluate anything.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import control
+import numpy as np
+
+from ..exceptions import FileFormatError, InputError
+from ..signals import controller_signal_names
+from ._files import atomic_write, read_bytes
+from .controller import ControllerFile
+
+__all__ = ["CExport", "write_c", "read_c", "c_identifier", "harness_source", "PRECISIONS"]
+
+PRECISIONS = ("double", "float")
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("rths-design")
+    except PackageNotFoundError:       # running from a source tree that is not installed
+        return "(source tree)"
+
+
+_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,62}\Z")
+_C_KEYWORDS = frozenset("""auto break case char const continue default do double else enum extern float for goto if
+inline int long register restrict return short signed sizeof static struct switch typedef union unsigned void
+volatile while _Bool _Complex _Imaginary""".split())
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?f?\Z")
+
+
+@dataclass(frozen=True)
+class CExport:
+    """What :func:`write_c` wrote.
+
+    Attributes
+    ----------
+    header, source : Path
+        ``<name>.h`` and ``<name>.c``.
+    name : str
+        The C prefix.
+    precision : str
+        ``"double"`` or ``"float"``.
+    realization : rths_design.synthesis.Realization
+        The form written and its predicted rounding errors.
+
+    Examples
+    --------
+    >>> import control, tempfile
+    >>> K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    >>> out = write_c(K, tempfile.mkdtemp(), "k1", precision="float")
+    >>> out.name, out.precision, out.describe().split(";")[0]
+    ('k1', 'float', '1 states, 1 actuator(s), float')
+    """
+
+    header: Path
+    source: Path
+    name: str
+    precision: str
+    realization: object
+
+    def describe(self) -> str:
+        """One line for the CLI."""
+        S = self.realization.system
+        return (f"{S.nstates} states, {S.noutputs} actuator(s), {self.precision}; {self.realization.describe()}")
+
+
+def c_identifier(name: str, what: str = "name") -> str:
+    """``name`` if it is a valid C identifier (not a keyword, at most 63 characters), else an error.
+
+    Parameters
+    ----------
+    name : str
+    what : str
+        What to call it in the message (an argument, ``--name``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputError
+        Not an identifier.
+
+    Examples
+    --------
+    >>> c_identifier("siso_eq6_17")
+    'siso_eq6_17'
+    """
+    if not isinstance(name, str) or not _IDENT.match(name) or name in _C_KEYWORDS:
+        raise InputError(f"{what} must be a C identifier (a letter or _, then letters, digits or _; at most 63; "
+                         f"not a keyword), got {name!r}")
+    return name
+
+
+def _literal(v: float, precision: str) -> str:
+    """The shortest decimal that reads back as the same double (or float, with the ``f`` suffix)."""
+    return _float_literal(v) if precision == "float" else repr(float(v))
+
+
+def _float_literal(v: float) -> str:
+    s = str(np.float32(v))
+    if not any(c in s for c in ".e"):
+        s += ".0"
+    return s + "f"
+
+
+def _array(name: str, M: np.ndarray, precision: str, ctype: str) -> str:
+    rows = []
+    for row in M:
+        rows.append("    {" + ", ".join(_literal(v, precision) for v in row) + "}")
+    return f"static const {ctype} {name}[{M.shape[0]}][{M.shape[1]}] = {{\n" + ",\n".join(rows) + "\n};\n"
+
+
+def _comment_line(s: str) -> str:
+    return s.replace("*/", "* /")
+
+
+def write_c(controller, directory, name: str, *, precision: str = "double", form: str = "auto",
+            kind: str | None = None, source: str | None = None) -> CExport:
+    """Write the C99 pair ``<directory>/<name>.h`` and ``<name>.c`` of a linear controller.
+
+    Parameters
+    ----------
+    controller : control.StateSpace or ControllerFile or rths_design.compensators.Controller
+        A discrete linear controller ``[x_d; x_m] -> x_c``. A compensator that exists only as
+        Python code (adaptive or nonlinear: its ``linear`` is None) is refused.
+    directory : str or Path
+        Created if missing; the two files are written atomically.
+    name : str
+        The C prefix of every symbol (:func:`c_identifier`).
+    precision : {"double", "float"}
+    form : {"auto", "balanced", "schur", "as-designed"}
+        The realization (:func:`rths_design.synthesis.realize`).
+    kind, source : str, optional
+        The controller kind and where it came from, for the header (default: the file's).
+
+    Returns
+    -------
+    CExport
+
+    Raises
+    ------
+    InputError
+        A continuous, non-linear or wrongly shaped controller, a bad name or precision, or a
+        directory that cannot be made.
+
+    Examples
+    --------
+    >>> import control, os, tempfile
+    >>> K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    >>> out = write_c(K, tempfile.mkdtemp(), "k1")
+    >>> out.header.name, out.source.name, out.realization.form in ("balanced", "schur", "as-designed")
+    ('k1.h', 'k1.c', True)
+    >>> read_c(out.header).system.nstates
+    1
+    """
+    from ..synthesis.realization import realize  # here: reading files does not load the synthesis
+
+    if precision not in PRECISIONS:
+        raise InputError(f"precision must be 'double' or 'float', got {precision!r}")
+    name = c_identifier(name)
+    K, kind, fs = _linear(controller, kind)
+    real = realize(K, form)
+    S = real.system
+    n, p = S.nstates, S.noutputs
+    m = 2 * p
+    A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (S.A, S.B, S.C, S.D))
+    for M, part in ((A, "A"), (B, "B"), (C, "C"), (D, "D")):
+        if not np.all(np.isfinite(M)):
+            raise InputError(f"controller matrix {part} is not finite")
+        if precision == "float" and M.size and np.max(np.abs(M)) > 3.4e38:
+            raise InputError(f"controller matrix {part} overflows single precision")
+    up = name.upper()
+    ctype = f"{name}_real"
+    d_in, d_out = controller_signal_names(p)
+    directory = Path(directory)
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"{directory}: cannot make the directory ({exc.strerror or exc})") from None
+    if not directory.is_dir():
+        raise InputError(f"{directory}: is not a directory")
+    where = _comment_line(source or "the toolbox's library")
+    head = [
+        f"/* {name}.h: a discrete-time controller for a real-time target, written by rths-design {_version()}",
+        f" * from {where}. Do not edit: export the controller again.",
+        " *",
+        f" * kind {_comment_line(kind)}; {n} states; {p} actuator(s); fs = {fs!r} Hz (call {name}_step once per tick).",
+        f" * inputs  (in): x_d[0..{p - 1}] = {', '.join(d_in[:p])} (desired displacement),",
+        f" *               x_m[0..{p - 1}] = {', '.join(d_in[p:])} (measured displacement)",
+        f" * outputs (in): x_c[0..{p - 1}] = {', '.join(d_out)} (command to the actuator's inner loop)",
+        " *   s[k+1] = A s[k] + B u[k],  x_c[k] = C s[k] + D u[k],  u = [x_d; x_m]",
+        f" * {_comment_line(real.describe())};",
+        f" *   transformation from the designed matrices conditioned at {real.condition:.3g}; in double its outputs",
+        f" *   differ from theirs by {real.deviation:.2g} of the largest command (reference inputs of realize()).",
+        f" * precision: {precision}. Start with {name}_init(); {name}_reset() sets the state to zero.",
+        " */",
+        f"#ifndef {up}_H",
+        f"#define {up}_H",
+        "",
+        f"#define {up}_NSTATES {n}",
+        f"#define {up}_NACT {p}",
+        f"#define {up}_NIN {m}",
+        f"#define {up}_FS {fs!r}",
+        f"#define {up}_TS {1.0 / fs!r}",
+        f'#define {up}_KIND "{_c_string(kind)}"',
+        f'#define {up}_REALIZATION "{real.form}"',
+        f'#define {up}_PRECISION "{precision}"',
+        f'#define {up}_SIGNALS "{",".join(d_in)} -> {",".join(d_out)}"',
+        "",
+        f"typedef {precision} {ctype};",
+        "",
+        f"void {name}_init(void);",
+        f"void {name}_reset(void);",
+        f"void {name}_step(const {ctype} x_d[{up}_NACT], const {ctype} x_m[{up}_NACT], {ctype} x_c[{up}_NACT]);",
+        "",
+        f"#endif /* {up}_H */",
+        "",
+    ]
+    body = [f"/* {name}.c: see {name}.h. Written by rths-design {_version()}. */",
+            "#include <string.h>", f'#include "{name}.h"', ""]
+    if n:
+        body += [_array(f"{name}_A", A, precision, ctype), _array(f"{name}_B", B, precision, ctype),
+                 _array(f"{name}_C", C, precision, ctype)]
+    body += [_array(f"{name}_D", D, precision, ctype)]
+    if n:
+        body += [f"static {ctype} {name}_s[{up}_NSTATES];", f"static {ctype} {name}_sn[{up}_NSTATES];", ""]
+    body += [f"void {name}_reset(void)", "{",
+             f"    memset({name}_s, 0, sizeof {name}_s);" if n else "    /* no state */", "}", "",
+             f"void {name}_init(void)", "{", f"    {name}_reset();", "}", "",
+             f"void {name}_step(const {ctype} x_d[{up}_NACT], const {ctype} x_m[{up}_NACT], {ctype} x_c[{up}_NACT])",
+             "{",
+             f"    {ctype} u[{up}_NIN];",
+             f"    {ctype} acc;",
+             "    int i, j;",
+             f"    for (i = 0; i < {up}_NACT; i++) {{",
+             "        u[i] = x_d[i];",
+             f"        u[{up}_NACT + i] = x_m[i];",
+             "    }",
+             f"    for (i = 0; i < {up}_NACT; i++) {{",
+             "        acc = 0;"]
+    if n:
+        body += [f"        for (j = 0; j < {up}_NSTATES; j++) acc += {name}_C[i][j] * {name}_s[j];"]
+    body += [f"        for (j = 0; j < {up}_NIN; j++) acc += {name}_D[i][j] * u[j];",
+             "        x_c[i] = acc;", "    }"]
+    if n:
+        body += [f"    for (i = 0; i < {up}_NSTATES; i++) {{",
+                 "        acc = 0;",
+                 f"        for (j = 0; j < {up}_NSTATES; j++) acc += {name}_A[i][j] * {name}_s[j];",
+                 f"        for (j = 0; j < {up}_NIN; j++) acc += {name}_B[i][j] * u[j];",
+                 f"        {name}_sn[i] = acc;",
+                 "    }",
+                 f"    memcpy({name}_s, {name}_sn, sizeof {name}_s);"]
+    body += ["}", ""]
+    h, c = directory / f"{name}.h", directory / f"{name}.c"
+    atomic_write(h, "\n".join(head))
+    atomic_write(c, "\n".join(body))
+    return CExport(h, c, name, precision, real)
+
+
+def harness_source(name: str) -> str:
+    """A C99 test driver for an exported controller: binary doubles in, binary doubles out.
+
+    It reads ``[x_d; x_m]`` (``2 n`` doubles per tick, native byte order) from standard input
+    until it ends, casts them to the controller's type, calls ``<name>_step`` once per tick
+    from ``<name>_init()``, and writes the ``n`` commands as doubles to standard output: the
+    same input sequence can drive the Python step and the compiled code on the target's own
+    compiler (``cc -std=c99 harness.c <name>.c``).
+
+    Parameters
+    ----------
+    name : str
+        The prefix given to :func:`write_c`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> "k1_step(xd, xm, xc);" in harness_source("k1")
+    True
+    """
+    name = c_identifier(name)
+    up = name.upper()
+    return "\n".join([
+        f"/* Test driver of {name}.c (rths-design): stdin [x_d; x_m] doubles per tick -> stdout x_c doubles. */",
+        "#include <stdio.h>", f'#include "{name}.h"', "", "int main(void)", "{",
+        f"    double in[{up}_NIN], out[{up}_NACT];", f"    {name}_real xd[{up}_NACT], xm[{up}_NACT], xc[{up}_NACT];",
+        "    int i;", f"    {name}_init();",
+        f"    while (fread(in, sizeof(double), {up}_NIN, stdin) == {up}_NIN) {{",
+        f"        for (i = 0; i < {up}_NACT; i++) {{",
+        f"            xd[i] = ({name}_real)in[i];", f"            xm[i] = ({name}_real)in[{up}_NACT + i];", "        }",
+        f"        {name}_step(xd, xm, xc);",
+        f"        for (i = 0; i < {up}_NACT; i++) out[i] = (double)xc[i];",
+        f"        if (fwrite(out, sizeof(double), {up}_NACT, stdout) != {up}_NACT) return 1;",
+        "    }", "    return 0;", "}", ""])
+
+
+def _c_string(s: str) -> str:
+    return "".join(ch if (ch.isascii() and ch.isprintable() and ch not in '"\\') else "_" for ch in s)
+
+
+def _linear(controller, kind):
+    """``(K, kind, fs)`` of what :func:`write_c` was given."""
+    if isinstance(controller, ControllerFile):
+        return _checked(controller.system), kind or controller.kind, controller.fs
+    if isinstance(controller, control.StateSpace):
+        K = _checked(controller)
+        return K, kind or (K.name if isinstance(K.name, str) and not K.name.startswith("sys[") else "linear"), \
+            1.0 / float(K.dt)
+    lin = getattr(controller, "linear", "missing")
+    if lin is None:
+        what = getattr(controller, "kind", type(controller).__name__)
+        raise InputError(f"the {what} compensator adapts or is nonlinear and exists only as Python code: it "
+                         "cannot be exported to C (export a linear controller, or run it in the simulator)")
+    if isinstance(lin, control.StateSpace):
+        K = _checked(lin)
+        return K, kind or getattr(controller, "kind", "linear"), 1.0 / float(K.dt)
+    raise InputError(f"cannot export a {type(controller).__name__}: give a discrete control.StateSpace, a "
+                     "controller file or a linear compensator")
+
+
+def _checked(K):
+    if K.dt in (0, None) or K.dt is True:
+        raise InputError("the controller must be discrete-time (dt = 1/fs)")
+    if K.ninputs != 2 * K.noutputs:
+        raise InputError(f"a controller with {K.noutputs} outputs takes {2 * K.noutputs} inputs (x_d then x_m), "
+                         f"got {K.ninputs}")
+    fs = 1.0 / float(K.dt)
+    if not (math.isfinite(fs) and fs > 0):
+        raise InputError(f"the controller's sample time {K.dt!r} is not usable")
+    return K
+
+
+_DEFINE = re.compile(r"^#define\s+([A-Za-z_][A-Za-z0-9_]*)_(NSTATES|NACT|NIN|FS|KIND|PRECISION)\s+(.+?)\s*$",
+                     re.M)
+_MATRIX = re.compile(r"static const ([A-Za-z_][A-Za-z0-9_]*) ([A-Za-z_][A-Za-z0-9_]*)_([ABCD])\[(\d+)\]\[(\d+)\]"
+                     r" = \{(.*?)\};", re.S)
+
+
+def _text(path: Path, what: str) -> str:
+    try:
+        return read_bytes(path).decode("ascii")
+    except UnicodeDecodeError:
+        raise FileFormatError(str(path), None, f"is not an ASCII C {what} written by rths-design export") from None
+
+
+def read_c(path):
+    """Read a controller from the C pair :func:`write_c` wrote.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``<name>.h`` or ``<name>.c``; the other file of the pair must be in the same directory.
+
+    Returns
+    -------
+    ControllerFile
+        The system in the exported realization and precision (a ``float`` file's numbers are
+        the single-precision values), ``kind`` and ``fs`` from the header; ``design`` holds
+        ``realization`` and ``precision``.
+
+    Raises
+    ------
+    FileFormatError
+        A missing partner file, or anything that is not this module's grammar (a hand-edited
+        dimension, a missing matrix, a count of numbers that does not match).
+
+    Examples
+    --------
+    >>> import control, tempfile
+    >>> K = control.ss([], [], [], [[2.0, -2.0]], 1 / 1024)
+    >>> out = write_c(K, tempfile.mkdtemp(), "gain", precision="float")
+    >>> f = read_c(out.source)
+    >>> f.fs, f.system.D.tolist(), f.design["precision"]
+    (1024.0, [[2.0, -2.0]], 'float')
+    """
+    path = Path(path)
+    if path.suffix not in (".h", ".c"):
+        raise FileFormatError(str(path), None, "is not a .h or .c file")
+    h, c = path.with_suffix(".h"), path.with_suffix(".c")
+    for f in (h, c):
+        if not f.is_file():
+            raise FileFormatError(str(f), None, f"is missing: a C-exported controller is the pair {h.name}, {c.name}")
+    htext, ctext = _text(h, "header"), _text(c, "source")
+    name = h.stem
+    defs = {}
+    for prefix, key, value in _DEFINE.findall(htext):
+        if prefix.lower() == name.lower():
+            defs[key] = value
+    for key in ("NSTATES", "NACT", "FS", "KIND", "PRECISION"):
+        if key not in defs:
+            raise FileFormatError(str(h), f"{name.upper()}_{key}",
+                                  "is not defined (not a header of rths-design export)")
+    try:
+        n, p, fs = int(defs["NSTATES"]), int(defs["NACT"]), float(defs["FS"])
+    except ValueError:
+        raise FileFormatError(str(h), f"{name.upper()}_NSTATES", "sizes and rate must be numbers") from None
+    if not (0 <= n <= 10000 and 1 <= p <= 1000 and math.isfinite(fs) and fs > 0):
+        raise FileFormatError(str(h), f"{name.upper()}_NSTATES", f"sizes {n}, {p} or rate {fs} are out of range")
+    kind = defs["KIND"].strip('"') or "imported"
+    precision = defs["PRECISION"].strip('"')
+    if precision not in PRECISIONS:
+        raise FileFormatError(str(h), f"{name.upper()}_PRECISION", f"must be double or float, got {precision!r}")
+    m = 2 * p
+    shapes = {"A": (n, n), "B": (n, m), "C": (p, n), "D": (p, m)}
+    found = {}
+    for ctype, prefix, part, r, k, values in _MATRIX.findall(ctext):
+        if prefix != name:
+            continue
+        if part in found:
+            raise FileFormatError(str(c), f"{name}_{part}", "is defined twice")
+        if (int(r), int(k)) != shapes[part]:
+            raise FileFormatError(str(c), f"{name}_{part}", f"is {r}x{k}, the header says {shapes[part][0]}x"
+                                                            f"{shapes[part][1]}")
+        rows = re.findall(r"\{([^{}]*)\}", values)
+        tokens = [t.strip() for row in rows for t in row.split(",") if t.strip()]
+        if len(rows) != int(r) or len(tokens) != int(r) * int(k):
+            raise FileFormatError(str(c), f"{name}_{part}", f"holds {len(tokens)} numbers in {len(rows)} rows, "
+                                                            f"expected {int(r) * int(k)} in {r}")
+        bad = next((t for t in tokens if not _NUMBER.match(t)), None)
+        if bad is not None:
+            raise FileFormatError(str(c), f"{name}_{part}", f"holds {bad[:40]!r}, which is not a number")
+        vals = np.array([float(t.rstrip("f")) for t in tokens], dtype=float)
+        if not np.all(np.isfinite(vals)):
+            raise FileFormatError(str(c), f"{name}_{part}", "holds a number that is not finite")
+        found[part] = vals.reshape(int(r), int(k))
+    need = "ABCD" if n else "D"
+    for part in need:
+        if part not in found:
+            raise FileFormatError(str(c), f"{name}_{part}", "is missing")
+    A = found.get("A", np.zeros((0, 0)))
+    B = found.get("B", np.zeros((0, m)))
+    C = found.get("C", np.zeros((p, 0)))
+    inputs, outputs = controller_signal_names(p)
+    real = re.search(r'_REALIZATION\s+"([a-z-]+)"', htext)
+    sys = control.ss(A, B, C, found["D"], 1.0 / fs, inputs=inputs, outputs=outputs, name=kind)
+    return ControllerFile(system=sys, kind=kind, fs=fs,
+                          design={"realization": real.group(1) if real else "unknown", "precision": precision},
+                          description=f"read from {h.name} and {c.name}")
