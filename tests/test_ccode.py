@@ -258,3 +258,16 @@ def test_a_tampered_c_pair_is_refused_not_compiled(tmp_path):
     out.source.unlink()
     with pytest.raises(FileFormatError, match="is missing"):
         read_c(out.header)
+
+
+def test_names_from_files_cannot_reach_the_code(tmp_path):
+    """A controller file's name or kind with a line break or ``*/`` stays inside the comment."""
+    K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    out = write_c(K, tmp_path, "k", kind='evil"\n#error kind */', source="x.json\n#error injected */ int y;")
+    for f in (out.header, out.source):
+        lines = f.read_text().splitlines()
+        assert not any(line.startswith("#error") or line.startswith(" int y") for line in lines), f
+    assert read_c(out.header).kind == "evil__#error kind */"
+    if CC is not None:
+        r = subprocess.run([CC, *CFLAGS, "-fsyntax-only", "k.c"], cwd=tmp_path, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr

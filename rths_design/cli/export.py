@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..exceptions import InputError
 from ..io import read_controller, save_simulink, write_c
+from ..io.ccode import c_identifier
 from ..synthesis import REALIZATIONS
 from ._common import add_vars_argument, controller_variables
 
@@ -25,8 +26,13 @@ def add_arguments(p) -> None:
 
 
 def _default_name(path: str) -> str:
-    stem = re.sub(r"[^A-Za-z0-9_]", "_", Path(path).stem) or "controller"
-    return ("k_" + stem if stem[0].isdigit() else stem)[:63]
+    """CTRL's file stem as a C identifier: other characters become ``_``; ``k_`` goes before a
+    stem that starts with a digit or is a C keyword."""
+    stem = re.sub(r"[^A-Za-z0-9_]", "_", Path(path).stem.encode("ascii", "replace").decode())[:60] or "controller"
+    try:
+        return c_identifier(stem)
+    except InputError:
+        return "k_" + stem
 
 
 def run(args) -> int:

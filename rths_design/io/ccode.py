@@ -140,7 +140,9 @@ def _array(name: str, M: np.ndarray, precision: str, ctype: str) -> str:
 
 
 def _comment_line(s: str) -> str:
-    return s.replace("*/", "* /")
+    """``s`` safe inside a one-line C comment: printable ASCII only (a file name with a line
+    break or ``*/`` must not end the comment and put text into the code)."""
+    return "".join(ch if (ch.isascii() and ch.isprintable()) else "_" for ch in str(s)).replace("*/", "*_/")
 
 
 def write_c(controller, directory, name: str, *, precision: str = "double", form: str = "auto",
