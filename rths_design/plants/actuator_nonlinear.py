@@ -215,7 +215,7 @@ class NonlinearActuator:
                     dxv = max(dxv, 0.0)
             q = Kq * xo
             if Ps is not None:
-                q *= math.sqrt(max(Ps - math.copysign(pl, xo), 0.0) / Ps)
+                q *= math.sqrt(max(Ps - (pl if xo >= 0 else -pl), 0.0) / Ps)   # sgn(x_v) p_L, signed
             dpl = inv_comp * (q - Kc * pl - Cl * pl - A * v)
             force = A * pl - c * v - k * x
             if Fc:
