@@ -10,19 +10,32 @@
 
 Each: white-noise commands 0.5-30 Hz at 0.01 and 0.05 in RMS, 4 s at 1024 Hz, 2e-5 in sensor
 noise (declared), seeded.
+
+3. The confusion matrix on physics the diagnoser does not share: records of the virtual rig
+   (:mod:`rths_design.simulate.rig`) with one or two effects switched on, every kind of
+   :mod:`rths_design.diagnose.campaign` at three magnitudes and two seeds, the pairs, ten clean
+   records and three kinds outside the library, diagnosed against the nominal Table 4.1 model
+   without its noise level (:func:`rths_design.diagnose.campaign.campaign_cases`; quick: the
+   library's ten kinds at the large magnitude, one pair, two clean records, the outside kinds
+   at the large magnitude, one seed). Table, misses and picture in ``confusion.md`` and
+   ``confusion.png``.
 """
 
 from __future__ import annotations
 
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from rths_design.diagnose import Measured, diagnose
+from rths_design.diagnose.campaign import KINDS, OUTSIDE, PAIRS, TARGETS, campaign_cases, run_campaign, summarize
 from rths_design.identify.excitation import band_limited_noise
-from rths_design.io import load_system
+from rths_design.io import atomic_write, load_system
 from rths_design.plants import EFFECTS, TABLE_4_1, Model, predict
-from rths_design.plotting import diagnosis_figure
+from rths_design.plotting import diagnosis_figure, pyplot
 from rths_design.rths.partition import TABLE_7_1
 
 from ._report import save_figure, write_page
@@ -47,7 +60,80 @@ def _records(truth: Model, duration: float, seed: int):
     return out
 
 
-def run(out_dir: Path, quick: bool = False) -> dict:
+#: The library's ten kinds (the quick campaign's singles).
+LIBRARY_KINDS = tuple(EFFECTS)
+
+
+def _quick_cases():
+    return campaign_cases(magnitudes=(2,), seeds=(0,), kinds=LIBRARY_KINDS, pairs=PAIRS[:1], clean=2)
+
+
+def _confusion(out: Path, quick: bool, executor) -> tuple:
+    """The campaign's rows, summary, table rows, the figure and ``confusion.md``."""
+    cases = _quick_cases() if quick else campaign_cases()
+    t0 = time.perf_counter()
+    own = executor is None
+    pool = ProcessPoolExecutor(min(2, os.cpu_count() or 1)) if own else executor
+    try:
+        rows = run_campaign(cases, executor=pool)
+    finally:
+        if own:
+            pool.shutdown()
+    wall = time.perf_counter() - t0
+    s = summarize(rows)
+    c = s["counts"]
+
+    def pct(x):
+        return "no cases" if x is None else f"{100 * x:.1f}"
+    table = [
+        ("Confusion (virtual rig): singles named right (%)", f"target >= {100 * TARGETS['single']:.0f}",
+         pct(s["single"]), f"{c['single']} cases, {len({r['kinds'][0] for r in rows if r['group'] == 'single'})} "
+                           "kinds"),
+        ("Confusion: false names on clean records", f"target {TARGETS['clean_false_names']}",
+         str(s["clean_false_names"]), f"{c['clean']} clean records"),
+        ("Confusion: pairs fully named (%)", f"target >= {100 * TARGETS['pair']:.0f}", pct(s["pair"]),
+         f"{c['pair']} cases"),
+        ("Confusion: outside the library, unexplained with no name before (%)",
+         f"target >= {100 * TARGETS['outside']:.0f}", pct(s["outside"]), f"{c['outside']} cases"),
+        ("Confusion: held-out gap at least halved when a name is right (%)",
+         f"target {100 * TARGETS['gap_halved']:.0f}", pct(s["gap_halved"]), ""),
+        ("Confusion: wall time (s)", "", f"{wall:.0f}", f"{len(cases)} diagnoses, 2 processes"),
+    ]
+    verdicts = sorted({r["verdict"] for r in rows if r["group"] in ("single", "outside")})
+    kinds = [k for k in list(KINDS) + list(OUTSIDE) if k in s["matrix"]]
+    lines = ["# Confusion matrix of the diagnosis on the virtual rig", "",
+             f"Regenerate: `python -m studies diagnosis{' --quick' if quick else ''}`", "",
+             "Rows: the kind switched on in the rig (singles and outside kinds); columns: the verdict "
+             "(the first effect named, `none` or `unexplained`); cells: cases.", "",
+             "| kind | " + " | ".join(verdicts) + " |", "|---|" + "---|" * len(verdicts)]
+    for k in kinds:
+        lines.append(f"| {k} | " + " | ".join(str(s["matrix"][k].get(v, "")) for v in verdicts) + " |")
+    lines += ["", "## Every case that misses", "", "| case | named | unexplained | gap before / after (%) |",
+              "|---|---|---|---|"]
+    for r in rows:
+        if not r["right"]:
+            lines.append(f"| {r['label']} | {', '.join(r['named']) or '-'} | {'yes' if r['unexplained'] else 'no'} "
+                         f"| {r['gap_before']:.3f} / {r['gap_after']:.3f} |")
+    atomic_write(out / "confusion.md", "\n".join(lines) + "\n")
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(1.2 + 0.75 * len(verdicts), 1.0 + 0.38 * len(kinds)))
+    M = np.array([[s["matrix"][k].get(v, 0) for v in verdicts] for k in kinds], dtype=float)
+    ax.imshow(M, cmap="Blues", aspect="auto")
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            if M[i, j]:
+                ax.text(j, i, f"{M[i, j]:.0f}", ha="center", va="center",
+                        color="k" if verdicts[j] in (kinds[i], "unexplained") else "firebrick", fontsize=8)
+    ax.set_xticks(range(len(verdicts)), verdicts, rotation=60, ha="right", fontsize=8)
+    ax.set_yticks(range(len(kinds)), kinds, fontsize=8)
+    ax.set_xlabel("verdict")
+    ax.set_ylabel("kind switched on in the virtual rig")
+    ax.set_title("Diagnosis on the virtual rig (red: a wrong verdict)", fontsize=9)
+    fig.tight_layout()
+    return rows, s, table, save_figure(fig, out / "confusion.png"), wall
+
+
+def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
     """Diagnose both cases and write ``out_dir/diagnosis/``; returns the numbers."""
     out = Path(out_dir) / "diagnosis"
     out.mkdir(parents=True, exist_ok=True)
@@ -88,12 +174,19 @@ def run(out_dir: Path, quick: bool = False) -> dict:
                  f"{d.gap_before:.3f} / {d.gap_after:.3f}", ""))
     figs.append(save_figure(diagnosis_figure(phys, d, recs), out / "sec7_4_specimen_damping.png"))
     result["sec7_4"] = {"effect": d.effect, "parameters": p, "gap": (d.gap_before, d.gap_after)}
+    crows, summary, table, cfig, wall = _confusion(out, quick, executor)
+    rows += table
+    figs.append(cfig)
+    result["confusion"] = {"summary": summary, "rows": crows, "wall_s": wall}
     report = out / "README.md"
     write_page(report, "Diagnosis: the seed's missing zero (Fig. 7.10) and specimen damping (Sec. 7.4)",
                "python -m studies diagnosis" + (" --quick" if quick else ""), rows, figs,
                notes=["The records are synthesized (the lab's are not in the seed); the diagnoser sees only "
-                      "them and the nominal model. The confusion matrix over the whole library is in "
-                      "tests/test_diagnose.py (slow test) and the closing note.",
+                      "them and the nominal model.",
+                      "The confusion matrix: records of the virtual rig (rths_design.simulate.rig, physics the "
+                      "diagnoser does not share), the nominal Table 4.1 model without its noise level; the "
+                      "whole table and every miss in confusion.md. Kinds the library has no name for yet "
+                      "(supply_pressure, second_mode, valve_bandwidth, sensor_gain, sensor_offset) count as misses.",
                       "Gaps: normalized RMS error of x_m on the held-out second half of every record."])
     result["report"] = str(report)
     return result

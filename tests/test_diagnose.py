@@ -189,3 +189,14 @@ def test_localize_compares_like_with_like(examples, tmp_path):
     after = localize(fixed, records)["band_hz"]
     assert all(b is not None and b[0] < 10.0 for b in before)
     assert after == [None, None]
+
+
+def test_candidates_fitted_in_parallel_give_the_same_diagnosis():
+    """``executor=``: the round's candidates fitted by a 2-process pool, bit for bit the serial result."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    m, recs = make_records("time_delay", 2e-3, seed=7, extra=("coulomb_friction", 10.0))
+    serial = diagnose(m, recs)
+    with ProcessPoolExecutor(2) as pool:
+        parallel = diagnose(m, recs, executor=pool)
+    assert json.dumps(parallel.as_dict()) == json.dumps(serial.as_dict())

@@ -90,3 +90,17 @@ def test_divergence_and_bad_options(command):
                 dict(input_delay=float("nan")), dict(sensor_gain=-1.0)):
         with pytest.raises(ParameterError):
             RigOptions(**bad)
+
+
+def test_command_filters_are_in_series_with_the_closed_loop(command):
+    o = RigOptions(command_lead=(3.0, 5.0), command_notch=(40.0, 0.05, 0.2), input_delay=1.5e-3)
+    s = control.tf("s")
+    wz, wp, wn = 2 * np.pi * 3.0, 2 * np.pi * 5.0, 2 * np.pi * 40.0
+    F = (1 + s / wz) / (1 + s / wp) * (s ** 2 + 2 * 0.05 * wn * s + wn ** 2) / (s ** 2 + 2 * 0.2 * wn * s + wn ** 2)
+    ref = _zoh(control.minreal(F * TABLE_4_1.transfer_function(), verbose=False), command)
+    r = rig_response(command, FS, o)["x"]
+    # 1.5 samples of delay: close to the mean of the reference one and two samples late
+    late1, late2 = np.concatenate([[0.0], ref[:-1]]), np.concatenate([[0.0, 0.0], ref[:-2]])
+    exact = rig_response(command, FS, RigOptions(command_lead=(3.0, 5.0), command_notch=(40.0, 0.05, 0.2)))["x"]
+    assert np.max(np.abs(exact - ref)) < 1e-6 * np.max(np.abs(ref))
+    assert np.max(np.abs(r[2:] - 0.5 * (late1[2:] + late2[2:]))) < 0.02 * np.max(np.abs(ref))

@@ -174,3 +174,37 @@ def test_default_design_on_the_whole_family(tmp_path):
     r = STUDIES["default_design"].run(tmp_path)
     assert r["size"] >= 30
     _default_design_figures(r)
+
+
+# The diagnosis on the virtual rig (issue: diagnosis against physics it did not write): the study's
+# quick campaign (the library's ten kinds at the large magnitude, one pair, two clean records, the
+# three outside kinds; rths_design.diagnose.campaign). Each target is its own test; a target missed
+# today is a strict xfail at the target with what it gets (measured on this branch).
+@pytest.mark.xfail(strict=True, reason="needs >= 95% of single effects named right, gets 90% (9 of 10): the rig's "
+                   "cubic specimen spring is named unmodeled_mode, then unexplained, because the library's "
+                   "stiffness_nonlinearity is a command-path cubic (kappa x_m^3 off the command), not a spring force "
+                   "on the Table 4.1 model; its physical form is not built")
+def test_rig_campaign_singles(quick):
+    s = quick("diagnosis")[0]["confusion"]["summary"]
+    assert s["single"] >= 0.95
+
+
+def test_rig_campaign_clean_records_get_no_name(quick):
+    r = quick("diagnosis")[0]["confusion"]
+    assert r["summary"]["clean_false_names"] == 0 and r["summary"]["counts"]["clean"] >= 2
+
+
+def test_rig_campaign_pairs(quick):
+    assert quick("diagnosis")[0]["confusion"]["summary"]["pair"] >= 0.80
+
+
+def test_rig_campaign_outside_kinds_end_unexplained(quick):
+    r = quick("diagnosis")[0]["confusion"]
+    missed = [x["label"] for x in r["rows"] if x["group"] == "outside" and not x["right"]]
+    assert r["summary"]["outside"] >= 0.80, missed
+
+
+def test_rig_campaign_gap_halved_whenever_right(quick):
+    rows = quick("diagnosis")[0]["confusion"]["rows"]
+    right = [x for x in rows if x["right"] and x["named"]]
+    assert right and all(x["gap_after"] <= 0.5 * x["gap_before"] for x in right)

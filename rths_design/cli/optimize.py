@@ -2,30 +2,16 @@
 
 from __future__ import annotations
 
-import os
 import sys
-import warnings
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
-from ..design import KNOBS, DesignConstraints, knob_sensitivity, limit_blas_threads, optimize_design, rths_problem
+from ..design import KNOBS, DesignConstraints, knob_sensitivity, optimize_design, rths_problem
 from ..exceptions import InputError
 from ..io import read_partition, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format, knob_figure
-from ._common import check_rates, default_output, finish
-
-
-def _worker_setup(debug: bool) -> None:
-    """Initializer of a ``--workers`` process: one BLAS thread, and numpy's and Python's warnings
-    hidden as in the main process (``RTHS_DESIGN_DEBUG=1`` shows them), whatever the start
-    method (a spawned or forkserver worker does not inherit the parent's filters)."""
-    limit_blas_threads(1)
-    if not debug:
-        warnings.simplefilter("ignore")
-        np.seterr(all="ignore")
-
+from ._common import _worker_setup, check_rates, default_output, finish, worker_pool  # noqa: F401 (tests)
 
 #: The options that only the robust design takes (and --fix).
 _FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
@@ -113,12 +99,8 @@ def run(args, f, G) -> int:
     problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=_constraints(args, pset),
                            parameter=spec.parameter, fs=args.fs,
                            knobs={k: v for k, v in KNOBS.items() if k not in fixed}, fixed=fixed)
-    if args.workers > 1:
-        with ProcessPoolExecutor(args.workers, initializer=_worker_setup,
-                                 initargs=(bool(os.environ.get("RTHS_DESIGN_DEBUG")),)) as pool:
-            r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=_progress)
-    else:
-        r = optimize_design(problem, budget=args.budget, seed=args.seed, progress=_progress)
+    with worker_pool(args.workers) as pool:
+        r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=_progress)
     sens = figure = None
     if args.knob_plot:
         figure_format(args.knob_plot)

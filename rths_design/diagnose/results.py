@@ -133,6 +133,9 @@ class Candidate:
         Share of the excess held-out residual (above the noise floor) it removes.
     gap_after : float
         Held-out gap (percent, :func:`gap_percent`) with it added; NaN for ``sensor_noise``.
+    per_record : tuple of float
+        Share of each record's excess held-out residual it removes (NaN where the record does
+        not carry the gap; :func:`rths_design.diagnose.workflow._record_shares`).
     significant : bool
         ``dll > threshold`` (a property).
 
@@ -161,10 +164,13 @@ class Candidate:
     threshold: float
     explained: float
     gap_after: float
+    per_record: tuple = ()
 
     @property
     def significant(self) -> bool:
         return bool(self.dll > self.threshold)
+
+
 
 
 @dataclass(frozen=True)
@@ -177,7 +183,8 @@ class Diagnosis:
         The verdict: the first effect named, ``"none"`` or ``"unexplained"``.
     effects : tuple of dict
         Every effect named, in turn (``effect``, ``parameters``, ``ci95``, ``evidence``,
-        ``threshold``, ``explained``), then ``{"effect": "unexplained"}`` if so.
+        ``threshold``, ``explained``), then ``{"effect": "unexplained", "where": ...}`` if so (where
+        the fixed model still departs: :func:`~rths_design.diagnose.localize`).
     parameters : dict
         The first effect's parameters (``{name: value}``, the registry's units).
     ranking : tuple of Candidate
@@ -245,7 +252,7 @@ class Diagnosis:
         """
         table = {name: dict(zip(effect_spec(name, self.model.physical).params, (float(x) for x in params)))
                  for name, params in self.model.effects.items()}
-        unexplained = self.effects[-1:] == ({"effect": "unexplained"},)
+        unexplained = bool(self.effects) and self.effects[-1]["effect"] == "unexplained"
         sigma = self.noise_rms if self.noise_declared or unexplained else self.residual_rms
         table.setdefault("sensor_noise", {"sigma_in": float(sigma)})
         return table
@@ -266,13 +273,9 @@ class Diagnosis:
                              f"explains {100 * e['explained']:.0f}% of the excess")
         lines.append("  ranking (first round, evidence - threshold): "
                      + ", ".join(f"{c.effect} {c.dll - c.threshold:.1f}" for c in self.ranking[:5]))
-        w = self.where
-        bands = [b for b in w["band_hz"] if b]
-        lines.append("  where: " + (f"FRF outside 3 standard errors in {bands[0][0]:.3g}-{bands[0][1]:.3g} Hz; "
-                                    if bands else "FRF within its uncertainty; ")
-                     + "gap by command RMS " + ", ".join(f"{a['command_rms_in']:.3g} in: {a['gap_pct']:.2f}%"
-                                                        for a in w["amplitude"])
-                     + f"; residual whiteness p = {w['whiteness_p']:.2g}")
+        lines.append("  where: " + _where(self.where))
+        if self.effects and "where" in self.effects[-1]:
+            lines.append("  unexplained, left by the fixed model: " + _where(self.effects[-1]["where"]))
         return lines
 
     def as_dict(self) -> dict:
@@ -282,6 +285,16 @@ class Diagnosis:
                 "gap_before": self.gap_before, "gap_after": self.gap_after, "where": self.where,
                 "effects": [dict(e) for e in self.effects], "noise_rms": self.noise_rms,
                 "noise_declared": self.noise_declared, "residual_rms": _finite(self.residual_rms)}
+
+
+def _where(w: dict) -> str:
+    """One line of :func:`~rths_design.diagnose.localize`'s result."""
+    bands = [b for b in w["band_hz"] if b]
+    return ((f"FRF outside 3 standard errors in {bands[0][0]:.3g}-{bands[0][1]:.3g} Hz; " if bands
+             else "FRF within its uncertainty; ")
+            + "gap by command RMS " + ", ".join(f"{a['command_rms_in']:.3g} in: {a['gap_pct']:.2f}%"
+                                               for a in w["amplitude"])
+            + f"; residual whiteness p = {w['whiteness_p']:.2g}")
 
 
 def _finite(x):

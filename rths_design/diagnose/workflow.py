@@ -12,7 +12,7 @@ Given a model (:class:`~.effects.Model`) and measured records ``(x_c, x_m)``:
    ``x_m^3`` (stiffness-like); its whiteness (Ljung-Box) and its largest
    cross-correlation with the command.
 3. **Name**: every candidate of :data:`~.effects.EFFECTS` not yet in the
-   model is fitted on the **first half of every record** (grid over the
+   model is fitted on the **first half of every record** (at most :data:`FIT_SAMPLES`; grid over the
    first parameter, then bounded least squares) and scored on the **second
    half** (held out): ``dLL = (N_eff / 2) ln(SSR_0 / SSR_1)``, with
    ``N_eff = N (1 - rho) / (1 + rho)`` for the lag-1 autocorrelation ``rho``
@@ -24,7 +24,12 @@ Given a model (:class:`~.effects.Model`) and measured records ``(x_c, x_m)``:
    half its mass at zero). It is **named** when it is significant and also
    explains at least ``min_explained`` of the held-out residual variance in
    excess of the noise floor: a significant effect that leaves most of the
-   gap is not the answer. ``sensor_noise`` is named when no other candidate
+   gap is not the answer; and it must do so **in every record that carries the gap** (at
+   least :data:`CARRY_SHARE` of the excess) and make none worse, judged after the effects
+   already found are refitted together with it: a model of the wrong structure fits one
+   amplitude or band and not the others, and is not named (the verdict is then
+   ``unexplained``, with :func:`localize` of the final model: where the gap lives).
+   ``sensor_noise`` is named when no other candidate
    is, the residual is white and uncorrelated with the command, and its
    variance exceeds the declared noise floor (chi-square test).
 4. **Fix and repeat**: the named effect is added, the model refitted, and
@@ -44,11 +49,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 
 import numpy as np
 import scipy.optimize
 import scipy.signal
 import scipy.stats
+from tqdm import tqdm
 
 from ..exceptions import InputError, ParameterError
 from ..identify.frf import estimate_frf
@@ -60,6 +67,11 @@ from .results import Candidate, Diagnosis, _finite
 __all__ = ["diagnose", "localize", "gap_percent"]
 
 ALPHA = 0.01
+#: Each record's fitting part is its first half, at most this many samples from its start
+#: (8 s at 1024 Hz). **Decision**: the candidates' parameters are fitted on at most 8 s of each
+#: record (a model is simulated from rest, so only the window is computed), the evidence is
+#: scored on the whole second halves; a record of 3 x 60 s is fitted as fast as one of 3 x 16 s.
+FIT_SAMPLES = 8192
 MIN_EXPLAINED = 0.3
 #: After effects were named, a remaining gap is called unexplained only above this share of the
 #: first excess residual variance (a model-form remainder of a few percent is not a new effect).
@@ -156,7 +168,7 @@ def _fit_residual(make_model, records, fit_idx) -> np.ndarray:
     diverges, or its effects do not combine) gets a large constant residual."""
     try:
         m = make_model()
-        return np.concatenate([(r.x_m - predict(m, r.x_c, r.fs))[s] for r, s in zip(records, fit_idx)])
+        return np.concatenate([r.x_m[s] - predict(m, r.x_c[:s.stop], r.fs)[s] for r, s in zip(records, fit_idx)])
     except InputError:
         return np.full(sum(s.stop - s.start for s in fit_idx), 1e3)
 
@@ -280,6 +292,17 @@ def _refit(model: Model, found: list, records, fit_idx):
     return refit, out
 
 
+def _candidate_fit(job):
+    """``(params, ci, held-out residual)`` of one candidate, or None where it does not combine
+    with the model's effects (a top-level function: an executor ships it with its data)."""
+    model, name, records, fit_idx = job
+    try:
+        p, ci = _fit(model, name, records, fit_idx)
+        return p, ci, _residuals(model.with_effect(name, p), records, "held_out")
+    except InputError:
+        return None
+
+
 def localize(model: Model, records) -> dict:
     """Where the model and the records disagree (module docstring, step 2).
 
@@ -351,6 +374,37 @@ def localize(model: Model, records) -> dict:
     return out
 
 
+#: A record carries the gap when it holds at least this share of the excess held-out residual;
+#: a candidate must explain ``min_explained`` of the excess in every record that carries it.
+CARRY_SHARE = 0.1
+
+
+def _per_record(res: np.ndarray, sizes) -> list:
+    """Sums of squares of the concatenated held-out residual, record by record."""
+    out, i = [], 0
+    for n in sizes:
+        out.append(float(res[i:i + n] @ res[i:i + n]))
+        i += n
+    return out
+
+
+def _record_shares(ssr0_r, ssr1_r, sizes, sigma0) -> tuple:
+    """Share of each record's excess held-out residual a candidate removes (NaN where the record
+    does not carry the gap: less than :data:`CARRY_SHARE` of the excess; a record the candidate
+    makes worse counts with its negative share whatever it carries)."""
+    excess = [max(a - n * sigma0 ** 2, 0.0) for a, n in zip(ssr0_r, sizes)]
+    total = sum(excess)
+    out = []
+    for a, b, ex in zip(ssr0_r, ssr1_r, excess):
+        if total > 0 and ex >= CARRY_SHARE * total:
+            out.append((a - b) / ex)
+        elif b > a + max(CARRY_SHARE * total, 0.0):
+            out.append((a - b) / max(ex, CARRY_SHARE * total, 1e-300))
+        else:
+            out.append(float("nan"))
+    return tuple(out)
+
+
 def _noise_candidate(res: np.ndarray, xc_hold: np.ndarray, sigma0: float, m: int, alpha: float):
     """Evidence that the residual is white noise louder than the declared floor."""
     n = res.size
@@ -366,7 +420,7 @@ def _noise_candidate(res: np.ndarray, xc_hold: np.ndarray, sigma0: float, m: int
 
 
 def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: float = MIN_EXPLAINED,
-             max_effects: int = 3, candidates=None) -> Diagnosis:
+             max_effects: int = 3, candidates=None, progress: bool = False, executor=None) -> Diagnosis:
     """Find, name and fix what the model misses (module docstring).
 
     Parameters
@@ -384,6 +438,11 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     candidates : sequence of str, optional
         Restrict the library (default: every effect the model can take; the physical ones
         only with an ``actuator``).
+    progress : bool
+        A progress bar on stderr (tqdm) over the candidates of each round.
+    executor : concurrent.futures.Executor, optional
+        Fits the candidates of a round in parallel (each fit is deterministic: the result is
+        the same with any executor).
 
     Returns
     -------
@@ -429,8 +488,9 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
         names = [n for n in names if not EFFECTS[n].physical]
     declared = model.noise_rms is not None
     sigma0 = float(model.noise_rms) if declared else _noise_floor(model, records)
-    fit_idx = [_part(r.x_m.size, "fit") for r in records]
+    fit_idx = [slice(0, min(_part(r.x_m.size, "fit").stop, FIT_SAMPLES)) for r in records]
     hold = [_part(r.x_m.size, "held_out") for r in records]
+    sizes = [s.stop - s.start for s in hold]
     xc_hold = np.concatenate([r.x_c[s] for r, s in zip(records, hold)])
     n_hold = int(xc_hold.size)
     xm_hold2 = float(sum(np.sum(r.x_m[s] ** 2) for r, s in zip(records, hold)))
@@ -449,6 +509,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     for _ in range(max_effects):
         res0 = _residuals(current, records, "held_out")
         ssr0 = float(res0 @ res0)
+        ssr0_r = _per_record(res0, sizes)
         rho = _rho1(res0)
         n_eff = n_hold * (1 - rho) / (1 + rho)
         excess = max(ssr0 - n_hold * sigma0 ** 2, 1e-300)
@@ -458,19 +519,20 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
         pool = [n for n in names if n not in current.effects and n != "sensor_noise"]
         m = len(pool) + 1
         ranked = []
-        for n in pool:
-            e = effect_spec(n, current.physical)
-            try:
-                p, ci = _fit(current, n, records, fit_idx)
-                trial = current.with_effect(n, p)
-                res1 = _residuals(trial, records, "held_out")
-            except InputError:          # not combinable with the effects already in the model
+        jobs = [(current, n, records, fit_idx) for n in pool]
+        fits = executor.map(_candidate_fit, jobs) if executor is not None else map(_candidate_fit, jobs)
+        for n, fitted in zip(pool, tqdm(fits, total=len(pool), desc=f"diagnosis, round {len(rounds) + 1}",
+                                        unit="candidate", leave=False, disable=not progress, file=sys.stderr)):
+            if fitted is None:          # not combinable with the effects already in the model
                 continue
+            p, ci, res1 = fitted
+            e = effect_spec(n, current.physical)
             ssr1 = float(res1 @ res1)
             dll = 0.5 * n_eff * math.log(ssr0 / ssr1) if ssr1 > 0 else math.inf
             q = 1 - (2 * alpha / m if e.boundary else alpha / m)
             thr = 0.5 * scipy.stats.chi2.ppf(q, len(e.params))
-            ranked.append(Candidate(n, p, ci, dll, thr, (ssr0 - ssr1) / excess, gap(ssr1)))
+            ranked.append(Candidate(n, p, ci, dll, thr, (ssr0 - ssr1) / excess, gap(ssr1),
+                                    _record_shares(ssr0_r, _per_record(res1, sizes), sizes, sigma0)))
         if declared and "sensor_noise" in names and "sensor_noise" not in current.effects:
             ranked.append(_noise_candidate(res0, xc_hold, sigma0, m, alpha))
         ranked.sort(key=lambda c: c.dll - c.threshold, reverse=True)
@@ -479,12 +541,19 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
         rounds.append(tuple(ranked))
         named = [c for c in ranked if c.significant and c.effect != "sensor_noise"
                  and c.explained >= min_explained]
-        if named:
-            c = named[0]
-            current = current.with_effect(c.effect, c.params)
-            found.append(c)
-            if len(found) > 1:          # refit every effect found so far together
-                current, found = _refit(current, found, records, fit_idx)
+        chosen = None
+        for c in named:                 # the best that holds in every record carrying the gap
+            trial, with_c = current.with_effect(c.effect, c.params), found + [c]
+            shares = c.per_record
+            if found:                   # refit every effect found so far together, then judge
+                trial, with_c = _refit(trial, with_c, records, fit_idx)
+                shares = _record_shares(ssr0_r, _per_record(_residuals(trial, records, "held_out"), sizes), sizes,
+                                        sigma0)
+            if all(not (v < min_explained) for v in shares):
+                chosen = (trial, with_c)
+                break
+        if chosen is not None:
+            current, found = chosen
             continue
         noise = [c for c in ranked if c.effect == "sensor_noise" and c.significant]
         if noise and all(not c.significant for c in ranked if c.effect != "sensor_noise"):
@@ -503,7 +572,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
                      "explained": _finite(c.explained)}
                     for c in found)
     if verdict == "unexplained":
-        effects = effects + ({"effect": "unexplained"},)
+        effects = effects + ({"effect": "unexplained", "where": localize(current, records)},)
     first = effects[0]["effect"] if effects else "none"
     params = effects[0].get("parameters", {}) if effects else {}
     res_end = _residuals(current, records, "held_out")

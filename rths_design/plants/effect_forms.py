@@ -48,6 +48,7 @@ import math
 
 import control
 import numpy as np
+import scipy.linalg
 from numba import njit
 
 from ..delays import delayed_zoh, split_delay
@@ -81,14 +82,64 @@ def _delayed(u: np.ndarray, tau: float, fs: float) -> np.ndarray:
     return (1 - f) * _shift(u, i) + f * _shift(u, i + 1) if f else _shift(u, i)
 
 
-def _linear_response(G, x_c: np.ndarray, fs: float, tau: float) -> np.ndarray:
+def _linear_polynomials(model: Model):
+    """``(num, den)`` of the model's linear plant (specimen changes and linear factors), by numpy
+    products, or None where the plant is not a SISO transfer function (then
+    :meth:`Model.linear_plant` builds it). The diagnosis evaluates thousands of candidate models;
+    python-control's products and conversions were 40% of its time."""
+    G, e = model.G, model.effects
+    if not isinstance(G, control.TransferFunction) or G.ninputs != 1 or G.noutputs != 1:
+        return None
+    if model.actuator is not None and ("specimen_mass" in e or "specimen_damping" in e):
+        a = model.actuator
+        num, den = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0],
+                                     c=a.c + e.get("specimen_damping", (0.0,))[0]).polynomials()
+    else:
+        num, den = np.asarray(G.num[0][0], dtype=float), np.asarray(G.den[0][0], dtype=float)
+    if "unmodeled_zero" in e:
+        wz, wp = (2 * math.pi * f for f in e["unmodeled_zero"])
+        num, den = np.convolve(num, [1.0 / wz, 1.0]), np.convolve(den, [1.0 / wp, 1.0])
+    if "unmodeled_mode" in e:
+        f, zn, zd = e["unmodeled_mode"]
+        w = 2 * math.pi * f
+        num, den = np.convolve(num, [1.0, 2 * zn * w, w * w]), np.convolve(den, [1.0, 2 * zd * w, w * w])
+    return num, den
+
+
+def _state_space(model: Model):
+    """``(A, B, C)`` of the strictly proper linear plant: the controllable canonical form of its
+    polynomials, diagonally balanced (``scipy.linalg.matrix_balance``: the exponential of the
+    ZOH then needs few squarings), or python-control's realization of a non-SISO form."""
+    polys = _linear_polynomials(model)
+    if polys is None:
+        S = control.ss(model.linear_plant())
+        if np.any(S.D != 0):
+            raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
+        return np.asarray(S.A, float), np.asarray(S.B, float), np.asarray(S.C, float)
+    num, den = polys
+    den = np.trim_zeros(den, "f")
+    num = np.trim_zeros(num, "f")
+    n = den.size - 1
+    if n < 1 or num.size > n or not np.all(np.isfinite(den)) or not np.all(np.isfinite(num)):
+        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
+    a = den[1:] / den[0]
+    b = np.concatenate([np.zeros(n - num.size), num / den[0]])
+    A = np.zeros((n, n))
+    A[0] = -a
+    A[np.arange(1, n), np.arange(n - 1)] = 1.0
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    C = b[None, :]
+    Ab, (scale, _) = scipy.linalg.matrix_balance(A, permute=False, separate=True)
+    return Ab, B / scale[:, None], C * scale[None, :]
+
+
+def _linear_response(model: Model, x_c: np.ndarray, fs: float, tau: float) -> np.ndarray:
     """Exact response of the linear plant to the held command delayed by ``tau`` (any fraction of
     a tick: the modified z-transform of :func:`rths_design.delays.delayed_zoh`)."""
-    S = control.ss(G)
-    if np.any(S.D != 0):
-        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
-    dz = delayed_zoh(S.A, S.B, tau, fs)
-    return dlsim(dz.Ad, dz.Bd, dz.output(S.C), np.zeros((1, 1)), x_c[None, :])[0]
+    A, B, C = _state_space(model)
+    dz = delayed_zoh(A, B, tau, fs)
+    return dlsim(dz.Ad, dz.Bd, dz.output(C), np.zeros((1, 1)), x_c[None, :])[0]
 
 
 @njit(cache=True)
@@ -213,12 +264,11 @@ def predict(model: Model, x_c, fs: float) -> np.ndarray:
     """
     x_c = np.asarray(x_c, dtype=float)
     e = model.effects
-    G = model.linear_plant()
-    if G.ninputs != 1 or G.noutputs != 1:
+    if model.G.ninputs != 1 or model.G.noutputs != 1:
         raise InputError("predict is for one-actuator models")
     tau = float(model.delays[0])
     if not model.nonlinear:
-        return _linear_response(G, x_c, fs, tau)
+        return _linear_response(model, x_c, fs, tau)
     vmax = e.get("flow_saturation", (math.inf,))[0]
     if model.actuator is not None and ("coulomb_friction" in e or "flow_saturation" in e):
         other = [n for n in ("unmodeled_zero", "unmodeled_mode", "deadband", "stiffness_nonlinearity") if n in e]
@@ -230,11 +280,9 @@ def predict(model: Model, x_c, fs: float) -> np.ndarray:
     kappa = e.get("stiffness_nonlinearity", (0.0,))[0]
     band = e.get("deadband", (0.0,))[0]
     delta = e.get("coulomb_friction", (0.0,))[0]
-    S = control.ss(G)
-    if np.any(S.D != 0):
-        raise InputError("the plant must be strictly proper (an actuator has no direct feedthrough)")
-    Ad, Bd = zoh_matrices(S.A, S.B, 1.0 / fs)
-    y = _command_path_loop(np.ascontiguousarray(Ad), np.ascontiguousarray(Bd[:, 0]), np.ascontiguousarray(S.C[0]),
+    A, B, C = _state_space(model)
+    Ad, Bd = zoh_matrices(A, B, 1.0 / fs)
+    y = _command_path_loop(np.ascontiguousarray(Ad), np.ascontiguousarray(Bd[:, 0]), np.ascontiguousarray(C[0]),
                            np.ascontiguousarray(u), float(kappa), float(delta), float(band), float(vmax / fs))
     if np.isnan(y[-1]):
         raise InputError("the augmented model diverged on this command")

@@ -18,6 +18,10 @@ Tracking tests (``rths_design.simulate.tracking``)
 --------------------------------------------------
 simulate_tracking, TrackingResult     a prescribed x_d (the seed's chirp) and its E_T (eq. (6.15))
 
+The virtual rig (``rths_design.simulate.rig``)
+----------------------------------------------
+rig_response, RigOptions              records of an independently written nonlinear rig, sampled like a DAQ
+
 Semi-active control, seed Ch. 9 (``rths_design.simulate.semiactive``, ``.phases``)
 ----------------------------------------------------------------------------------
 ClippedOptimalLQG, clipped_optimal      eqs. (9.6)-(9.15)
@@ -29,9 +33,11 @@ from .ground_motion import G_IN_S2, GroundMotion
 from .indices import metrics, reference_response_time
 from .loop import RthsResult, ring_down, simulate_rths
 from .phases import PhaseResult, semi_active_rths
+from .rig import RigOptions, rig_response
 from .semiactive import ClippedOptimalLQG, PhaseOneResult, clipped_optimal, semi_active_phase_one
 from .tracking import TrackingResult, simulate_tracking
 
 __all__ = ["GroundMotion", "G_IN_S2", "simulate_rths", "RthsResult", "metrics", "reference_response_time",
            "ring_down", "simulate_tracking", "TrackingResult", "ClippedOptimalLQG", "clipped_optimal",
-           "semi_active_phase_one", "PhaseOneResult", "semi_active_rths", "PhaseResult"]
+           "semi_active_phase_one", "PhaseOneResult", "semi_active_rths", "PhaseResult", "rig_response",
+           "RigOptions"]

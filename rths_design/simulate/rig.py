@@ -13,7 +13,8 @@ States ``[x_v, p_L, x, v, x_2, v_2, z_1.. z_j]``:
 
 .. code-block:: text
 
-    e            = x_c(t - T_d) - x                              servo error (the inner loop's LVDT)
+    u            = F_c(s) x_c(t - T_d)                           command conditioning (lead, notch)
+    e            = u - x                                         servo error (the inner loop's LVDT)
     w            = C_f z + D_f e,  z' = A_f z + B_f e            inner-loop filter (lead, notch)
     tau_v s x_v' = -x_v + Kp w                                   servo-valve (s: valve_time_scale)
     x_o          = sat(x_v) with the overlap o: sgn(x_v) max(|x_v| - o, 0)
@@ -89,6 +90,9 @@ class RigOptions:
     notch : tuple or None
         ``(f_hz, zeta_num, zeta_den)`` of a notch ``(s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2)``
         in the inner loop.
+    command_lead, command_notch : tuple or None
+        The same filters on the command before the inner loop (the servo-controller's analog
+        command conditioning), in series with the closed loop.
     sensor_gain, sensor_offset, sensor_drift : float
         Calibration error (relative), offset (in) and drift (in/s) of the recorded ``x_m``.
     sensor_quadratic : float
@@ -126,6 +130,8 @@ class RigOptions:
     second_mode: tuple | None = None
     lead: tuple | None = None
     notch: tuple | None = None
+    command_lead: tuple | None = None
+    command_notch: tuple | None = None
     sensor_gain: float = 0.0
     sensor_offset: float = 0.0
     sensor_drift: float = 0.0
@@ -152,7 +158,7 @@ class RigOptions:
             v = getattr(self, name)
             if v is not None and not v > 0:
                 raise ParameterError(name, f"must be positive, got {v}")
-        for name, n in (("second_mode", 3), ("lead", 2), ("notch", 3)):
+        for name, n in (("second_mode", 3), ("lead", 2), ("notch", 3), ("command_lead", 2), ("command_notch", 3)):
             v = getattr(self, name)
             if v is not None and (len(v) != n or min(v) <= 0):
                 raise ParameterError(name, f"must be {n} positive numbers, got {v!r}")
@@ -164,19 +170,22 @@ class RigOptions:
         return replace(self, **changes)
 
 
-def _inner_filter(o: RigOptions):
-    """``(A_f, B_f, C_f, D_f)`` of the inner-loop filter: lead then notch (identity without)."""
+def _inner_filter(o: RigOptions, lead=None, notch=None):
+    """``(A_f, B_f, C_f, D_f)`` of a lead then a notch (identity without); by default the
+    inner-loop ones."""
+    lead = o.lead if lead is None else lead
+    notch = o.notch if notch is None else notch
     A = np.zeros((0, 0))
     B = np.zeros((0, 1))
     C = np.zeros((1, 0))
     D = np.ones((1, 1))
     parts = []
-    if o.lead is not None:
-        wz, wp = (2 * math.pi * f for f in o.lead)
+    if lead:
+        wz, wp = (2 * math.pi * f for f in lead)
         # (1 + s/wz)/(1 + s/wp) = wp/wz + (1 - wp/wz) wp/(s + wp)
         parts.append((np.array([[-wp]]), np.array([[wp]]), np.array([[1.0 - wp / wz]]), np.array([[wp / wz]])))
-    if o.notch is not None:
-        f, zn, zd = o.notch
+    if notch:
+        f, zn, zd = notch
         w = 2 * math.pi * f
         # (s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2) = 1 + 2 (zn - zd) w s / (s^2 + 2 zd w s + w^2)
         parts.append((np.array([[0.0, 1.0], [-w * w, -2 * zd * w]]), np.array([[0.0], [1.0]]),
@@ -192,14 +201,24 @@ def _inner_filter(o: RigOptions):
 
 
 @njit(cache=True)
-def _rhs(s, u, t, p, Af, Bf, Cf, Df, out):
-    """The right-hand side of the module docstring's ODE (``p``: see :func:`_parameters`)."""
+def _rhs(s, u, t, p, Af, Bf, Cf, Df, Ac, Bc, Cc, Dc, out):
+    """The right-hand side of the module docstring's ODE (``p``: see :func:`_parameters`); the
+    command filter ``(Ac, Bc, Cc, Dc)`` has the states after the inner filter's."""
     (Kp, tau_v, Kq, Kct, A, comp, m, c, k, Ps, lim, ovl, drift, Fc, Fst, vst, vs, kappa, gap, m2, k2, c2) = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15],
         p[16], p[17], p[18], p[19], p[20], p[21])
     xv, pl, x, v, x2, v2 = s[0], s[1], s[2], s[3], s[4], s[5]
     nf = Af.shape[0]
-    e = u - x
+    nc = Ac.shape[0]
+    uf = Dc * u
+    for i in range(nc):
+        uf += Cc[i] * s[6 + nf + i]
+    for i in range(nc):
+        acc = Bc[i] * u
+        for j in range(nc):
+            acc += Ac[i, j] * s[6 + nf + j]
+        out[6 + nf + i] = acc
+    e = uf - x
     w = Df * e
     for i in range(nf):
         w += Cf[i] * s[6 + i]
@@ -246,7 +265,7 @@ def _rhs(s, u, t, p, Af, Bf, Cf, Df, out):
 
 
 @njit(cache=True)
-def _integrate(u, dt, delay_ticks, phase, nsub, p, Af, Bf, Cf, Df, nstate):
+def _integrate(u, dt, delay_ticks, phase, nsub, p, Af, Bf, Cf, Df, Ac, Bc, Cc, Dc, nstate):
     """Sampled ``x`` and ``A p_L`` for the held command ``u``; NaN from a blow-up on."""
     N = u.size
     xs = np.full(N, np.nan)
@@ -275,16 +294,16 @@ def _integrate(u, dt, delay_ticks, phase, nsub, p, Af, Bf, Cf, Df, nstate):
             h = (b - a) * dt / steps
             for i in range(steps):
                 t = t0 + a * dt + i * h
-                _rhs(s, uc, t, p, Af, Bf, Cf, Df, k1)
+                _rhs(s, uc, t, p, Af, Bf, Cf, Df, Ac, Bc, Cc, Dc, k1)
                 for q in range(nstate):
                     tmp[q] = s[q] + 0.5 * h * k1[q]
-                _rhs(tmp, uc, t + 0.5 * h, p, Af, Bf, Cf, Df, k2)
+                _rhs(tmp, uc, t + 0.5 * h, p, Af, Bf, Cf, Df, Ac, Bc, Cc, Dc, k2)
                 for q in range(nstate):
                     tmp[q] = s[q] + 0.5 * h * k2[q]
-                _rhs(tmp, uc, t + 0.5 * h, p, Af, Bf, Cf, Df, k3)
+                _rhs(tmp, uc, t + 0.5 * h, p, Af, Bf, Cf, Df, Ac, Bc, Cc, Dc, k3)
                 for q in range(nstate):
                     tmp[q] = s[q] + h * k3[q]
-                _rhs(tmp, uc, t + h, p, Af, Bf, Cf, Df, k4)
+                _rhs(tmp, uc, t + h, p, Af, Bf, Cf, Df, Ac, Bc, Cc, Dc, k4)
                 for q in range(nstate):
                     s[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
                 if lim > 0:
@@ -366,16 +385,20 @@ def rig_response(x_c, fs: float, options: RigOptions = RigOptions(), *, actuator
         raise InputError("options must be RigOptions")
     dt = 1.0 / float(fs)
     filt = _inner_filter(options)
+    cfilt = _inner_filter(options, options.command_lead or (), options.command_notch or ())
     if substeps is None:
-        substeps = max(RIG_SUBSTEPS_MIN, math.ceil(dt * _fastest_rate(actuator, options, filt) / _ACCURACY))
+        lam = max(_fastest_rate(actuator, options, filt),
+                  float(np.max(np.abs(np.linalg.eigvals(cfilt[0])))) if cfilt[0].size else 0.0)
+        substeps = max(RIG_SUBSTEPS_MIN, math.ceil(dt * lam / _ACCURACY))
     i = math.floor(options.input_delay / dt + 1e-9)
     phase = options.input_delay / dt - i
     if phase < 1e-9:
         phase = 0.0
-    nstate = 6 + filt[0].shape[0]
+    nstate = 6 + filt[0].shape[0] + cfilt[0].shape[0]
+    mats = [np.ascontiguousarray(M) for M in (filt[0], filt[1], filt[2])]
+    cmats = [np.ascontiguousarray(M) for M in (cfilt[0], cfilt[1], cfilt[2])]
     xs, fp = _integrate(u, dt, int(i), float(phase), int(substeps), _parameters(actuator, options),
-                        np.ascontiguousarray(filt[0]), np.ascontiguousarray(filt[1]),
-                        np.ascontiguousarray(filt[2]), float(filt[3]), nstate)
+                        *mats, float(filt[3]), *cmats, float(cfilt[3]), nstate)
     if np.isnan(xs[-1]):
         k = int(np.argmax(np.isnan(xs)))
         raise SimulationDiverged(k * dt, "the virtual rig's state blew up")

@@ -1,0 +1,52 @@
+"""Speed of the diagnosis (run by hand: ``python benchmarks/bench_diagnose.py``).
+
+Reports: the virtual rig making three 60 s records at 1024 Hz (white noise 0.5-30 Hz at 0.01,
+0.03 and 0.05 in RMS, 2 ms of input delay, 2e-5 in sensor noise, 16-bit converter); one
+diagnosis of the three against the nominal Table 4.1 model (noise floor not declared), its
+rounds and the time per candidate fitted; the same diagnosis on 2 x 3 s records (the campaign's
+case) for comparison. Best of one run each (figures only; the issue's target is 20 s on 2 cores
+for the three 60 s records).
+"""
+
+import time
+
+import numpy as np
+
+from rths_design.diagnose import Measured, diagnose
+from rths_design.identify.excitation import band_limited_noise
+from rths_design.plants import TABLE_4_1, Model
+from rths_design.simulate.rig import RigOptions, rig_response
+
+FS = 1024.0
+
+
+def _records(duration, amplitudes, options, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for a in amplitudes:
+        x_c = band_limited_noise(FS, duration, (0.5, 30.0), a, seed=int(rng.integers(1 << 30)))
+        r = rig_response(x_c, FS, options, seed=int(rng.integers(1 << 30)))
+        out.append(Measured(x_c, r["x_m"], FS, f"wn {a:g} in"))
+    return out
+
+
+def main():
+    o = RigOptions(input_delay=2e-3, noise_rms=2e-5, lsb=2.0 / 2 ** 16)
+    nominal = Model(TABLE_4_1.transfer_function(), TABLE_4_1, {}, None)
+    _records(1.0, (0.01,), o)                                   # compile the rig's kernel
+    diagnose(nominal, _records(1.0, (0.01, 0.05), o))          # and the forms'
+    for duration, amps in ((60.0, (0.01, 0.03, 0.05)), (3.0, (0.01, 0.05))):
+        t0 = time.perf_counter()
+        recs = _records(duration, amps, o)
+        t_rig = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        d = diagnose(nominal, recs)
+        t_diag = time.perf_counter() - t0
+        n_cand = sum(len(r) for r in d.rounds)
+        print(f"{len(amps)} x {duration:g} s records: rig {t_rig:.2f} s ({len(amps) * duration / t_rig:.0f}x real "
+              f"time); diagnosis {t_diag:.1f} s, verdict {[e['effect'] for e in d.effects]}, {len(d.rounds)} "
+              f"round(s), {n_cand} candidates fitted: {t_diag / max(n_cand, 1):.2f} s per candidate")
+
+
+if __name__ == "__main__":
+    main()
