@@ -4,14 +4,17 @@ Reports: the virtual rig making three 60 s records at 1024 Hz (white noise 0.5-3
 0.03 and 0.05 in RMS, 2 ms of input delay, 2e-5 in sensor noise, 16-bit converter); one
 diagnosis of the three against the nominal Table 4.1 model (noise floor not declared), its
 rounds and the time per candidate fitted; the same diagnosis on 2 x 3 s records (the campaign's
-case) for comparison. Best of one run each (figures only; the issue's target is 20 s on 2 cores
-for the three 60 s records).
+case) for comparison; both also with the candidates on a 2-process pool. One run each (figures
+only; the issue's target is 20 s on 2 cores for the three 60 s records).
 """
 
+import json
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from rths_design.design import limit_blas_threads
 from rths_design.diagnose import Measured, diagnose
 from rths_design.identify.excitation import band_limited_noise
 from rths_design.plants import TABLE_4_1, Model
@@ -46,6 +49,13 @@ def main():
         print(f"{len(amps)} x {duration:g} s records: rig {t_rig:.2f} s ({len(amps) * duration / t_rig:.0f}x real "
               f"time); diagnosis {t_diag:.1f} s, verdict {[e['effect'] for e in d.effects]}, {len(d.rounds)} "
               f"round(s), {n_cand} candidates fitted: {t_diag / max(n_cand, 1):.2f} s per candidate")
+        with ProcessPoolExecutor(2, initializer=limit_blas_threads, initargs=(1,)) as pool:
+            diagnose(nominal, _records(1.0, (0.01, 0.05), o), executor=pool)     # warm the workers
+            t0 = time.perf_counter()
+            d2 = diagnose(nominal, recs, executor=pool)
+            t_par = time.perf_counter() - t0
+        same = json.dumps(d2.as_dict()) == json.dumps(d.as_dict())
+        print(f"  the same with the candidates on 2 processes: {t_par:.1f} s (the same result, bit for bit: {same})")
 
 
 if __name__ == "__main__":

@@ -97,7 +97,6 @@ def _confusion(out: Path, quick: bool, executor) -> tuple:
          f"target >= {100 * TARGETS['outside']:.0f}", pct(s["outside"]), f"{c['outside']} cases"),
         ("Confusion: held-out gap at least halved when a name is right (%)",
          f"target {100 * TARGETS['gap_halved']:.0f}", pct(s["gap_halved"]), ""),
-        ("Confusion: wall time (s)", "", f"{wall:.0f}", f"{len(cases)} diagnoses, 2 processes"),
     ]
     verdicts = sorted({r["verdict"] for r in rows if r["group"] in ("single", "outside")})
     kinds = [k for k in list(KINDS) + list(OUTSIDE) if k in s["matrix"]]

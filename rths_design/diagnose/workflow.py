@@ -55,6 +55,7 @@ import numpy as np
 import scipy.optimize
 import scipy.signal
 import scipy.stats
+from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from ..exceptions import InputError, ParameterError
@@ -296,11 +297,12 @@ def _candidate_fit(job):
     """``(params, ci, held-out residual)`` of one candidate, or None where it does not combine
     with the model's effects (a top-level function: an executor ships it with its data)."""
     model, name, records, fit_idx = job
-    try:
-        p, ci = _fit(model, name, records, fit_idx)
-        return p, ci, _residuals(model.with_effect(name, p), records, "held_out")
-    except InputError:
-        return None
+    with threadpool_limits(limits=1, user_api="blas"):
+        try:
+            p, ci = _fit(model, name, records, fit_idx)
+            return p, ci, _residuals(model.with_effect(name, p), records, "held_out")
+        except InputError:
+            return None
 
 
 def localize(model: Model, records) -> dict:
@@ -475,7 +477,13 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     >>> round(d.gap_before, 2), round(d.gap_after, 3)                   # percent
     (35.73, 0.071)
     """
-    records = list(records)
+    with threadpool_limits(limits=1, user_api="blas"):     # the same arithmetic in any executor's worker
+        return _diagnose(model, list(records), alpha, min_explained, max_effects, candidates, progress, executor)
+
+
+def _diagnose(model, records, alpha, min_explained, max_effects, candidates, progress, executor) -> Diagnosis:
+    """:func:`diagnose`'s body, with BLAS held to one thread (its matrices are small; a
+    multithreaded BLAS sums in another order, and the fits must not depend on where they run)."""
     if not records:
         raise InputError("give at least one record")
     if not (0 < alpha < 0.5):
