@@ -13,7 +13,7 @@ from ..plotting import save_figure
 
 __all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "fmt", "finite", "default_output", "finish", "add_record_arguments",
            "read_records", "add_operating_point", "linear_model", "check_rates", "add_vars_argument",
-           "controller_variables", "worker_pool"]
+           "controller_variables"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -184,33 +184,3 @@ def controller_variables(args) -> dict | None:
         out[key] = name
     return out
 
-
-def _worker_setup(debug: bool) -> None:
-    """Initializer of a ``--workers`` process: one BLAS thread, and numpy's and Python's warnings
-    hidden as in the main process (``RTHS_DESIGN_DEBUG=1`` shows them), whatever the start
-    method (a spawned or forkserver worker does not inherit the parent's filters)."""
-    import warnings
-
-    import numpy as np
-
-    from ..design import limit_blas_threads
-
-    limit_blas_threads(1)
-    if not debug:
-        warnings.simplefilter("ignore")
-        np.seterr(all="ignore")
-
-
-def worker_pool(workers: int):
-    """``--workers N``: a process pool of N workers set up like the main process, or (N = 1) a
-    context that gives None (run in this process)."""
-    import contextlib
-    import os
-    from concurrent.futures import ProcessPoolExecutor
-
-    if not 1 <= workers <= 64:
-        raise InputError(f"--workers must be 1-64, got {workers}")
-    if workers == 1:
-        return contextlib.nullcontext(None)
-    return ProcessPoolExecutor(workers, initializer=_worker_setup,
-                               initargs=(bool(os.environ.get("RTHS_DESIGN_DEBUG")),))

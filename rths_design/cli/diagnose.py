@@ -9,7 +9,8 @@ from ..exceptions import InputError
 from ..io import read_plant_file, save_system
 from ..plants import Model
 from ..plotting import diagnosis_figure, figure_format
-from ._common import add_record_arguments, finish, read_records, worker_pool
+from ._common import add_record_arguments, finish, read_records
+from ._workers import worker_pool
 
 #: Fewest rows a diagnosis takes: halves of 64 samples to fit and to hold out.
 MIN_ROWS = 128

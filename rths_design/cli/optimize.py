@@ -11,7 +11,8 @@ from ..design import KNOBS, DesignConstraints, knob_sensitivity, optimize_design
 from ..exceptions import InputError
 from ..io import read_partition, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format, knob_figure
-from ._common import _worker_setup, check_rates, default_output, finish, worker_pool  # noqa: F401 (tests)
+from ._common import check_rates, default_output, finish
+from ._workers import _worker_setup, worker_pool  # noqa: F401 (_worker_setup: tests)
 
 #: The options that only the robust design takes (and --fix).
 _FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
