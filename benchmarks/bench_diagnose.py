@@ -12,35 +12,21 @@ import json
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-import numpy as np
-
 from rths_design.design import limit_blas_threads
-from rths_design.diagnose import Measured, diagnose
-from rths_design.identify.excitation import band_limited_noise
+from rths_design.diagnose import diagnose
+from rths_design.diagnose.campaign import rig_records
 from rths_design.plants import TABLE_4_1, Model
-from rths_design.simulate.rig import RigOptions, rig_response
-
-FS = 1024.0
-
-
-def _records(duration, amplitudes, options, seed=0):
-    rng = np.random.default_rng(seed)
-    out = []
-    for a in amplitudes:
-        x_c = band_limited_noise(FS, duration, (0.5, 30.0), a, seed=int(rng.integers(1 << 30)))
-        r = rig_response(x_c, FS, options, seed=int(rng.integers(1 << 30)))
-        out.append(Measured(x_c, r["x_m"], FS, f"wn {a:g} in"))
-    return out
+from rths_design.simulate.rig import RigOptions
 
 
 def main():
     o = RigOptions(input_delay=2e-3, noise_rms=2e-5, lsb=2.0 / 2 ** 16)
     nominal = Model(TABLE_4_1.transfer_function(), TABLE_4_1, {}, None)
-    _records(1.0, (0.01,), o)                                   # compile the rig's kernel
-    diagnose(nominal, _records(1.0, (0.01, 0.05), o))          # and the forms'
+    rig_records(o, 0, amplitudes=(0.01,), duration=1.0)                                   # compile the rig's kernel
+    diagnose(nominal, rig_records(o, 0, duration=1.0))          # and the forms'
     for duration, amps in ((60.0, (0.01, 0.03, 0.05)), (3.0, (0.01, 0.05))):
         t0 = time.perf_counter()
-        recs = _records(duration, amps, o)
+        recs = rig_records(o, 0, amplitudes=amps, duration=duration)
         t_rig = time.perf_counter() - t0
         t0 = time.perf_counter()
         d = diagnose(nominal, recs)
@@ -50,7 +36,7 @@ def main():
               f"time); diagnosis {t_diag:.1f} s, verdict {[e['effect'] for e in d.effects]}, {len(d.rounds)} "
               f"round(s), {n_cand} candidates fitted: {t_diag / max(n_cand, 1):.2f} s per candidate")
         with ProcessPoolExecutor(2, initializer=limit_blas_threads, initargs=(1,)) as pool:
-            diagnose(nominal, _records(1.0, (0.01, 0.05), o), executor=pool)     # warm the workers
+            diagnose(nominal, rig_records(o, 0, duration=1.0), executor=pool)     # warm the workers
             t0 = time.perf_counter()
             d2 = diagnose(nominal, recs, executor=pool)
             t_par = time.perf_counter() - t0

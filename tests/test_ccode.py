@@ -30,7 +30,7 @@ from cli_in_process import run_main
 
 from rths_design.compensators import AdaptiveInverseCompensator, LinearController
 from rths_design.exceptions import FileFormatError, InputError, ParameterError
-from rths_design.io import harness_source, read_c, read_controller, save_controller, save_simulink, write_c
+from rths_design.io import harness_source, read_c, read_controller, save_controller, write_c
 from rths_design.lti import dlsim
 from rths_design.synthesis import realize, rounding_error
 

@@ -220,3 +220,21 @@ def test_polynomial_extrapolation_linear_form_and_exactness():
     assert np.allclose(out[3:], (2 + 3 * tp - 5 * tp ** 2 + 7 * tp ** 3)[3:], atol=1e-9)
     lin = LinearController(c.linear)
     assert np.allclose([lin.step(v, 0.0) for v in x], out, atol=1e-12)
+
+
+def test_noise_on_an_x_m_the_controller_ignores_takes_the_linear_back_end():
+    """An open-loop command (``excite``'s pass-through) never reads x_m: the linear back end adds
+    the tick loop's seeded noise, so both back ends give the same record to rounding, and the
+    fast one is taken (a 250 s excite of the two-floor frame took over 10 s in the tick loop)."""
+    from pathlib import Path
+
+    G = load_system(Path(__file__).resolve().parents[1] / "examples" / "two_floor_eq8_4.toml")
+    t = np.arange(4096) / 1024.0
+    xd = np.vstack([0.05 * np.sin(2 * np.pi * 3 * t), 0.02 * np.sin(2 * np.pi * 5 * t)])
+    open_loop = control.ss([], [], [], np.hstack([np.eye(2), np.zeros((2, 2))]), 1 / 1024.0)
+    fast = simulate_tracking(G, open_loop, t, xd, noise_xm=2e-5, seed=4)
+    slow = simulate_tracking(G, open_loop, t, xd, noise_xm=2e-5, seed=4, backend="tick")
+    assert fast.backend == "linear" and slow.backend == "tick"
+    assert np.max(np.abs(fast.x_m - slow.x_m)) < 1e-9 * np.max(np.abs(slow.x_m))
+    closed = control.ss([], [], [], np.hstack([np.eye(2), -0.1 * np.eye(2)]), 1 / 1024.0)
+    assert simulate_tracking(G, closed, t, xd, noise_xm=2e-5, seed=4).backend == "tick"

@@ -38,7 +38,7 @@ from ..simulate.rig import RigOptions, rig_response
 from .results import Measured
 from .workflow import diagnose
 
-__all__ = ["KINDS", "PAIRS", "OUTSIDE", "TARGETS", "Case", "campaign_cases", "case_records", "run_case",
+__all__ = ["KINDS", "PAIRS", "OUTSIDE", "TARGETS", "Case", "campaign_cases", "case_records", "rig_records", "run_case",
            "run_campaign", "summarize"]
 
 FS = 1024.0
@@ -154,6 +154,37 @@ def campaign_cases(*, magnitudes=(0, 1, 2), seeds=(0, 1), kinds=None, pairs=PAIR
     return cases
 
 
+def rig_records(options: RigOptions, seed, *, amplitudes=AMPLITUDES, duration: float = DURATION) -> list:
+    """White-noise records (0.5-30 Hz, one per RMS amplitude, in) of the virtual rig at 1024 Hz.
+
+    Parameters
+    ----------
+    options : RigOptions
+    seed : int or sequence of int
+        Seeds the commands and the sensor noise (``numpy.random.default_rng(seed)``).
+    amplitudes : sequence of float
+        Command RMS of each record (in).
+    duration : float
+        Length of each record (s).
+
+    Returns
+    -------
+    list of Measured
+
+    Examples
+    --------
+    >>> [r.label for r in rig_records(RigOptions(), 0, duration=0.5)]
+    ['white noise 0.01 in RMS', 'white noise 0.05 in RMS']
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for a in amplitudes:
+        x_c = band_limited_noise(FS, duration, (0.5, 30.0), a, seed=int(rng.integers(1 << 30)))
+        r = rig_response(x_c, FS, options, seed=int(rng.integers(1 << 30)))
+        out.append(Measured(x_c, r["x_m"], FS, f"white noise {a:g} in RMS"))
+    return out
+
+
 def case_records(case: Case) -> list:
     """The records of ``case`` (module docstring), seeded by ``case.seed``.
 
@@ -165,14 +196,7 @@ def case_records(case: Case) -> list:
     -------
     list of Measured
     """
-    rng = np.random.default_rng([case.seed, 19])
-    o = case.options()
-    out = []
-    for a in AMPLITUDES:
-        x_c = band_limited_noise(FS, DURATION, (0.5, 30.0), a, seed=int(rng.integers(1 << 30)))
-        r = rig_response(x_c, FS, o, seed=int(rng.integers(1 << 30)))
-        out.append(Measured(x_c, r["x_m"], FS, f"white noise {a:g} in RMS"))
-    return out
+    return rig_records(case.options(), [case.seed, 19])
 
 
 def run_case(case: Case) -> dict:
@@ -264,9 +288,10 @@ def summarize(rows) -> dict:
     """
     out, counts = {}, {}
     for g in ("single", "pair", "outside", "clean"):
-        sel = [r for r in rows if r["group"] == g]
-        counts[g] = len(sel)
-        out[g] = (sum(r["right"] for r in sel) / len(sel)) if sel else None
+        counts[g] = sum(r["group"] == g for r in rows)
+    for g in ("single", "pair", "outside"):
+        sel = [r["right"] for r in rows if r["group"] == g]
+        out[g] = sum(sel) / len(sel) if sel else None
     out["clean_false_names"] = sum(bool(r["named"]) or r["unexplained"] for r in rows if r["group"] == "clean")
     named_right = [r for r in rows if r["right"] and r["named"]]
     out["gap_halved"] = (sum(r["gap_after"] <= 0.5 * r["gap_before"] for r in named_right) / len(named_right)
@@ -278,5 +303,4 @@ def summarize(rows) -> dict:
             row[r["verdict"]] = row.get(r["verdict"], 0) + 1
     out["matrix"] = matrix
     out["counts"] = counts
-    out.pop("clean", None)
     return out

@@ -34,7 +34,7 @@ import numpy as np
 from ..exceptions import FileFormatError, InputError
 from ..signals import controller_signal_names
 from ._files import atomic_write, read_bytes
-from .controller import ControllerFile
+from .controller import ControllerFile, linear_controller
 
 __all__ = ["CExport", "write_c", "read_c", "c_identifier", "harness_source", "PRECISIONS"]
 
@@ -189,15 +189,13 @@ def write_c(controller, directory, name: str, *, precision: str = "double", form
     if precision not in PRECISIONS:
         raise InputError(f"precision must be 'double' or 'float', got {precision!r}")
     name = c_identifier(name)
-    K, kind, fs = _linear(controller, kind)
+    K, kind, fs = linear_controller(controller, kind)
     real = realize(K, form)
     S = real.system
     n, p = S.nstates, S.noutputs
     m = 2 * p
     A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (S.A, S.B, S.C, S.D))
-    for M, part in ((A, "A"), (B, "B"), (C, "C"), (D, "D")):
-        if not np.all(np.isfinite(M)):
-            raise InputError(f"controller matrix {part} is not finite")
+    for M, part in ((A, "A"), (B, "B"), (C, "C"), (D, "D")):     # finite: realize checked them
         if precision == "float" and M.size and np.max(np.abs(M)) > 3.4e38:
             raise InputError(f"controller matrix {part} overflows single precision")
     up = name.upper()
@@ -329,38 +327,6 @@ def harness_source(name: str) -> str:
 
 def _c_string(s: str) -> str:
     return "".join(ch if (ch.isascii() and ch.isprintable() and ch not in '"\\') else "_" for ch in s)
-
-
-def _linear(controller, kind):
-    """``(K, kind, fs)`` of what :func:`write_c` was given."""
-    if isinstance(controller, ControllerFile):
-        return _checked(controller.system), kind or controller.kind, controller.fs
-    if isinstance(controller, control.StateSpace):
-        K = _checked(controller)
-        return K, kind or (K.name if isinstance(K.name, str) and not K.name.startswith("sys[") else "linear"), \
-            1.0 / float(K.dt)
-    lin = getattr(controller, "linear", "missing")
-    if lin is None:
-        what = getattr(controller, "kind", type(controller).__name__)
-        raise InputError(f"the {what} compensator adapts or is nonlinear and exists only as Python code: it "
-                         "cannot be exported to C (export a linear controller, or run it in the simulator)")
-    if isinstance(lin, control.StateSpace):
-        K = _checked(lin)
-        return K, kind or getattr(controller, "kind", "linear"), 1.0 / float(K.dt)
-    raise InputError(f"cannot export a {type(controller).__name__}: give a discrete control.StateSpace, a "
-                     "controller file or a linear compensator")
-
-
-def _checked(K):
-    if K.dt in (0, None) or K.dt is True:
-        raise InputError("the controller must be discrete-time (dt = 1/fs)")
-    if K.ninputs != 2 * K.noutputs:
-        raise InputError(f"a controller with {K.noutputs} outputs takes {2 * K.noutputs} inputs (x_d then x_m), "
-                         f"got {K.ninputs}")
-    fs = 1.0 / float(K.dt)
-    if not (math.isfinite(fs) and fs > 0):
-        raise InputError(f"the controller's sample time {K.dt!r} is not usable")
-    return K
 
 
 _DEFINE = re.compile(r"^#define\s+([A-Za-z_][A-Za-z0-9_]*)_(NSTATES|NACT|NIN|FS|KIND|PRECISION)\s+(.+?)\s*$",

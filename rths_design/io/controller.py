@@ -24,7 +24,7 @@ from ._validate import Validator
 from .matlab import read_mat_variables
 
 __all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller", "save_simulink",
-           "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "LAB_VARIABLES"]
+           "linear_controller", "CONTROLLER_FORMAT", "CONTROLLER_VERSION", "LAB_VARIABLES"]
 
 CONTROLLER_FORMAT = "rths-design.controller"
 #: The variables of a lab's own ``.mat`` controller (a Simulink Discrete State-Space block's
@@ -225,6 +225,58 @@ def load_controller(path) -> control.StateSpace:
     return read_controller(path).system
 
 
+def linear_controller(controller, kind: str | None = None) -> tuple:
+    """``(K, kind, fs)`` of a discrete linear controller given as a ``control.StateSpace``, a
+    :class:`ControllerFile` or a compensator with a ``linear`` face, checked like
+    :func:`save_controller` checks it (discrete, ``x_d`` then ``x_m`` in, finite).
+
+    Parameters
+    ----------
+    controller : control.StateSpace or ControllerFile or rths_design.compensators.Controller
+    kind : str, optional
+        The kind to record (default: the file's, the compensator's, the system's name, or
+        ``"linear"``).
+
+    Returns
+    -------
+    tuple
+        ``(control.StateSpace, str, float)``.
+
+    Raises
+    ------
+    InputError
+        A compensator that exists only as Python code (its ``linear`` is None: adaptive or
+        nonlinear), or a system :func:`save_controller` would refuse.
+
+    Examples
+    --------
+    >>> K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    >>> linear_controller(K)[1:]
+    ('linear', 1024.0)
+    """
+    if isinstance(controller, ControllerFile):
+        K, kind, fs = controller.system, kind or controller.kind, controller.fs
+    else:
+        if isinstance(controller, control.StateSpace):
+            K = controller
+            name = K.name if isinstance(K.name, str) and not K.name.startswith("sys[") else "linear"
+        else:
+            K = getattr(controller, "linear", "missing")
+            name = getattr(controller, "kind", "linear")
+            if K is None:
+                what = getattr(controller, "kind", type(controller).__name__)
+                raise InputError(f"the {what} compensator adapts or is nonlinear and exists only as Python code: "
+                                 "it cannot be exported (export a linear controller, or run it in the simulator)")
+            if not isinstance(K, control.StateSpace):
+                raise InputError(f"cannot export a {type(controller).__name__}: give a discrete control.StateSpace, "
+                                 "a controller file or a linear compensator")
+        if K.dt in (0, None) or K.dt is True:
+            raise InputError("the controller must be discrete-time (dt = 1/fs)")
+        kind, fs = kind or name, 1.0 / float(K.dt)
+    _document(K, kind, fs, None, None)                  # the checks of a controller file
+    return K, kind, fs
+
+
 def _document(K: control.StateSpace, kind: str, fs: float, design: dict | None, description) -> dict:
     if not isinstance(K, control.StateSpace):
         if isinstance(K, control.TransferFunction):
@@ -351,7 +403,7 @@ def _mat_to_document(path, variables=None) -> dict:
     for k in ("inputs", "outputs"):
         if k not in v:
             raise FileFormatError(str(path), k, "is missing")
-        doc[k] = [str(np.asarray(x).ravel()[0]) for x in np.asarray(v[k]).ravel()]
+        doc[k] = _cellstr(v[k])
     for k in "ABCD":
         if k not in v:
             raise FileFormatError(str(path), k, "is missing")
@@ -360,6 +412,11 @@ def _mat_to_document(path, variables=None) -> dict:
             raise FileFormatError(str(path), k, "must be a numeric matrix")
         doc[k] = arr.astype(float).tolist() if arr.size else []
     return doc
+
+
+def _cellstr(value) -> list:
+    """A MATLAB cell array of strings as a list (an empty cell is ``""``)."""
+    return [str(np.asarray(x).ravel()[0]) if np.asarray(x).size else "" for x in np.asarray(value).ravel()]
 
 
 def _lab_numeric(path, name, value):
@@ -414,7 +471,7 @@ def _lab_mat_document(path, v: dict, variables) -> dict:
            "outputs": outputs, "kind": "imported"}
     for key in ("inputs", "outputs"):
         if key in v:
-            doc[key] = [str(np.asarray(x).ravel()[0]) if np.asarray(x).size else "" for x in np.asarray(v[key]).ravel()]
+            doc[key] = _cellstr(v[key])
     if "kind" in v and np.asarray(v["kind"]).dtype.kind == "U" and np.asarray(v["kind"]).size:
         doc["kind"] = str(np.asarray(v["kind"]).ravel()[0]) or "imported"
     n = A.shape[0]
@@ -441,8 +498,8 @@ def save_simulink(path, controller, *, form: str = "as-designed") -> dict:
     ----------
     path : str or Path
         A ``.mat`` destination (MATLAB v5), written atomically.
-    controller : ControllerFile or control.StateSpace
-        A discrete controller ``[x_d; x_m] -> x_c``.
+    controller : ControllerFile or control.StateSpace or a linear compensator
+        A discrete controller ``[x_d; x_m] -> x_c`` (:func:`linear_controller`).
     form : str
         ``"as-designed"``, ``"auto"``, ``"balanced"`` or ``"schur"``.
 
@@ -476,14 +533,7 @@ def save_simulink(path, controller, *, form: str = "as-designed") -> dict:
 
     if Path(path).suffix.lower() != ".mat":
         raise InputError(f"{path}: a Simulink parameter file must be a .mat file")
-    if isinstance(controller, ControllerFile):
-        K, kind, fs = controller.system, controller.kind, controller.fs
-    else:
-        K = controller
-        kind = K.name if isinstance(getattr(K, "name", None), str) and not K.name.startswith("sys[") else "linear"
-        if K.dt in (0, None) or K.dt is True:
-            raise InputError("the controller must be discrete-time (dt = 1/fs)")
-        fs = 1.0 / float(K.dt)
+    K, kind, fs = linear_controller(controller)
     doc = _document(K, kind, fs, None, None)
     real = realize(K, form)
     S = real.system

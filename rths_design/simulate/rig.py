@@ -38,7 +38,7 @@ against python-control).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
@@ -165,26 +165,19 @@ class RigOptions:
         if not self.sensor_gain > -1:
             raise ParameterError("sensor_gain", f"must be above -1, got {self.sensor_gain}")
 
-    def with_(self, **changes) -> "RigOptions":
-        """A copy with some options changed (validated)."""
-        return replace(self, **changes)
 
-
-def _inner_filter(o: RigOptions, lead=None, notch=None):
-    """``(A_f, B_f, C_f, D_f)`` of a lead then a notch (identity without); by default the
-    inner-loop ones."""
-    lead = o.lead if lead is None else lead
-    notch = o.notch if notch is None else notch
+def _filter(lead, notch):
+    """``(A_f, B_f, C_f, D_f)`` of a lead then a notch (either None; the identity without both)."""
     A = np.zeros((0, 0))
     B = np.zeros((0, 1))
     C = np.zeros((1, 0))
     D = np.ones((1, 1))
     parts = []
-    if lead:
+    if lead is not None:
         wz, wp = (2 * math.pi * f for f in lead)
         # (1 + s/wz)/(1 + s/wp) = wp/wz + (1 - wp/wz) wp/(s + wp)
         parts.append((np.array([[-wp]]), np.array([[wp]]), np.array([[1.0 - wp / wz]]), np.array([[wp / wz]])))
-    if notch:
+    if notch is not None:
         f, zn, zd = notch
         w = 2 * math.pi * f
         # (s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2) = 1 + 2 (zn - zd) w s / (s^2 + 2 zd w s + w^2)
@@ -322,16 +315,18 @@ def _parameters(a: ActuatorModel, o: RigOptions) -> np.ndarray:
                      o.friction_velocity, o.kappa, o.backlash, m2, k2, c2], dtype=float)
 
 
-def _fastest_rate(a: ActuatorModel, o: RigOptions, filt) -> float:
-    """Largest |eigenvalue| (1/s) of the rig linearized at rest (friction slope included)."""
+def _fastest_rate(a: ActuatorModel, o: RigOptions, *filters) -> float:
+    """Largest |eigenvalue| (1/s) of the rig linearized at rest (friction slope included), and
+    of its filters."""
     c_eff = a.c + o.dc + (o.coulomb_force + o.stribeck_force) / o.friction_velocity
     S = a.with_parameters(c=c_eff, m=a.m + o.dm, tau_v=a.tau_v * o.valve_time_scale).state_space()
     lam = float(np.max(np.abs(np.linalg.eigvals(S.A))))
     if o.second_mode is not None:
         m2, k2, c2 = o.second_mode
         lam = max(lam, math.sqrt(k2 / m2 + k2 / (a.m + o.dm)), c2 / m2 + c2 / (a.m + o.dm))
-    if filt[0].size:
-        lam = max(lam, float(np.max(np.abs(np.linalg.eigvals(filt[0])))))
+    for F in filters:
+        if F[0].size:
+            lam = max(lam, float(np.max(np.abs(np.linalg.eigvals(F[0])))))
     return lam
 
 
@@ -384,12 +379,10 @@ def rig_response(x_c, fs: float, options: RigOptions = RigOptions(), *, actuator
     if not isinstance(options, RigOptions):
         raise InputError("options must be RigOptions")
     dt = 1.0 / float(fs)
-    filt = _inner_filter(options)
-    cfilt = _inner_filter(options, options.command_lead or (), options.command_notch or ())
+    filt = _filter(options.lead, options.notch)
+    cfilt = _filter(options.command_lead, options.command_notch)
     if substeps is None:
-        lam = max(_fastest_rate(actuator, options, filt),
-                  float(np.max(np.abs(np.linalg.eigvals(cfilt[0])))) if cfilt[0].size else 0.0)
-        substeps = max(RIG_SUBSTEPS_MIN, math.ceil(dt * lam / _ACCURACY))
+        substeps = max(RIG_SUBSTEPS_MIN, math.ceil(dt * _fastest_rate(actuator, options, filt, cfilt) / _ACCURACY))
     i = math.floor(options.input_delay / dt + 1e-9)
     phase = options.input_delay / dt - i
     if phase < 1e-9:

@@ -141,7 +141,10 @@ def simulate_tracking(plant, controller, t, x_d, *, specimen: Partition | None =
     divergence_factor : float
         The run stops when ``|x_m|`` exceeds this many times the peak of ``x_d``.
     backend : {"auto", "linear", "tick"}
-        ``"auto"`` takes the linear back end whenever it applies.
+        ``"auto"`` takes the linear back end whenever it applies: an LTI plant and a linear
+        controller, no specimen, quantization, saturation or extra delay, and no noise on an
+        ``x_m`` the controller reads (noise on an ``x_m`` it ignores, as ``excite``'s open-loop
+        command does, is the tick loop's seeded draws added to the linear response).
 
     Returns
     -------
@@ -177,11 +180,14 @@ def simulate_tracking(plant, controller, t, x_d, *, specimen: Partition | None =
     ctrl = _as_controller(controller, fs)
     if backend not in ("auto", "linear", "tick"):
         raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
+    # noise on an x_m the controller does not read (its x_m columns are zero, e.g. an open-loop
+    # command) never reaches the loop: the linear back end adds the tick loop's noise afterwards
+    blind = isinstance(ctrl, LinearController) and not np.any(ctrl.K.B[:, n:]) and not np.any(ctrl.K.D[:, n:])
     linear_ok = (isinstance(ctrl, LinearController) and _linear_plant(plant) and specimen is None
-                 and noise_xm == 0 and quantization is None and saturation is None and delay_samples == 0)
+                 and (noise_xm == 0 or blind) and quantization is None and saturation is None and delay_samples == 0)
     if backend == "linear" and not linear_ok:
         raise ParameterError("backend", "the linear back end needs an LTI plant and a linear controller, "
-                                        "without noise, quantization, saturation, specimen or extra delay")
+                                        "without noise it reads, quantization, saturation, specimen or extra delay")
     limit = divergence_factor * max(float(np.max(np.abs(X))), 1e-12)
     if linear_ok and backend != "tick":
         P, delays = linear_parts(plant)
@@ -194,6 +200,8 @@ def simulate_tracking(plant, controller, t, x_d, *, specimen: Partition | None =
         bad = np.flatnonzero(~np.isfinite(xm).all(axis=0) | (np.max(np.abs(xm), axis=0) > limit))
         if bad.size:
             raise SimulationDiverged(float(t[bad[0]]), f"x_m exceeded {limit:.3g} in")
+        if noise_xm:                    # the tick loop's draws: n per tick, in tick order
+            xm = xm + noise_xm * np.random.default_rng(seed).standard_normal((t.size, n)).T
         fm = np.zeros_like(xm)
         used = "linear"
     else:

@@ -16,8 +16,9 @@ the same in every realization, the rounding error is not. :func:`realize` offers
 seed's H-infinity controllers are conditioned at 6.6e7 (eq. (6.17), 10 states) and 7.3e8 (eq. (8.4),
 32 states, two nearly equal poles per actuator), so a modal transformation would itself lose
 seven to nine digits. ``"auto"`` (the default) takes the form whose predicted single-precision
-error (:func:`rounding_error`) is smallest over two reference inputs: seeded unit white noise on every input, and a tracking chirp (``x_d`` sweeping 0.1-20 Hz,
-``x_m = 0.9 x_d`` three samples late), on which ``x_c`` is the small difference of large terms.
+error (:func:`rounding_error`) is smallest over two reference inputs: seeded unit white noise
+on every input, and a tracking chirp (``x_d`` sweeping 0.1-20 Hz, ``x_m = 0.9 x_d`` three
+samples late), on which ``x_c`` is the small difference of large terms.
 Its ``deviation`` from the designed matrices (both in double) is reported, not used: on the
 tracking chirp it is of the order of the designed matrices' own predicted double-precision
 error (eq. (8.4): a largest difference of 5.3e-13 of the largest command; the designed matrices'
@@ -209,9 +210,9 @@ def rounding_error(K: control.StateSpace, u, precision: str = "float") -> float:
     L = n + m
     N = u.shape[1]
     if n:
-        ts, ty = _term_magnitudes(A, B, C, D, u)
         if np.max(np.abs(np.linalg.eigvals(A))) >= 1.0:
             return float("inf")
+        ts, ty = _term_magnitudes(A, B, C, D, u)
         Wo = scipy.linalg.solve_discrete_lyapunov(A.T, C.T @ C)
         state = float(np.sum(np.diag(Wo) * ts))
     else:
@@ -324,19 +325,13 @@ def realize(K: control.StateSpace, form: str = "auto") -> Realization:
         return max(rounding_error(sys, u, precision) for u in inputs)
 
     candidates = {f: None for f in REALIZATIONS}
-    systems = {f: system(m) for f, (m, _) in forms.items()}
-    designed = [dlsim(*forms["as-designed"][0], u) for u in inputs]
-
-    def deviation(f):                 # the form against the designed matrices, both in double
-        ys = [dlsim(*forms[f][0], u) for u in inputs]
-        return max(float(np.max(np.abs(y - y0)) / max(float(np.max(np.abs(y0))), 1e-300))
-                   for y, y0 in zip(ys, designed))
-
-    deviations = {f: deviation(f) for f in (forms if form == "auto" else [form])}
-    for f in deviations:
-        candidates[f] = predicted(systems[f], "float")
-    chosen = form if form != "auto" else min(forms, key=lambda f: (candidates[f], REALIZATIONS.index(f)))
+    systems = {f: system(forms[f][0]) for f in (forms if form == "auto" else [form])}
+    for f, sys in systems.items():
+        candidates[f] = predicted(sys, "float")
+    chosen = form if form != "auto" else min(systems, key=lambda f: (candidates[f], REALIZATIONS.index(f)))
     S = systems[chosen]
+    deviation = max(float(np.max(np.abs(dlsim(*forms[chosen][0], u) - y0)) / max(float(np.max(np.abs(y0))), 1e-300))
+                    for u, y0 in ((u, dlsim(*forms["as-designed"][0], u)) for u in inputs))
     f_hz = (np.arange(200) + 0.5) / 200 * 0.5 / float(K.dt)       # inside (0, Nyquist): off poles at z = +-1
     H0, H1 = frequency_response(K, f_hz), frequency_response(S, f_hz)
     ok = np.isfinite(H0) & np.isfinite(H1)
@@ -345,5 +340,5 @@ def realize(K: control.StateSpace, form: str = "auto") -> Realization:
         raise NumericalError(f"the {chosen} realization departs from the controller by {err:.2g} (relative) in "
                              f"its frequency response; choose another form")
     return Realization(S, chosen, candidates[chosen], predicted(S, "double"), candidates, forms[chosen][1], err,
-                       deviations[chosen],
+                       deviation,
                        {k: v for k, v in notes.items()})
