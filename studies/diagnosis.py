@@ -16,8 +16,8 @@ noise (declared), seeded.
    :mod:`rths_design.diagnose.campaign` at three magnitudes and two seeds, the pairs, ten clean
    records and three kinds outside the library, diagnosed against the nominal Table 4.1 model
    without its noise level (:func:`rths_design.diagnose.campaign.campaign_cases`; quick: the
-   library's ten kinds at the large magnitude, one pair, two clean records, the outside kinds
-   at the large magnitude, one seed). Table, misses and picture in ``confusion.md`` and
+   library's fifteen kinds at the large magnitude, one pair, two clean records, the outside
+   kinds at the large magnitude, one seed). Table, misses and picture in ``confusion.md`` and
    ``confusion.png``.
 """
 
@@ -60,7 +60,7 @@ def _records(truth: Model, duration: float, seed: int):
     return out
 
 
-#: The library's ten kinds (the quick campaign's singles).
+#: The library's kinds (the quick campaign's singles).
 LIBRARY_KINDS = tuple(EFFECTS)
 
 

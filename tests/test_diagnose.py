@@ -25,8 +25,11 @@ def test_predict_without_effects_is_the_zoh_plant():
     # a whole-sample delay is an exact shift
     d = predict(Model(G, TABLE_4_1, {"time_delay": (3 / FS,)}), u, FS)
     assert np.max(np.abs(d[3:] - got[:-3])) < 1e-12
-    # the step loop (a deadband of zero width) equals the linear path
-    z = predict(Model(G, TABLE_4_1, {"stiffness_nonlinearity": (0.0,), "deadband": (1e-300,)}), u, FS)
+    # the step loop of a transfer function (a deadband of zero width) equals the linear path
+    z = predict(Model(G, None, {"stiffness_nonlinearity": (0.0,), "deadband": (1e-300,)}), u, FS)
+    assert np.max(np.abs(z - got)) < 1e-9 * np.max(np.abs(got))
+    # and so does the physical loop (a spring of zero cubic stiffness, 32 substeps a sample)
+    z = predict(Model(G, TABLE_4_1, {"stiffness_nonlinearity": (0.0,)}), u, FS)
     assert np.max(np.abs(z - got)) < 1e-9 * np.max(np.abs(got))
 
 
@@ -157,10 +160,14 @@ def test_physical_forms_refuse_effects_they_cannot_carry():
 
 
 def test_library_names_are_the_interface_names():
-    """interfaces.md section 4 lists exactly these effect names."""
-    assert set(EFFECTS) == {"time_delay", "coulomb_friction", "flow_saturation", "deadband", "unmodeled_zero",
-                            "unmodeled_mode", "specimen_damping", "specimen_mass", "stiffness_nonlinearity",
-                            "sensor_noise"}
+    """docs/interfaces.md section 4 (the diagnose contract) lists exactly the library's effect names."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parent.parent / "docs" / "interfaces.md").read_text()
+    listed = text[text.index("NAME is one of"):text.index("(`none`: model and data agree")]
+    names = set(re.findall(r"[a-z_]+", listed.split("of", 1)[1].replace("`", " ")))
+    assert names - {"none", "unexplained"} == set(EFFECTS) and {"none", "unexplained"} <= names
     assert nominal_model().noise_rms == NOISE
 
 

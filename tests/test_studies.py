@@ -177,13 +177,9 @@ def test_default_design_on_the_whole_family(tmp_path):
 
 
 # The diagnosis on the virtual rig (issue: diagnosis against physics it did not write): the study's
-# quick campaign (the library's ten kinds at the large magnitude, one pair, two clean records, the
-# three outside kinds; rths_design.diagnose.campaign). Each target is its own test; a target missed
-# today is a strict xfail at the target with what it gets (measured on this branch).
-@pytest.mark.xfail(strict=True, reason="needs >= 95% of single effects named right, gets 90% (9 of 10): the rig's "
-                   "cubic specimen spring is named unmodeled_mode, then unexplained, because the library's "
-                   "stiffness_nonlinearity is a command-path cubic (kappa x_m^3 off the command), not a spring force "
-                   "on the Table 4.1 model; its physical form is not built")
+# quick campaign (the library's fifteen kinds at the large magnitude, one pair, two clean records,
+# the three outside kinds; rths_design.diagnose.campaign). Each target is its own test; a target
+# missed is a strict xfail at the target with what it gets (measured on this branch).
 def test_rig_campaign_singles(quick):
     s = quick("diagnosis")[0]["confusion"]["summary"]
     assert s["single"] >= 0.95
@@ -208,3 +204,42 @@ def test_rig_campaign_gap_halved_whenever_right(quick):
     rows = quick("diagnosis")[0]["confusion"]["rows"]
     right = [x for x in rows if x["right"] and x["named"]]
     assert right and all(x["gap_after"] <= 0.5 * x["gap_before"] for x in right)
+
+
+# The full campaign of the diagnosis study (15 kinds x 3 magnitudes x 2 seeds, 6 pairs x 2 seeds,
+# 10 clean records, 3 outside kinds x 3 x 2: 130 cases, about 6 minutes on 2 processes), each target
+# of the issue at its figure.
+@pytest.fixture(scope="module")
+def full_campaign(tmp_path_factory):
+    return STUDIES["diagnosis"].run(tmp_path_factory.mktemp("diagnosis_full"))["confusion"]
+
+
+@pytest.mark.slow
+def test_full_rig_campaign_singles(full_campaign):
+    assert full_campaign["summary"]["single"] >= 0.95
+
+
+@pytest.mark.slow
+def test_full_rig_campaign_clean_records_get_no_name(full_campaign):
+    s = full_campaign["summary"]
+    assert s["clean_false_names"] == 0 and s["counts"]["clean"] == 10
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="needs >= 80% of pairs fully named, gets 75% (9 of 12): a greedy search "
+                   "whose first step is a flexible effect mimicking both true ones (valve_bandwidth for "
+                   "specimen_damping + flow_saturation, seed 1) or where neither true effect alone is significant "
+                   "(a command lead 4/5 Hz + 2 ms: the single-effect fits take the lead for a delay) does not find "
+                   "the pair; a joint search over pairs of candidates is not built")
+def test_full_rig_campaign_pairs(full_campaign):
+    assert full_campaign["summary"]["pair"] >= 0.80
+
+
+@pytest.mark.slow
+def test_full_rig_campaign_outside_kinds_end_unexplained(full_campaign):
+    assert full_campaign["summary"]["outside"] >= 0.80
+
+
+@pytest.mark.slow
+def test_full_rig_campaign_gap_halved_whenever_right(full_campaign):
+    assert full_campaign["summary"]["gap_halved"] == 1.0

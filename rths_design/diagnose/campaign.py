@@ -19,9 +19,10 @@ names nothing for ``clean``; and ends ``unexplained`` with no name before it for
 The issue's targets (:data:`TARGETS`): 95% of singles, no false name on clean records, 80% of
 pairs, 80% of outside cases, and the held-out gap at least halved whenever a name is right.
 
-Kinds named ``supply_pressure``, ``second_mode``, ``valve_bandwidth``, ``sensor_gain`` and
-``sensor_offset`` are effects a servo-hydraulic lab meets that the library cannot name yet: they
-stay in the matrix as the misses they are.
+Every kind of :data:`KINDS` is an effect of the library (:data:`~rths_design.plants.EFFECTS`), switched
+on in the rig by its own physics (the rig shares no form with the diagnoser): the ten first kinds
+of the library, then five a servo-hydraulic lab meets (``supply_pressure``, ``second_mode``,
+``valve_bandwidth``, ``sensor_gain``, ``sensor_offset``).
 """
 
 from __future__ import annotations
@@ -46,8 +47,8 @@ DURATION = 3.0
 AMPLITUDES = (0.01, 0.05)
 NOISE_RMS = 2e-5
 LSB = 2.0 / 2 ** 16
-#: kind -> RigOptions changes at the small, medium and large magnitude. The library's ten first,
-#: each with its physical counterpart on the rig; then the effects the library cannot name yet.
+#: kind -> RigOptions changes at the small, medium and large magnitude: each effect of the library
+#: with its physical counterpart on the rig.
 KINDS = {
     "time_delay": [{"input_delay": v} for v in (1e-3, 2e-3, 4e-3)],                        # s
     "coulomb_friction": [{"coulomb_force": v} for v in (3.0, 6.0, 12.0)],                   # lbf

@@ -28,13 +28,21 @@ Given a model (:class:`~.effects.Model`) and measured records ``(x_c, x_m)``:
    least :data:`CARRY_SHARE` of the excess) and make none worse, judged after the effects
    already found are refitted together with it: a model of the wrong structure fits one
    amplitude or band and not the others, and is not named (the verdict is then
-   ``unexplained``, with :func:`localize` of the final model: where the gap lives).
+   ``unexplained``, with :func:`localize` of the final model: where the gap lives). Of two
+   effects one of which contains the other as a limit (:data:`~rths_design.plants.effects.NESTS`:
+   a second mode above the band is an added mass), the simpler is named unless the larger
+   beats it on the held-out halves by a likelihood-ratio test on the extra parameters.
    ``sensor_noise`` is named when no other candidate
    is, the residual is white and uncorrelated with the command, and its
    variance exceeds the declared noise floor (chi-square test).
 4. **Fix and repeat**: the named effect is added, the model refitted, and
    the search repeated (so two hidden effects are found in turn), with all
-   the effects found refitted together, until nothing is named. ``none``:
+   the effects found refitted together, until nothing is named (from the second
+   round on, the :data:`REFIT_CANDIDATES` best candidates are each refitted with
+   the effects found and ranked again by their held-out evidence). A search that
+   names effects and still ends ``unexplained`` is retried from the next
+   first-round names (at most :data:`ALTERNATIVES`), and the first path that
+   explains the records is the result. ``none``:
    nothing named and the residual is consistent with the noise floor;
    ``unexplained``: a significant, colored gap that no candidate explains
    (after named effects: only if it holds more than ``UNEXPLAINED_SHARE`` of
@@ -59,10 +67,10 @@ from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from ..exceptions import InputError, ParameterError
-from ..identify.frf import estimate_frf
 from ..plants.effect_forms import predict
-from ..plants.effects import EFFECTS, effect_spec
+from ..plants.effects import EFFECTS, NESTS, effect_spec
 from ..plants.model import Model
+from .localize import _ljung_box, localize
 from .results import Candidate, Diagnosis, _finite
 
 __all__ = ["diagnose", "localize", "gap_percent"]
@@ -77,6 +85,15 @@ MIN_EXPLAINED = 0.3
 #: After effects were named, a remaining gap is called unexplained only above this share of the
 #: first excess residual variance (a model-form remainder of a few percent is not a new effect).
 UNEXPLAINED_SHARE = 0.05
+#: When the search ends ``unexplained`` after naming effects, at most this many other first-round
+#: names are tried as the first step (the next best first); the first path that explains the
+#: records is taken (a greedy search turns wrong when a flexible effect mimics two true ones).
+ALTERNATIVES = 2
+#: Once effects are named, this many of the next round's best candidates are refitted together
+#: with them and ranked again on the held-out halves (a candidate fitted against the earlier
+#: effects' one-at-a-time values can mimic their bias: a flexible second mode then outranks the
+#: true damping).
+REFIT_CANDIDATES = 3
 
 
 def gap_percent(model: Model, records, part: str = "held_out") -> float:
@@ -142,17 +159,6 @@ def _rho1(e: np.ndarray) -> float:
     return float(np.clip((e[1:] @ e[:-1]) / d, 0.0, 0.999)) if d > 0 else 0.0
 
 
-def _ljung_box(e: np.ndarray, lags: int = 20) -> float:
-    e = e - e.mean()
-    n = e.size
-    d = float(e @ e)
-    if d == 0:
-        return 1.0
-    r = np.array([(e[k:] @ e[:-k]) / d for k in range(1, lags + 1)])
-    q = n * (n + 2) * np.sum(r ** 2 / (n - np.arange(1, lags + 1)))
-    return float(scipy.stats.chi2.sf(q, lags))
-
-
 def _noise_floor(model: Model, records) -> float:
     """Sensor noise RMS from the residual's spectrum between 0.3 and 0.45 fs (one-sided PSD x fs/2)."""
     vals = []
@@ -193,7 +199,8 @@ def _ci95(resid, x, xlo, xhi, logs) -> tuple:
         half = 1.96 * np.sqrt(np.maximum(np.diag(cov), 0.0))
     except np.linalg.LinAlgError:
         half = np.full(k, np.nan)
-    ends = [np.where(logs, 10.0 ** v, v) for v in (x - half, x + half)]
+    with np.errstate(over="ignore", invalid="ignore"):     # an unbounded interval: inf or NaN, as it is
+        ends = [np.where(logs, 10.0 ** v, v) for v in (x - half, x + half)]
     return tuple((float(ends[0][j]), float(ends[1][j])) for j in range(k))
 
 
@@ -303,77 +310,6 @@ def _candidate_fit(job):
             return p, ci, _residuals(model.with_effect(name, p), records, "held_out")
         except InputError:
             return None
-
-
-def localize(model: Model, records) -> dict:
-    """Where the model and the records disagree (module docstring, step 2).
-
-    Parameters
-    ----------
-    model : Model
-    records : sequence of Measured
-
-    Returns
-    -------
-    dict
-        ``band_hz``: per record, ``[low, high]`` (Hz) of the bins where the measured FRF is
-        more than 3 standard errors (coherence above 0.5) from the model's own FRF: the
-        response of :func:`~rths_design.plants.predict` to the same command, estimated with the
-        same Welch settings, so that the command's hold, the delays, the nonlinear effects and
-        the estimator's leakage at the edges of the excitation are in both; or
-        None; ``amplitude``: per record, its label, command RMS (in) and gap (percent, whole
-        record); ``residual_vs_velocity_sign`` and ``residual_vs_x_m_cubed``: correlations of
-        the residual; ``whiteness_p``: Ljung-Box p-value (20 lags) of the residual;
-        ``max_input_residual_correlation``: the largest normalized cross-correlation of
-        residual and command.
-
-    Examples
-    --------
-    >>> from rths_design.diagnose import Measured
-    >>> from rths_design.plants import Model, predict
-    >>> import control
-    >>> from rths_design.identify import band_limited_noise
-    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
-    >>> x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)   # 1 s at 256 Hz, 0.05 in RMS
-    >>> rig = Model(G, effects={"time_delay": (4e-3,)})                 # the "test": 4 ms late
-    >>> x_m = predict(rig, x_c, 256.0) + 2e-5 * np.random.default_rng(0).standard_normal(x_c.size)
-    >>> records = [Measured(x_c, x_m, 256.0, "wn 0.05 in")]
-    >>> w = localize(Model(G), records)
-    >>> w["band_hz"], round(w["amplitude"][0]["gap_pct"], 1), round(w["max_input_residual_correlation"], 2)
-    ([[8.0, 44.0]], 36.9, 0.8)
-    >>> localize(rig, records)["band_hz"]                               # the right model: nowhere
-    [None]
-    """
-    out = {}
-    bands, amps, residuals = [], [], []
-    for r in records:
-        frf = estimate_frf(r.x_c, r.x_m, r.fs)
-        f = frf.f_hz
-        Hm = frf.H[0, 0]
-        xp = predict(model, r.x_c, r.fs)
-        Gz = estimate_frf(r.x_c, xp, r.fs).H[0, 0]       # like with like (docstring)
-        se = np.maximum(frf.std_error[0, 0], 1e-12) if frf.std_error is not None else np.full(f.size, np.inf)
-        z = np.abs(Hm - Gz) / (se * np.maximum(np.abs(Hm), 1e-300))     # std_error is relative to |H|
-        coh = frf.coherence[0, 0]
-        ok = (coh > 0.5) & (f > 0)
-        bad = f[ok & (z > 3)]
-        bands.append([float(bad.min()), float(bad.max())] if bad.size else None)
-        e = r.x_m - xp
-        residuals.append(e)
-        amps.append({"record": r.label, "command_rms_in": float(np.std(r.x_c)),
-                     "gap_pct": float(100 * np.sqrt(np.mean(e ** 2) / np.mean(r.x_m ** 2)))})
-    out["band_hz"] = bands
-    out["amplitude"] = amps
-    es = np.concatenate(residuals)
-    xm = np.concatenate([r.x_m for r in records])
-    xc = np.concatenate([r.x_c for r in records])
-    v = np.sign(np.gradient(xm))
-    out["residual_vs_velocity_sign"] = float(np.corrcoef(es, v)[0, 1]) if np.std(es) > 0 else 0.0
-    out["residual_vs_x_m_cubed"] = float(np.corrcoef(es, xm ** 3)[0, 1]) if np.std(es) > 0 else 0.0
-    out["whiteness_p"] = _ljung_box(es)
-    cc = scipy.signal.correlate(es - es.mean(), xc - xc.mean(), mode="full", method="fft")
-    out["max_input_residual_correlation"] = float(np.max(np.abs(cc)) / (np.std(es) * np.std(xc) * es.size + 1e-300))
-    return out
 
 
 #: A record carries the gap when it holds at least this share of the excess held-out residual;
@@ -508,29 +444,94 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
     def gap(ssr):                     # gap_percent from a held-out sum of squared residuals
         return 100.0 * math.sqrt(ssr / xm_hold2)
     where = localize(model, records)
-    current = model
     res_first = _residuals(model, records, "held_out")
     gap0 = gap(float(res_first @ res_first))
     excess0 = max(float(res_first @ res_first) - n_hold * sigma0 ** 2, 1e-300)
-    found, rounds, first_ranking = [], [], None
-    verdict = None
-    for _ in range(max_effects):
-        res0 = _residuals(current, records, "held_out")
-        ssr0 = float(res0 @ res0)
-        ssr0_r = _per_record(res0, sizes)
-        rho = _rho1(res0)
-        n_eff = n_hold * (1 - rho) / (1 + rho)
-        excess = max(ssr0 - n_hold * sigma0 ** 2, 1e-300)
-        loud = n_eff * (ssr0 / n_hold) / sigma0 ** 2 > scipy.stats.chi2.ppf(1 - alpha, max(n_eff, 1.0))
-        if found and not loud:            # what is left is the noise floor: done
+
+    def holds(shares):
+        return all(not (v < min_explained) for v in shares)
+
+    def held_ssr(m):
+        r = _residuals(m, records, "held_out")
+        return float(r @ r)
+
+    def search(first=None):
+        """The rounds of the search (module docstring, steps 3-4): ``(model, found, verdict,
+        rounds)``; ``first`` = ``(round-1 ranking, candidate)`` takes that candidate in the first
+        round instead of the best."""
+        current, found, rounds, verdict = model, [], [], None
+        for _ in range(max_effects):
+            res0 = _residuals(current, records, "held_out")
+            ssr0 = float(res0 @ res0)
+            ssr0_r = _per_record(res0, sizes)
+            rho = _rho1(res0)
+            n_eff = n_hold * (1 - rho) / (1 + rho)
+            excess = max(ssr0 - n_hold * sigma0 ** 2, 1e-300)
+            loud = n_eff * (ssr0 / n_hold) / sigma0 ** 2 > scipy.stats.chi2.ppf(1 - alpha, max(n_eff, 1.0))
+            if found and not loud:            # what is left is the noise floor: done
+                break
+            if first is not None and not rounds:
+                ranked, named = list(first[0]), [first[1]]
+            else:
+                ranked = _ranking(current, ssr0, ssr0_r, n_eff, excess, len(rounds) + 1, res0)
+                named = [c for c in ranked if c.significant and c.effect != "sensor_noise"
+                         and c.explained >= min_explained]
+            rounds.append(tuple(ranked))
+
+            def judged(c):                  # with every effect found so far refitted together
+                trial, with_c = current.with_effect(c.effect, c.params), found + [c]
+                if not found:
+                    return trial, with_c, c.per_record
+                trial, with_c = _refit(trial, with_c, records, fit_idx)
+                return trial, with_c, _record_shares(ssr0_r, _per_record(_residuals(trial, records, "held_out"),
+                                                                         sizes), sizes, sigma0)
+
+            options = []                    # those that hold in every record carrying the gap
+            for c in named:
+                trial, with_c, shares = judged(c)
+                if not holds(shares):
+                    continue
+                score = (0.5 * n_eff * math.log(ssr0 / held_ssr(trial)) if found else c.dll) - c.threshold
+                options.append((score, c, trial, with_c))
+                if not found or len(options) == REFIT_CANDIDATES:
+                    break
+            chosen = None
+            if options:                     # the best after the refit (the first of equals)
+                _, c, trial, with_c = max(options, key=lambda o: o[0])
+                for b in (b for b in named if b.effect in NESTS.get(c.effect, ())):   # the simpler, unless beaten
+                    tb, wb, sb = judged(b)
+                    k_extra = len(effect_spec(c.effect, model.physical).params) - len(
+                        effect_spec(b.effect, model.physical).params)
+                    if holds(sb) and n_eff * math.log(held_ssr(tb) / held_ssr(trial)) < scipy.stats.chi2.ppf(
+                            1 - alpha, k_extra):
+                        trial, with_c = tb, wb
+                        break
+                chosen = (trial, with_c)
+            if chosen is not None:
+                current, found = chosen
+                continue
+            noise = [c for c in ranked if c.effect == "sensor_noise" and c.significant]
+            if noise and all(not c.significant for c in ranked if c.effect != "sensor_noise"):
+                c = noise[0]
+                current = current.with_effect("sensor_noise", c.params)
+                found.append(c)
+                break
+            # nothing named: is what is left just noise?
+            colored = _ljung_box(res0) < alpha
+            if loud and colored and (not found or excess > UNEXPLAINED_SHARE * excess0):
+                verdict = "unexplained"
             break
+        return current, found, verdict, rounds
+
+    def _ranking(current, ssr0, ssr0_r, n_eff, excess, k, res0):
+        """Every candidate fitted and scored against ``current`` (round ``k``), best first."""
         pool = [n for n in names if n not in current.effects and n != "sensor_noise"]
         m = len(pool) + 1
         ranked = []
         jobs = [(current, n, records, fit_idx) for n in pool]
         fits = executor.map(_candidate_fit, jobs) if executor is not None else map(_candidate_fit, jobs)
-        for n, fitted in zip(pool, tqdm(fits, total=len(pool), desc=f"diagnosis, round {len(rounds) + 1}",
-                                        unit="candidate", leave=False, disable=not progress, file=sys.stderr)):
+        for n, fitted in zip(pool, tqdm(fits, total=len(pool), desc=f"diagnosis, round {k}", unit="candidate",
+                                        leave=False, disable=not progress, file=sys.stderr)):
             if fitted is None:          # not combinable with the effects already in the model
                 continue
             p, ci, res1 = fitted
@@ -544,36 +545,18 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
         if declared and "sensor_noise" in names and "sensor_noise" not in current.effects:
             ranked.append(_noise_candidate(res0, xc_hold, sigma0, m, alpha))
         ranked.sort(key=lambda c: c.dll - c.threshold, reverse=True)
-        if first_ranking is None:
-            first_ranking = tuple(ranked)
-        rounds.append(tuple(ranked))
-        named = [c for c in ranked if c.significant and c.effect != "sensor_noise"
-                 and c.explained >= min_explained]
-        chosen = None
-        for c in named:                 # the best that holds in every record carrying the gap
-            trial, with_c = current.with_effect(c.effect, c.params), found + [c]
-            shares = c.per_record
-            if found:                   # refit every effect found so far together, then judge
-                trial, with_c = _refit(trial, with_c, records, fit_idx)
-                shares = _record_shares(ssr0_r, _per_record(_residuals(trial, records, "held_out"), sizes), sizes,
-                                        sigma0)
-            if all(not (v < min_explained) for v in shares):
-                chosen = (trial, with_c)
+        return ranked
+
+    current, found, verdict, rounds = search()
+    first_ranking = rounds[0] if rounds else ()
+    if verdict == "unexplained" and found:      # the greedy path's first name may be the wrong turn
+        others = [c for c in first_ranking if c.significant and c.effect not in ("sensor_noise", found[0].effect)
+                  and c.explained >= min_explained and holds(c.per_record)]
+        for c in others[:ALTERNATIVES]:
+            alt = search((first_ranking, c))
+            if alt[2] != "unexplained":
+                current, found, verdict, rounds = alt
                 break
-        if chosen is not None:
-            current, found = chosen
-            continue
-        noise = [c for c in ranked if c.effect == "sensor_noise" and c.significant]
-        if noise and all(not c.significant for c in ranked if c.effect != "sensor_noise"):
-            c = noise[0]
-            current = current.with_effect("sensor_noise", c.params)
-            found.append(c)
-            break
-        # nothing named: is what is left just noise?
-        colored = _ljung_box(res0) < alpha
-        if loud and colored and (not found or excess > UNEXPLAINED_SHARE * excess0):
-            verdict = "unexplained"
-        break
     effects = tuple({"effect": c.effect, "parameters": dict(zip(effect_spec(c.effect, model.physical).params, c.params)),
                      "ci95": {k: list(v) for k, v in zip(effect_spec(c.effect, model.physical).params, c.ci)},
                      "evidence": _finite(c.dll), "threshold": _finite(c.threshold),
@@ -584,7 +567,7 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
     first = effects[0]["effect"] if effects else "none"
     params = effects[0].get("parameters", {}) if effects else {}
     res_end = _residuals(current, records, "held_out")
-    return Diagnosis(effect=first, effects=effects, parameters=params, ranking=first_ranking or (),
+    return Diagnosis(effect=first, effects=effects, parameters=params, ranking=first_ranking,
                      gap_before=gap0, gap_after=gap(float(res_end @ res_end)), where=where, model=current,
                      noise_rms=sigma0, noise_declared=declared, rounds=tuple(rounds),
                      residual_rms=float(np.sqrt(np.mean(res_end ** 2))))

@@ -4,12 +4,14 @@ The model is the identified linear plant ``x_c -> x_m`` (a transfer-function
 file, or eq. (4.6) of a physical actuator + specimen file) with zero or more
 effects applied, in this order:
 
-1. the specimen (physical models only): ``specimen_mass`` adds ``dm``
-   (lb-s^2/in) and ``specimen_damping`` adds ``dc`` (lb-s/in) to Table 4.1's
-   ``m`` and ``c`` before eq. (4.6) is formed;
+1. the physics (physical models only, :mod:`rths_design.plants.physical_forms`):
+   ``specimen_mass`` adds ``dm`` (lb-s^2/in) and ``specimen_damping`` ``dc``
+   (lb-s/in) to Table 4.1's ``m`` and ``c``, ``valve_bandwidth`` scales ``tau_v``,
+   ``second_mode`` attaches a mass on a spring and a damper to the piston;
 2. linear factors: ``unmodeled_zero`` multiplies by ``(1 + s/w_z)/(1 + s/w_p)``
    (a zero the model lacks with the pole that keeps it proper; the DC gain is
-   kept), ``unmodeled_mode`` by ``(s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2)``;
+   kept), ``unmodeled_mode`` by ``(s^2 + 2 zn w s + w^2)/(s^2 + 2 zd w s + w^2)``,
+   ``sensor_gain`` by ``1 + g`` (the recorded channel's calibration);
 3. ``time_delay``: the held command delayed by ``tau`` (s), any fraction of a
    tick: the hold switches inside the tick (the modified z-transform), exact
    for the linear and the physical forms. **Decision**: the command-path
@@ -18,14 +20,16 @@ effects applied, in this order:
    shifts (an error of order ``tau_f (T - tau_f) x''``, below 1e-4 of the
    response at 1024 Hz for these plants, yet visible against a 2e-5 in
    noise floor, so the exact form is used wherever the model allows);
-4. nonlinear, in a step loop at the record rate (plain floats):
-   ``stiffness_nonlinearity`` (a cubic load: the command loses ``kappa x_m^3``,
-   in^-2), ``coulomb_friction`` (an equivalent command offset ``delta
-   sign(x_m')``, in: the friction force over the loop's stiffness),
-   ``deadband`` (width ``b`` in of the servo error ``x_c - x_m``),
+4. nonlinear, in a step loop at the record rate (plain floats), on a
+   transfer-function model: ``stiffness_nonlinearity`` (a cubic load: the
+   command loses ``kappa x_m^3``, in^-2), ``coulomb_friction`` (an equivalent
+   command offset ``delta sign(x_m')``, in: the friction force over the loop's
+   stiffness), ``deadband`` (width ``b`` in of the servo error ``x_c - x_m``),
    ``flow_saturation`` (the valve's flow limit as a slew-rate limit ``v_max``
    in/s on the command);
-5. ``sensor_noise`` (``sigma``, in): white noise on ``x_m``; it changes the
+5. ``sensor_offset``: an offset ``o`` (in) and a drift ``d`` (in/s) added to the
+   recorded ``x_m``, the drift's clock starting at the record's first sample;
+6. ``sensor_noise`` (``sigma``, in): white noise on ``x_m``; it changes the
    likelihood, not the prediction.
 
 The forms are shared: the diagnosis fits them (:func:`predict`), the simulator's tick loop steps
@@ -34,12 +38,14 @@ the command path of a transfer-function model tick by tick with the same compile
 
 **Decision**: on a transfer-function model the nonlinear effects act on the
 closed-loop plant through its command, the only form such a model allows. On
-the physical model (an ``[actuator]``), ``coulomb_friction`` is the force
-``F_c tanh(v / 0.01 in/s)`` on the piston and ``flow_saturation`` the spool's
-stroke limit (mA), stepped in :func:`_physical_loop` (compiled). The
-generator of the tests injects friction, flow saturation and delay with the
-nonlinear actuator model (RK4), not with these forms, so the diagnosis is not
-tested on its own forms only.
+the physical model (an ``[actuator]``) they are physics, stepped in
+:func:`_physical_loop` (compiled) with the model's ``[nonlinear]`` options merged in:
+``coulomb_friction`` is the force ``F_c tanh(v / v_s)`` on the piston (lbf),
+``flow_saturation`` the spool's stroke limit (mA), ``supply_pressure`` the
+square-root flow law ``Kq x_v sqrt((P_s - sgn(x_v) p_L)/P_s)`` (psi) and
+``stiffness_nonlinearity`` the specimen spring ``k x (1 + kappa x^2)`` (in^-2). The
+generator of the tests (the virtual rig, :mod:`rths_design.simulate.rig`, RK4)
+shares none of these forms, so the diagnosis is not tested on its own forms.
 """
 
 from __future__ import annotations
@@ -49,26 +55,26 @@ import math
 import control
 import numpy as np
 import scipy.linalg
+import scipy.signal
 from numba import njit
 
 from ..delays import delayed_zoh, split_delay
 from ..exceptions import InputError
 from ..lti import dlsim, zoh_matrices
 from .model import Model
+from .physical_forms import PHYSICAL_EFFECTS, physical_matrices
 
 __all__ = ["predict", "command_path", "PHYSICAL_SUBSTEPS", "FRICTION_VELOCITY"]
 
 
 def _physical_discrete(model: Model, fs: float):
-    """The physical model's states ``[x_v, p_L, x_m, v]`` with inputs ``[x_c, F]`` (a force on the
-    piston, lbf), by ZOH: the path of a friction force (specimen changes included)."""
-    a = model.actuator
-    e = model.effects
-    a = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0], c=a.c + e.get("specimen_damping", (0.0,))[0])
-    S = a.state_space()
-    B = np.column_stack([S.B[:, 0], [0.0, 0.0, 0.0, 1.0 / a.m]])
-    Ad, Bd = zoh_matrices(S.A, B, 1.0 / fs)
-    return Ad, Bd[:, 0], Bd[:, 1], S.C[0]
+    """The physical model's states (:func:`~rths_design.plants.physical_forms.physical_matrices`:
+    ``[x_v, p_L, x_m, v]``, and a second mode's) by ZOH at ``fs``: ``(A_d, B_cmd, B_force, B_flow,
+    C)``, the paths of the command, a force on the piston (lbf) and a flow into the chambers
+    (in^3/s), every specimen and valve effect included."""
+    A, B, C = physical_matrices(model.actuator, model.effects)
+    Ad, Bd = zoh_matrices(A, B, 1.0 / fs)
+    return Ad, Bd[:, 0], Bd[:, 1], Bd[:, 2], C
 
 
 def _shift(u: np.ndarray, m: int) -> np.ndarray:
@@ -82,20 +88,28 @@ def _delayed(u: np.ndarray, tau: float, fs: float) -> np.ndarray:
     return (1 - f) * _shift(u, i) + f * _shift(u, i + 1) if f else _shift(u, i)
 
 
+def _physical_changed(model: Model) -> bool:
+    """Whether a physical model carries effects that change its physics (then its linear plant
+    is :func:`~rths_design.plants.physical_forms.physical_matrices`, the sensor gain included)."""
+    return model.actuator is not None and any(n in model.effects for n in PHYSICAL_EFFECTS)
+
+
 def _linear_polynomials(model: Model):
-    """``(num, den)`` of the model's linear plant (specimen changes and linear factors), by numpy
-    products, or None where the plant is not a SISO transfer function (then
-    :meth:`Model.linear_plant` builds it). The diagnosis evaluates thousands of candidate models;
-    python-control's products and conversions were 40% of its time."""
+    """``(num, den)`` of the model's linear plant (specimen and valve changes, a second mode,
+    linear factors and the sensor gain), by numpy products, or None where the plant is not a
+    SISO transfer function (then :meth:`Model.linear_plant` builds it). The diagnosis evaluates
+    thousands of candidate models; python-control's products and conversions were 40% of its
+    time."""
     G, e = model.G, model.effects
     if not isinstance(G, control.TransferFunction) or G.ninputs != 1 or G.noutputs != 1:
         return None
-    if model.actuator is not None and ("specimen_mass" in e or "specimen_damping" in e):
-        a = model.actuator
-        num, den = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0],
-                                     c=a.c + e.get("specimen_damping", (0.0,))[0]).polynomials()
+    if _physical_changed(model):
+        A, B, C = physical_matrices(model.actuator, e)
+        num, den = scipy.signal.ss2tf(A, B[:, :1], C[None, :], np.zeros((1, 1)))
+        num, den = np.trim_zeros(num[0], "f"), den
     else:
         num, den = np.asarray(G.num[0][0], dtype=float), np.asarray(G.den[0][0], dtype=float)
+        num = num * (1.0 + e.get("sensor_gain", (0.0,))[0])
     if "unmodeled_zero" in e:
         wz, wp = (2 * math.pi * f for f in e["unmodeled_zero"])
         num, den = np.convolve(num, [1.0 / wz, 1.0]), np.convolve(den, [1.0 / wp, 1.0])
@@ -110,6 +124,9 @@ def _state_space(model: Model):
     """``(A, B, C)`` of the strictly proper linear plant: the controllable canonical form of its
     polynomials, diagonally balanced (``scipy.linalg.matrix_balance``: the exponential of the
     ZOH then needs few squarings), or python-control's realization of a non-SISO form."""
+    if _physical_changed(model) and "unmodeled_zero" not in model.effects and "unmodeled_mode" not in model.effects:
+        A, B, C = physical_matrices(model.actuator, model.effects)      # the physical states themselves
+        return A, B[:, :1], C[None, :]
     polys = _linear_polynomials(model)
     if polys is None:
         S = control.ss(model.linear_plant())
@@ -263,19 +280,32 @@ def predict(model: Model, x_c, fs: float) -> np.ndarray:
     (0.0825, 0.0917)
     """
     x_c = np.asarray(x_c, dtype=float)
-    e = model.effects
     if model.G.ninputs != 1 or model.G.noutputs != 1:
         raise InputError("predict is for one-actuator models")
+    y = _plant_response(model, x_c, fs)
+    if "sensor_offset" in model.effects:
+        o, d = model.effects["sensor_offset"]
+        y = y + o + d * (np.arange(x_c.size) / fs)
+    return y
+
+
+def _plant_response(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
+    """:func:`predict` without the sensor's offset and drift."""
+    e = model.effects
     tau = float(model.delays[0])
     if not model.nonlinear:
         return _linear_response(model, x_c, fs, tau)
-    vmax = e.get("flow_saturation", (math.inf,))[0]
-    if model.actuator is not None and ("coulomb_friction" in e or "flow_saturation" in e):
-        other = [n for n in ("unmodeled_zero", "unmodeled_mode", "deadband", "stiffness_nonlinearity") if n in e]
+    if model.actuator is not None and any(n in model.nonlinear for n in PHYSICAL_NONLINEAR):
+        other = [n for n in ("unmodeled_zero", "unmodeled_mode", "deadband") if n in e]
         if other:
-            raise InputError(f"the physical friction / flow forms do not combine with {', '.join(other)}: "
-                             "diagnose them in turn")
-        return _physical_loop(model, x_c, fs, tau, e.get("coulomb_friction", (0.0,))[0], vmax)   # vmax: spool, mA
+            raise InputError(f"the physical friction / flow / pressure / spring forms do not combine with "
+                             f"{', '.join(other)}: diagnose them in turn")
+        o = model.physical_options(spring=True)      # the [nonlinear] options with the effects merged in
+        spool = math.inf if o.spool_limit is None else o.spool_limit
+        ps = math.inf if o.supply_pressure is None else o.supply_pressure
+        return _physical_loop(model, x_c, fs, tau, o.coulomb_force, spool, ps, o.friction_velocity,
+                              e.get("stiffness_nonlinearity", (0.0,))[0])
+    vmax = e.get("flow_saturation", (math.inf,))[0]
     u = _delayed(x_c, tau, fs)
     kappa = e.get("stiffness_nonlinearity", (0.0,))[0]
     band = e.get("deadband", (0.0,))[0]
@@ -287,6 +317,10 @@ def predict(model: Model, x_c, fs: float) -> np.ndarray:
     if np.isnan(y[-1]):
         raise InputError("the augmented model diverged on this command")
     return y
+
+
+#: The nonlinear effects with a physical form on a physical model (stepped in :func:`_physical_loop`).
+PHYSICAL_NONLINEAR = ("coulomb_friction", "flow_saturation", "supply_pressure", "stiffness_nonlinearity")
 
 
 #: Substeps per sample of the physical forms (friction force, spool stroke limit). Measured on
@@ -324,58 +358,86 @@ def _implicit_friction(v0, bf, vs):
 
 
 @njit(cache=True)
-def _physical_kernel(A, B, F, nsub, U, C, fc, spool, vs):
+def _physical_kernel(A, B, F, Q, nsub, U, C, fc, spool, vs, kq, ps, kk):
     """The substep loop of :func:`_physical_loop`, compiled: segment ``s`` of every tick takes
-    ``nsub[s]`` steps of ``(A[s], B[s], F[s])`` with the command ``U[s, k]``. Stops (NaN from
+    ``nsub[s]`` steps of ``(A[s], B[s], F[s], Q[s])`` with the command ``U[s, k]``. The friction
+    force is implicit (:func:`_implicit_friction`); the square-root flow law's departure from the
+    linear flow, ``Kq x_v (sqrt((P_s - sgn(x_v) p_L) / P_s) - 1)``, enters through the flow path
+    ``Q`` at its mid-substep value extrapolated from the last two substeps (Adams-Bashforth 2:
+    explicit, its rate ``Kq |x_v| / (2 P_s C_f)`` being far below the substep's; second order,
+    where the value at the substep's start left a first-order error of the noise floor's size:
+    2.1e-5 in RMS against the virtual rig at 800 psi). The cubic spring's force ``-k kappa x^3``
+    (``kk = k kappa``, lbf/in^3) enters through the force path the same way. Stops (NaN from
     there) when ``|x_m|`` passes 1e6."""
     N = U.shape[1]
+    n = A.shape[1]
     y = np.full(N, np.nan)
-    x = np.zeros(4)
-    xn = np.zeros(4)
+    x = np.zeros(n)
+    xn = np.zeros(n)
+    dq_prev = 0.0
+    fs_prev = 0.0
     for k in range(N):
-        ym = C[0] * x[0] + C[1] * x[1] + C[2] * x[2] + C[3] * x[3]
+        ym = 0.0
+        for j in range(n):
+            ym += C[j] * x[j]
         if not abs(ym) < 1e6:
             break
         y[k] = ym
         for s in range(A.shape[0]):
             c = U[s, k]
             for _ in range(nsub[s]):
-                for j in range(4):
-                    xn[j] = A[s, j, 0] * x[0] + A[s, j, 1] * x[1] + A[s, j, 2] * x[2] + A[s, j, 3] * x[3] \
-                        + B[s, j] * c
+                dq = 0.0
+                if ps < np.inf:
+                    r = ps - (x[1] if x[0] >= 0 else -x[1])
+                    q0 = kq * x[0] * ((math.sqrt(r / ps) if r > 0 else 0.0) - 1.0)
+                    dq = 1.5 * q0 - 0.5 * dq_prev          # its mid-substep value (Adams-Bashforth 2)
+                    dq_prev = q0
+                fsp = 0.0
+                if kk != 0.0:
+                    f0 = -kk * x[2] * x[2] * x[2]
+                    fsp = 1.5 * f0 - 0.5 * fs_prev
+                    fs_prev = f0
+                for j in range(n):
+                    acc = B[s, j] * c + Q[s, j] * dq + F[s, j] * fsp
+                    for i in range(n):
+                        acc += A[s, j, i] * x[i]
+                    xn[j] = acc
                 if fc > 0:
                     f = _implicit_friction(xn[3], F[s, 3] * fc, vs) * fc
-                    for j in range(4):
+                    for j in range(n):
                         xn[j] += F[s, j] * f
                 if xn[0] > spool:
                     xn[0] = spool
                 elif xn[0] < -spool:
                     xn[0] = -spool
-                for j in range(4):
+                for j in range(n):
                     x[j] = xn[j]
     return y
 
 
-def _physical_loop(model: "Model", x_c: np.ndarray, fs: float, tau: float, fc: float, spool: float):
-    """The physical model's states ``[x_v, p_L, x_m, v]`` with the friction force ``F_c tanh(v/v_s)``
-    on the piston and the spool held within its stroke, in substeps of at most ``T /
-    PHYSICAL_SUBSTEPS``; the tick is split where the delayed held command switches (exact for
-    any delay). **Decision**: the friction force is taken at the end of each substep (backward
-    Euler, :func:`_implicit_friction`), so the actuator model's sharp ``v_s = 0.01 in/s`` is
-    stable at any substep; an explicit update needed ``v_s >= F_c h / m`` (0.04 in/s for
-    10 lbf), and that smoother law let a spurious ``specimen_mass`` follow ``coulomb_friction``."""
+def _physical_loop(model: "Model", x_c: np.ndarray, fs: float, tau: float, fc: float, spool: float, ps: float,
+                   vs: float, kappa: float = 0.0):
+    """The physical model's states with the friction force ``F_c tanh(v/v_s)`` on the piston, the
+    spool held within its stroke, the square-root flow law at supply pressure ``ps`` (psi;
+    ``inf``: the linear flow) and the specimen spring ``k x (1 + kappa x^2)``, in substeps of at
+    most ``T / PHYSICAL_SUBSTEPS``; the tick is split where the delayed held command switches (exact
+    for any delay). **Decision**: the friction force is taken at the end of each substep (backward
+    Euler, :func:`_implicit_friction`), so the actuator model's sharp ``v_s = 0.01 in/s`` is stable
+    at any substep; an explicit update needed ``v_s >= F_c h / m`` (0.04 in/s for 10 lbf), and that
+    smoother law let a spurious ``specimen_mass`` follow ``coulomb_friction``."""
     i, phi = split_delay(tau, fs)
     mats, cmds, nsub = [], [], []
+    C = None
     for frac, u in ((phi, _shift(x_c, i + 1)), (1.0 - phi, _shift(x_c, i))):
         if frac > 0:
             n = max(1, math.ceil(PHYSICAL_SUBSTEPS * frac - 1e-9))
-            A, B, Bf, C = _physical_discrete(model, n * fs / frac)
-            mats.append((A, B, Bf))
+            A, B, Bf, Bq, C = _physical_discrete(model, n * fs / frac)
+            mats.append((A, B, Bf, Bq))
             cmds.append(u)
             nsub.append(n)
-    y = _physical_kernel(np.array([m[0] for m in mats]), np.array([m[1] for m in mats]),
-                         np.array([m[2] for m in mats]), np.array(nsub, dtype=np.int64), np.array(cmds),
-                         np.ascontiguousarray(C, dtype=float), float(fc), float(spool), FRICTION_VELOCITY)
+    y = _physical_kernel(*(np.array([m[j] for m in mats]) for j in range(4)), np.array(nsub, dtype=np.int64),
+                         np.array(cmds), np.ascontiguousarray(C, dtype=float), float(fc), float(spool), float(vs),
+                         float(model.actuator.Kq), float(ps), float(model.actuator.k * kappa))
     if np.isnan(y[-1]):
         raise InputError("the augmented model diverged on this command")
     return y

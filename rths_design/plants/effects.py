@@ -5,7 +5,41 @@ friction, a missing zero or mode, a specimen change, ...). This module names
 them, with their parameters, units, bounds and nominal values, so that the
 file readers (docs/interfaces.md section 1b) and every stage that applies a
 model's effects agree on one list. Their forms (how each changes the
-predicted ``x_m``) and how each is fitted are in :mod:`rths_design.plants.effect_forms`.
+predicted ``x_m``) and how each is fitted are in :mod:`rths_design.plants.effect_forms`
+(the physical ones: :mod:`rths_design.plants.physical_forms`).
+
+What records each effect needs to be identified (where its signature lives; the diagnosis
+names an effect only where every record that carries the gap agrees):
+
+- ``time_delay``, ``unmodeled_zero``, ``unmodeled_mode``: broadband records reaching the band of
+  the phase or magnitude change (a white noise to 30 Hz or more, or a chirp);
+- ``coulomb_friction``, ``deadband``: two or more amplitudes, the smallest near the friction's
+  or band's own size (their share of the response falls with amplitude);
+- ``flow_saturation``: a record whose velocity (spool current) reaches the limit (the largest
+  amplitude, high frequencies); ``stiffness_nonlinearity``: a large amplitude (cubic);
+- ``specimen_mass``, ``specimen_damping`` (physical): the band around the closed loop's
+  resonances (20-60 Hz for Table 4.1);
+- ``supply_pressure`` (physical, square-root flow law): a load pressure that is a fair part of
+  ``P_s`` (large amplitudes, near the loop's resonance); at small amplitude it is invisible;
+- ``second_mode`` (physical: a mass on a spring and damper attached to the piston): the band
+  around its frequency;
+- ``valve_bandwidth`` (physical, ``tau_v`` scaled): the band above the loop's first resonance
+  (its phase);
+- ``sensor_gain``: any record (a gain of ``x_m / x_c`` at every frequency, the DC gain
+  included), but only apart from an identified-in-the-loop model error of the same gain: its
+  signature is a ratio flat in frequency and amplitude;
+- ``sensor_offset`` (offset and drift of the recorded ``x_m``): records long enough to see the
+  drift, starting from rest (the offset is present before the command starts);
+- ``sensor_noise``: the band where the plant passes nothing (0.3-0.45 ``fs``).
+
+**Decision**: ``supply_pressure``, ``second_mode`` and ``valve_bandwidth`` exist on physical models
+only. A transfer-function model is the closed loop ``x_c -> x_m`` identified as a whole; the load
+pressure, the piston's impedance and the valve's pole are inside a loop it does not open, so
+these effects have no place to act on it. On such a model their signatures are what the
+transfer-function effects carry: a second mode is an ``unmodeled_mode``, a changed valve an
+``unmodeled_zero`` or ``unmodeled_mode``; a low supply pressure, an amplitude- and
+load-dependent gain, has no transfer-function form and ends ``unexplained``. ``sensor_gain`` and
+``sensor_offset`` act on the recorded channel and have the same form on both kinds of model.
 """
 
 from __future__ import annotations
@@ -13,7 +47,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["Effect", "EFFECTS", "PHYSICAL_FRICTION", "PHYSICAL_FLOW", "effect_spec"]
+__all__ = ["Effect", "EFFECTS", "NESTS", "PHYSICAL_FRICTION", "PHYSICAL_FLOW", "effect_spec"]
 
 
 @dataclass(frozen=True)
@@ -90,7 +124,23 @@ EFFECTS = {e.name: e for e in (
     Effect("stiffness_nonlinearity", ("kappa_per_in2",), (-200.0,), (200.0,), (0.0,), ("in^-2",), (False,),
            boundary=False, nonlinear=True),
     Effect("sensor_noise", ("sigma_in",), (0.0,), (1.0,), (0.0,), ("in",), (False,)),
+    # the effects of a servo-hydraulic rig (rths_design.plants.physical_forms; their records: the docstring above)
+    Effect("supply_pressure", ("p_s_psi",), (100.0,), (1e5,), (math.inf,), ("psi",), (True,), physical=True,
+           nonlinear=True),
+    Effect("second_mode", ("f_hz", "m2_lb_s2_in", "zeta"), (5.0, 0.0, 0.005), (300.0, 0.1, 1.0), (50.0, 0.0, 0.05),
+           ("Hz", "lb-s^2/in", "-"), (True, False, True), physical=True),
+    Effect("valve_bandwidth", ("tau_scale",), (0.25,), (4.0,), (1.0,), ("-",), (True,), boundary=False,
+           physical=True),
+    Effect("sensor_gain", ("gain_error",), (-0.5,), (0.5,), (0.0,), ("-",), (False,), boundary=False),
+    Effect("sensor_offset", ("offset_in", "drift_in_s"), (-1.0, -0.1), (1.0, 0.1), (0.0, 0.0), ("in", "in/s"),
+           (False, False), boundary=False),
 )}
+
+
+#: Effects that contain others as a limit: a ``second_mode`` whose frequency passes the band is an
+#: added ``specimen_mass``. The diagnosis names the simpler one unless the larger fits the held-out
+#: halves significantly better (a likelihood-ratio test on the extra parameters).
+NESTS = {"second_mode": ("specimen_mass",)}
 
 
 #: Coulomb friction on a physical model: ``F_c sign(x_m')`` on the piston (lbf), held per sample.

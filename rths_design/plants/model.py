@@ -32,13 +32,19 @@ from ..delays import DelayedZoh, as_delays, delay_response, delayed_zoh
 from ..exceptions import InputError, ParameterError
 from ..lti import equivalent_delay, frequency_response
 from .effects import EFFECTS
+from .physical_forms import PHYSICAL_EFFECTS, physical_matrices
 
-__all__ = ["Model", "NONLINEAR_EFFECTS", "LINEAR_EFFECTS", "linear_parts"]
+__all__ = ["Model", "NONLINEAR_EFFECTS", "LINEAR_EFFECTS", "SENSOR_EFFECTS", "linear_parts"]
 
-#: Effects that change the linear plant (specimen, linear factors) or its delay.
-LINEAR_EFFECTS = ("time_delay", "unmodeled_zero", "unmodeled_mode", "specimen_damping", "specimen_mass")
+#: Effects that change the linear plant (specimen, valve, a second mode, linear factors, the sensor's
+#: gain) or its delay.
+LINEAR_EFFECTS = ("time_delay", "unmodeled_zero", "unmodeled_mode", "specimen_damping", "specimen_mass",
+                  "second_mode", "valve_bandwidth", "sensor_gain")
 #: Effects that only a time-domain run (or a stated linearization) can carry.
-NONLINEAR_EFFECTS = ("stiffness_nonlinearity", "coulomb_friction", "deadband", "flow_saturation")
+NONLINEAR_EFFECTS = ("stiffness_nonlinearity", "coulomb_friction", "deadband", "flow_saturation", "supply_pressure")
+#: Effects on the recorded ``x_m`` that do not change the loop's dynamics: the time-domain forms
+#: (:func:`~rths_design.plants.predict`, the tick loop) add them, the linear stages leave them out.
+SENSOR_EFFECTS = ("sensor_offset",)
 
 
 @dataclass(frozen=True)
@@ -153,15 +159,22 @@ class Model:
                 names.append("coulomb_friction")
             if o.spool_limit is not None and "flow_saturation" not in names:
                 names.append("flow_saturation")
-            if o.supply_pressure is not None:
+            if o.supply_pressure is not None and "supply_pressure" not in names:
                 names.append("supply_pressure")
         return tuple(names)
 
-    def physical_options(self):
+    def physical_options(self, spring: bool = False):
         """The physical model's :class:`~rths_design.plants.NonlinearOptions` with the effects that
         are physical options merged in: the delays as ``input_delay``, a friction force added to
-        ``coulomb_force``, a spool limit as the tighter ``spool_limit`` (what the nonlinear
-        actuator model runs).
+        ``coulomb_force``, a spool limit as the tighter ``spool_limit``, a supply pressure as the
+        lower ``supply_pressure`` (what the nonlinear actuator model runs).
+
+        Parameters
+        ----------
+        spring : bool
+            Whether the caller steps a ``stiffness_nonlinearity`` itself (the physical forms of
+            :func:`~rths_design.plants.predict` do; the nonlinear actuator model has no cubic
+            spring, so by default it is refused).
 
         Returns
         -------
@@ -175,17 +188,23 @@ class Model:
         if self.actuator is None:
             raise InputError("physical options belong to a physical model ([actuator], [specimen])")
         e = self.effects
-        other = [n for n in ("unmodeled_zero", "unmodeled_mode", "deadband", "stiffness_nonlinearity") if n in e]
+        other = [n for n in ("unmodeled_zero", "unmodeled_mode", "deadband") if n in e]
         if other:
             raise InputError(f"the nonlinear actuator model cannot carry the effect{'s' if len(other) > 1 else ''} "
                              f"{', '.join(other)} of this model (they are transfer-function forms)")
+        if "stiffness_nonlinearity" in e and not spring:
+            raise InputError("the nonlinear actuator model of the tick loop has no cubic spring: the model's "
+                             "stiffness_nonlinearity enters the time domain through predict only (or linearize "
+                             "it: --amplitude)")
         o = self.actuator.nonlinear
-        spool = o.spool_limit
-        if "flow_saturation" in e:
+        spool, ps = o.spool_limit, o.supply_pressure
+        if "flow_saturation" in e and math.isfinite(e["flow_saturation"][0]):
             spool = e["flow_saturation"][0] if spool is None else min(spool, e["flow_saturation"][0])
+        if "supply_pressure" in e and math.isfinite(e["supply_pressure"][0]):
+            ps = e["supply_pressure"][0] if ps is None else min(ps, e["supply_pressure"][0])
         return dataclasses.replace(o, input_delay=float(self.delays[0]),  # every delay of the model
                                    coulomb_force=o.coulomb_force + e.get("coulomb_friction", (0.0,))[0],
-                                   spool_limit=spool)
+                                   spool_limit=spool, supply_pressure=ps)
 
     def describe(self) -> list:
         """Lines saying what the model holds beyond its linear plant: delays, effects, noise."""
@@ -206,6 +225,10 @@ class Model:
         if self.nonlinear:
             out.append("nonlinear effects (time domain; a linear stage linearizes them at a stated operating "
                        "point or refuses them): " + ", ".join(self.nonlinear))
+        if "sensor_offset" in self.effects:
+            o, d = self.effects["sensor_offset"]
+            out.append(f"sensor offset {o:.4g} in and drift {d:.4g} in/s of the recorded x_m (time-domain stages; "
+                       "the linear stages leave them out: they do not change the loop's dynamics)")
         if self.noise_rms is not None:
             out.append(f"sensor noise {self.noise_rms:.3g} in RMS (declared)")
         return out
@@ -215,14 +238,17 @@ class Model:
         return dataclasses.replace(self, effects={**self.effects, name: tuple(params)})
 
     def linear_plant(self) -> control.LTI:
-        """``G`` with the specimen changes and the linear factors of the effects (no delay)."""
+        """``G`` with the physical changes (specimen, valve, second mode:
+        :func:`~rths_design.plants.physical_forms.physical_matrices`), the linear factors of the
+        effects and the sensor's gain (no delay)."""
         e = self.effects
         G = self.G
-        if self.actuator is not None and ("specimen_mass" in e or "specimen_damping" in e):
-            a = self.actuator
-            G = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0],
-                                  c=a.c + e.get("specimen_damping", (0.0,))[0]).transfer_function()
+        if self.actuator is not None and any(n in e for n in PHYSICAL_EFFECTS):
+            A, B, C = physical_matrices(self.actuator, e)             # the sensor gain is in C
+            G = control.tf(control.ss(A, B[:, :1], C[None, :], 0.0))
             G = control.tf(G.num[0][0], G.den[0][0])
+        elif "sensor_gain" in e:
+            G = G * (1.0 + e["sensor_gain"][0])
         if "unmodeled_zero" in e:
             wz, wp = (2 * math.pi * f for f in e["unmodeled_zero"])
             G = G * control.tf([1.0 / wz, 1.0], [1.0 / wp, 1.0])
@@ -292,7 +318,8 @@ class Model:
         ``amplitude`` (in, of ``x_m`` and of the servo error alike) at ``frequency_hz``:
 
         - ``stiffness_nonlinearity`` (the command loses ``kappa x_m^3``): the cubic's describing
-          function ``3/4 kappa A^2`` as a linear feedback of ``x_m``;
+          function ``3/4 kappa A^2`` as a linear feedback of ``x_m``; on a physical model (the
+          spring ``k x (1 + kappa x^2)``) the specimen stiffness ``k (1 + 3/4 kappa A^2)``;
         - ``deadband`` (width ``b`` of the servo error): the deadband's describing function
           ``N(A) = 1 - (2/pi)(asin(b/A) + (b/A) sqrt(1 - (b/A)^2))``, so
           ``x_c,eff = N x_c + (1 - N) x_m``;
@@ -358,7 +385,13 @@ class Model:
             c_eq = 4.0 * force / (math.pi * A * w)
             linear["specimen_damping"] = (linear.get("specimen_damping", (0.0,))[0] + c_eq,)
             said.append(f"coulomb_friction linearized at {A:g} in, {frequency_hz:g} Hz ({c_eq:.4g} lb-s/in of damping)")
-        G = dataclasses.replace(self, effects=linear).linear_plant()
+        actuator = self.actuator
+        if self.physical and "stiffness_nonlinearity" in nl:   # the spring k x (1 + kappa x^2) -> k (1 + 3/4 kappa A^2)
+            kap = self.effects["stiffness_nonlinearity"][0]
+            actuator = actuator.with_parameters(k=actuator.k * (1.0 + 0.75 * kap * A * A))
+            linear.setdefault("specimen_damping", (0.0,))      # a physical effect: the linear plant of the new spring
+            said.append(f"stiffness_nonlinearity linearized at {A:g} in (specimen stiffness {actuator.k:.4g} lb/in)")
+        G = dataclasses.replace(self, actuator=actuator, effects=linear).linear_plant()
         for name in nl:
             if name == "supply_pressure":
                 said.append("supply_pressure: eq. (4.6) is the flow law linearized at zero load pressure")
@@ -370,7 +403,7 @@ class Model:
                 said.append(f"{name} inactive at {A:g} in, {frequency_hz:g} Hz")
                 continue
             p = self.effects.get(name, (0.0,))[0]
-            if name == "stiffness_nonlinearity":
+            if name == "stiffness_nonlinearity" and not self.physical:
                 k_eq = 0.75 * p * A * A
                 G = control.feedback(G, control.tf([k_eq], [1.0]))
                 said.append(f"{name} linearized at {A:g} in (stiffness {k_eq:.4g} of command per in)")

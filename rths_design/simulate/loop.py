@@ -101,11 +101,12 @@ def _as_controller(controller, fs) -> Controller:
 
 def _linear_plant(plant) -> bool:
     """Whether the linear back ends can run ``plant`` (an LTI, or a transfer-function Model with
-    no nonlinear effects); a physical model runs in the tick loop, its load cell and all."""
+    no nonlinear effects and no sensor offset); a physical model runs in the tick loop, its load
+    cell and all."""
     if isinstance(plant, ActuatorModel):
         return False
     if isinstance(plant, Model):
-        return not plant.physical and not plant.nonlinear
+        return not plant.physical and not plant.nonlinear and "sensor_offset" not in plant.effects
     return True
 
 

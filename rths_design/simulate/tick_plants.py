@@ -30,6 +30,7 @@ from ..plants.actuator import ActuatorModel
 from ..plants.actuator_nonlinear import NonlinearActuator
 from ..plants.effect_forms import command_path
 from ..plants.model import Model, linear_parts
+from ..plants.physical_forms import physical_actuator
 
 __all__ = ["tick_plant", "LinearTickPlant", "PhysicalTickPlant"]
 
@@ -47,6 +48,9 @@ class LinearTickPlant:
         Loop rate (Hz).
     path : dict, optional
         ``kappa, delta, band, dumax`` of :func:`~rths_design.plants.command_path` (SISO).
+    offset : (float, float), optional
+        A ``sensor_offset`` effect: offset (in) and drift (in/s) added to the measured ``x_m``
+        (SISO), the drift's clock starting at the first tick.
 
     Examples
     --------
@@ -57,9 +61,10 @@ class LinearTickPlant:
 
     physical = False
 
-    def __init__(self, S, delays, fs: float, path: dict | None = None):
+    def __init__(self, S, delays, fs: float, path: dict | None = None, offset=(0.0, 0.0)):
         self.n = S.ninputs
         self.path = path
+        self.offset, self.T = (float(offset[0]), float(offset[1])), 1.0 / fs
         if path is not None:                      # the delay goes on the command, before the path
             self.i, self.phi = split_delay(float(delays[0]), fs)
             delays = np.zeros_like(delays)
@@ -74,9 +79,13 @@ class LinearTickPlant:
         self.s = np.zeros(self.Ad.shape[0])
         self.history = [0.0] * ((self.i + 2) if self.path is not None else 0)
         self.xm_prev = self.u_prev = 0.0
+        self.k = 0
 
     def measure(self):
         """``(x_m, x_m', x_m'')`` at ``kT-``, each ``(n,)``."""
+        o, d = self.offset
+        if o or d:
+            return self.C @ self.s + (o + d * self.k * self.T), self.CA @ self.s + d, self.CAA @ self.s
         return self.C @ self.s, self.CA @ self.s, self.CAA @ self.s
 
     def step(self, u) -> None:
@@ -92,6 +101,7 @@ class LinearTickPlant:
             self.xm_prev, self.u_prev = xm, c
             u = np.array([c])
         self.s = self.Ad @ self.s + self.Bd @ u
+        self.k += 1
 
 
 class PhysicalTickPlant:
@@ -103,6 +113,10 @@ class PhysicalTickPlant:
         With its nonlinear options.
     fs : float
         Loop rate (Hz).
+    gain : float
+        A ``sensor_gain`` effect: the recorded ``x_m`` is ``1 + gain`` times the piston's.
+    offset : (float, float)
+        A ``sensor_offset`` effect: offset (in) and drift (in/s) of the recorded ``x_m``.
 
     Examples
     --------
@@ -115,18 +129,25 @@ class PhysicalTickPlant:
     physical = True
     n = 1
 
-    def __init__(self, model: ActuatorModel, fs: float):
+    def __init__(self, model: ActuatorModel, fs: float, gain: float = 0.0, offset=(0.0, 0.0)):
         self.act = NonlinearActuator(model, 1.0 / fs)
+        self.gain, self.offset, self.T = float(gain), (float(offset[0]), float(offset[1])), 1.0 / fs
+        self.k = 0
 
     def reset(self) -> None:
         self.act.reset()
+        self.k = 0
 
     def measure(self):
-        """``(x_m, x_m', piston force)``, each ``(1,)``."""
-        return np.array([self.act.x_m]), np.array([self.act.state[3]]), np.array([self.act.force])
+        """``(x_m, x_m', piston force)``, each ``(1,)``: the recorded ``x_m`` (its sensor's gain,
+        offset and drift) and the load cell's force."""
+        g, (o, d) = 1.0 + self.gain, self.offset
+        return (np.array([g * self.act.x_m + o + d * self.k * self.T]), np.array([g * self.act.state[3] + d]),
+                np.array([self.act.force]))
 
     def step(self, u) -> None:
         self.act.step(float(u[0]))
+        self.k += 1
 
 
 def tick_plant(plant, n: int, fs: float):
@@ -163,11 +184,12 @@ def tick_plant(plant, n: int, fs: float):
             raise ParameterError("plant", "a physical actuator model drives one degree of freedom")
         if isinstance(plant, Model):
             e = plant.effects
-            a = plant.actuator
-            model = a.with_parameters(m=a.m + e.get("specimen_mass", (0.0,))[0],
-                                      c=a.c + e.get("specimen_damping", (0.0,))[0],
-                                      nonlinear=plant.physical_options())
-            return PhysicalTickPlant(model, fs)
+            if "second_mode" in e:
+                raise InputError("the tick loop's nonlinear actuator model has one specimen degree of freedom, "
+                                 "so it cannot carry a second_mode: simulate the model's linear plant as a "
+                                 "transfer function (Model.linear_plant())")
+            model = physical_actuator(plant.actuator, e).with_parameters(nonlinear=plant.physical_options())
+            return PhysicalTickPlant(model, fs, e.get("sensor_gain", (0.0,))[0], e.get("sensor_offset", (0.0, 0.0)))
         return PhysicalTickPlant(plant, fs)
     path = None
     if isinstance(plant, Model) and plant.nonlinear:
@@ -181,4 +203,5 @@ def tick_plant(plant, n: int, fs: float):
         raise ParameterError("plant", f"must be strictly proper and {n} x {n} (one per actuated DOF)")
     if path is not None and n != 1:
         raise InputError("nonlinear effects belong to one-actuator models")
-    return LinearTickPlant(S, delays, fs, path)
+    offset = plant.effects.get("sensor_offset", (0.0, 0.0)) if isinstance(plant, Model) else (0.0, 0.0)
+    return LinearTickPlant(S, delays, fs, path, offset)
