@@ -184,8 +184,9 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                       "them and the nominal model.",
                       "The confusion matrix: records of the virtual rig (rths_design.simulate.rig, physics the "
                       "diagnoser does not share), the nominal Table 4.1 model without its noise level; the "
-                      "whole table and every miss in confusion.md. Kinds the library has no name for yet "
-                      "(supply_pressure, second_mode, valve_bandwidth, sensor_gain, sensor_offset) count as misses.",
+                      "whole table and every miss in confusion.md. Every single and pair kind is an effect "
+                      "of the library; the outside kinds (backlash, a quadratic sensor, a drifting valve gain) "
+                      "are not, and must end unexplained.",
                       "Gaps: normalized RMS error of x_m on the held-out second half of every record."])
     result["report"] = str(report)
     return result

@@ -22,7 +22,10 @@ The model every stage uses (``rths_design.plants.model``, ``.effect_forms``)
 Model                                   a plant, its input delays, the effects found in it
 LINEAR_EFFECTS, NONLINEAR_EFFECTS       which effects are exact in linear stages, which need a run
 predict, command_path                   the effects' forms: x_m for a command; one tick of the command path
-PHYSICAL_SUBSTEPS, FRICTION_VELOCITY    the physical forms' substeps and friction law
+PHYSICAL_SUBSTEPS                       the physical forms' substeps a sample
+SENSOR_EFFECTS                          effects on the recorded x_m only (left out of linear stages)
+physical_actuator, physical_matrices    a physical model with its specimen, valve, second-mode and sensor effects
+PHYSICAL_EFFECTS                        the effects that change a physical model's physics
 
 Model effects (``rths_design.plants.effects``)
 ----------------------------------------------
@@ -50,16 +53,18 @@ from .actuator import (
                        eq_4_6_coefficients,
 )
 from .actuator_nonlinear import ActuatorResponse, NonlinearActuator, simulate_actuator
-from .effect_forms import FRICTION_VELOCITY, PHYSICAL_SUBSTEPS, command_path, predict
+from .effect_forms import PHYSICAL_SUBSTEPS, command_path, predict
 from .effects import EFFECTS, PHYSICAL_FLOW, PHYSICAL_FRICTION, Effect, effect_spec
 from .families import KpFamily, kp_family
 from .hysteretic import HystereticSpring
-from .model import LINEAR_EFFECTS, NONLINEAR_EFFECTS, Model
+from .model import LINEAR_EFFECTS, NONLINEAR_EFFECTS, SENSOR_EFFECTS, Model
 from .mr_damper import TABLE_9_1, BoucWenParameters, DamperState, damper_force, simulate_damper
+from .physical_forms import PHYSICAL_EFFECTS, physical_actuator, physical_matrices
 
 __all__ = ["ActuatorModel", "TABLE_4_1", "NonlinearOptions", "ACTUATOR_KEYS", "SPECIMEN_KEYS", "NONLINEAR_KEYS",
            "eq_4_6_coefficients", "NonlinearActuator", "simulate_actuator", "ActuatorResponse", "kp_family",
-           "KpFamily", "Model", "LINEAR_EFFECTS", "NONLINEAR_EFFECTS", "predict", "command_path",
-           "PHYSICAL_SUBSTEPS", "FRICTION_VELOCITY", "Effect", "EFFECTS", "effect_spec", "PHYSICAL_FRICTION", "PHYSICAL_FLOW",
+           "KpFamily", "Model", "LINEAR_EFFECTS", "NONLINEAR_EFFECTS", "SENSOR_EFFECTS", "predict", "command_path",
+           "physical_actuator", "physical_matrices", "PHYSICAL_EFFECTS", "PHYSICAL_SUBSTEPS", "Effect", "EFFECTS",
+           "effect_spec", "PHYSICAL_FRICTION", "PHYSICAL_FLOW",
            "BoucWenParameters", "TABLE_9_1", "simulate_damper", "damper_force", "DamperState",
            "HystereticSpring"]

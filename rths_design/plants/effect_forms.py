@@ -64,7 +64,7 @@ from ..lti import dlsim, zoh_matrices
 from .model import Model
 from .physical_forms import PHYSICAL_EFFECTS, physical_matrices
 
-__all__ = ["predict", "command_path", "PHYSICAL_SUBSTEPS", "FRICTION_VELOCITY"]
+__all__ = ["predict", "command_path", "PHYSICAL_SUBSTEPS"]
 
 
 def _physical_discrete(model: Model, fs: float):
@@ -329,8 +329,6 @@ PHYSICAL_NONLINEAR = ("coulomb_friction", "flow_saturation", "supply_pressure", 
 PHYSICAL_SUBSTEPS = 32
 
 
-#: Velocity (in/s) of the friction law ``F_c tanh(v / v_s)`` (the actuator model's default).
-FRICTION_VELOCITY = 0.01
 
 
 @njit(cache=True)
