@@ -8,8 +8,9 @@ import pytest
 from diagnosis_generator import FS, NOISE, SIZES, make_records, nominal_model
 
 from rths_design.cli import main
-from rths_design.diagnose import diagnose
+from rths_design.diagnose import Measured, diagnose
 from rths_design.exceptions import FileFormatError, InputError, ParameterError
+from rths_design.identify import band_limited_noise
 from rths_design.io import read_system_file
 from rths_design.io.records import write_record
 from rths_design.plants import EFFECTS, TABLE_4_1, Model, predict
@@ -207,3 +208,18 @@ def test_candidates_fitted_in_parallel_give_the_same_diagnosis():
     with ProcessPoolExecutor(2) as pool:
         parallel = diagnose(m, recs, executor=pool)
     assert json.dumps(parallel.as_dict()) == json.dumps(serial.as_dict())
+
+
+@pytest.mark.parametrize("noise", [2e-5, None, 0.0])
+def test_noise_free_records_are_diagnosed_not_crashed(noise):
+    """Records a model reproduces exactly (a simulation, no sensor noise) gave a math domain error
+    (the log of a zero residual); they are `none`, and a hidden delay in such records is named."""
+    G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])
+    x_c = band_limited_noise(256.0, 1.0, (0.5, 30.0), 0.05, seed=0)
+    m = Model(G, noise_rms=noise)
+    exact = [Measured(x_c, predict(m, x_c, 256.0), 256.0, "exact")]
+    d = diagnose(m, exact, candidates=["time_delay", "unmodeled_zero", "sensor_noise"])
+    assert d.effect == "none" and d.gap_after == 0.0
+    late = [Measured(x_c, predict(Model(G, effects={"time_delay": (4e-3,)}), x_c, 256.0), 256.0, "exact, late")]
+    d = diagnose(m, late, candidates=["time_delay", "unmodeled_zero", "sensor_noise"])
+    assert d.effect == "time_delay" and abs(d.parameters["tau_s"] - 4e-3) < 1e-6

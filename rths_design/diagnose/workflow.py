@@ -347,7 +347,7 @@ def _noise_candidate(res: np.ndarray, xc_hold: np.ndarray, sigma0: float, m: int
     """Evidence that the residual is white noise louder than the declared floor."""
     n = res.size
     s2 = float(res @ res) / n
-    ratio = s2 / sigma0 ** 2
+    ratio = s2 / max(sigma0 ** 2, 1e-300)
     dll = 0.5 * n * (ratio - 1.0 - math.log(ratio)) if ratio > 1 else 0.0
     thr = 0.5 * scipy.stats.chi2.ppf(1 - 2 * alpha / m, 1)
     white = _ljung_box(res) > alpha
@@ -451,9 +451,9 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
     def holds(shares):
         return all(not (v < min_explained) for v in shares)
 
-    def held_ssr(m):
+    def held_ssr(m):                  # a held-out sum of squares (floored: a ratio's denominator)
         r = _residuals(m, records, "held_out")
-        return float(r @ r)
+        return max(float(r @ r), 1e-300)
 
     def search(first=None):
         """The rounds of the search (module docstring, steps 3-4): ``(model, found, verdict,
@@ -467,7 +467,10 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
             rho = _rho1(res0)
             n_eff = n_hold * (1 - rho) / (1 + rho)
             excess = max(ssr0 - n_hold * sigma0 ** 2, 1e-300)
-            loud = n_eff * (ssr0 / n_hold) / sigma0 ** 2 > scipy.stats.chi2.ppf(1 - alpha, max(n_eff, 1.0))
+            if not ssr0 > 0:                  # the model reproduces the records exactly: nothing to name
+                break
+            loud = n_eff * (ssr0 / n_hold) / max(sigma0 ** 2, 1e-300) > scipy.stats.chi2.ppf(1 - alpha,
+                                                                                          max(n_eff, 1.0))
             if found and not loud:            # what is left is the noise floor: done
                 break
             if first is not None and not rounds:
@@ -557,11 +560,12 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
             if alt[2] != "unexplained":
                 current, found, verdict, rounds = alt
                 break
-    effects = tuple({"effect": c.effect, "parameters": dict(zip(effect_spec(c.effect, model.physical).params, c.params)),
-                     "ci95": {k: list(v) for k, v in zip(effect_spec(c.effect, model.physical).params, c.ci)},
-                     "evidence": _finite(c.dll), "threshold": _finite(c.threshold),
-                     "explained": _finite(c.explained)}
-                    for c in found)
+    def entry(c):
+        params = effect_spec(c.effect, model.physical).params
+        return {"effect": c.effect, "parameters": dict(zip(params, c.params)),
+                "ci95": {k: list(v) for k, v in zip(params, c.ci)}, "evidence": _finite(c.dll),
+                "threshold": _finite(c.threshold), "explained": _finite(c.explained)}
+    effects = tuple(entry(c) for c in found)
     if verdict == "unexplained":
         effects = effects + ({"effect": "unexplained", "where": localize(current, records)},)
     first = effects[0]["effect"] if effects else "none"
