@@ -24,6 +24,19 @@ def test_help_and_version(capsys):
     assert __version__ in capsys.readouterr().out
 
 
+def test_top_level_help_imports_no_numerical_library():
+    """``rths-design --help`` and ``--version`` build the parser before any command module: in a fresh
+    interpreter they load none of numpy, scipy, python-control, matplotlib or numba (they took 3.5 s
+    when the parser's module imported the file readers)."""
+    code = ("import sys, contextlib, io\n"
+            "from rths_design.cli.main import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n"
+            "    assert main(['--help']) == 0\n"
+            "print(sorted(m for m in ('numpy', 'scipy', 'control', 'matplotlib', 'numba') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
 def test_no_command_prints_help_and_exits_2(capsys):
     assert main([]) == 2
 

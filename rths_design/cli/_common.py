@@ -4,56 +4,16 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 from ..exceptions import InputError
 from ..io import RecordMap, describe, read_record, read_record_map, write_json
 from ..plotting import save_figure
+from ._parser import Parser, ascii_float, ascii_int
 
-__all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "fmt", "finite", "default_output", "finish", "add_record_arguments",
-           "read_records", "add_operating_point", "linear_model", "check_rates", "add_vars_argument",
+__all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "fmt", "finite", "default_output", "finish",
+           "add_record_arguments", "read_records", "add_operating_point", "linear_model", "check_rates", "add_vars_argument",
            "controller_variables"]
-
-
-class Parser(argparse.ArgumentParser):
-    """argparse that reports usage errors in one line with exit status 2.
-
-    ``type=int`` and ``type=float`` options take ASCII numbers only (Python's own
-    ``int("\u0663")`` is 3), a float is finite and normal, an integer has at most 18 digits.
-    """
-
-    def __init__(self, *args, **kw):
-        super().__init__(*args, **kw)
-        self.register("type", int, ascii_int)
-        self.register("type", float, ascii_float)
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
-
-
-def ascii_float(text: str) -> float:
-    """A finite, normal (or zero) float written in ASCII."""
-    if not text.isascii():
-        raise argparse.ArgumentTypeError(f"expected a number in ASCII digits, got {text!r}")
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    if x != 0.0 and abs(x) < sys.float_info.min:
-        raise argparse.ArgumentTypeError(f"{text!r} is below the smallest normal number ({sys.float_info.min:.3g})")
-    return x
-
-
-def ascii_int(text: str) -> int:
-    """An integer of at most 18 ASCII digits."""
-    t = text.strip()
-    body = t[1:] if t[:1] in "+-" else t
-    if not (body.isascii() and body.isdigit()) or len(body) > 18:
-        raise argparse.ArgumentTypeError(f"expected a whole number of at most 18 ASCII digits, got {text!r}")
-    return int(t)
 
 
 def band(text: str) -> tuple[float, float]:

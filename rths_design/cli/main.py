@@ -17,7 +17,7 @@ import warnings
 
 from .. import __version__
 from ..exceptions import InputError, NumericalError
-from ._common import Parser
+from ._parser import Parser
 
 __all__ = ["main", "run", "COMMANDS"]
 
