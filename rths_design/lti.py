@@ -66,8 +66,43 @@ def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
                 out[r, c] = np.polyval(G.num[r][c], s) / np.polyval(G.den[r][c], s)
         return out
     if isinstance(G, control.StateSpace):
+        if G.nstates <= _SS_BATCHED_STATES:
+            return _ss_response(G, s)
         return np.asarray(G(s), dtype=complex).reshape(G.noutputs, G.ninputs, f.size)
     raise InputError(f"expected a TransferFunction or StateSpace, not {type(G).__name__}")
+
+
+#: Most states evaluated by batched solves (:func:`_ss_response`); larger systems go to
+#: python-control (SLICOT ``tb05ad``: a Hessenberg form once, ``O(n^2)`` a point). Measured on
+#: random systems, 6001 points: 7.5x faster at 4 states, 2x at 10, even at 16.
+_SS_BATCHED_STATES = 12
+#: Points solved at once (memory: this many ``n x n`` complex matrices, 2.4 MB at 12 states).
+_SS_CHUNK = 1024
+
+
+def _ss_response(G: control.StateSpace, s: np.ndarray) -> np.ndarray:
+    """``C (sI - A)^-1 B + D`` at every ``s`` by batched LU solves (numpy, ``_SS_CHUNK`` points at a
+    time). **Decision**: python-control evaluates a state space one point at a time (a SLICOT
+    call each, about 11 us); the predictions evaluate the same plant and controller (4 and 10
+    states) at thousands of points in every sweep step, and those calls were 10.4 s of a 12 s
+    ``rths-design analyze``. Agrees with python-control to 1e-13 relative on random systems. A
+    point on a pole (a singular ``sI - A``) takes python-control's value for its chunk."""
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (G.A, G.B, G.C, G.D))
+    p, m, n = C.shape[0], B.shape[1], A.shape[0]
+    out = np.empty((p, m, s.size), dtype=complex)
+    if n == 0:
+        out[:] = D[:, :, None]
+        return out
+    eye = np.eye(n)
+    for i in range(0, s.size, _SS_CHUNK):
+        sl = slice(i, min(i + _SS_CHUNK, s.size))
+        try:
+            X = np.linalg.solve(s[sl, None, None] * eye - A, B)             # (k, n, m)
+        except np.linalg.LinAlgError:
+            out[:, :, sl] = np.asarray(G(s[sl]), dtype=complex).reshape(p, m, -1)
+            continue
+        out[:, :, sl] = np.einsum("pn,knm->pmk", C, X) + D[:, :, None]
+    return out
 
 
 def equivalent_delay(G: control.LTI, band_hz=(1.0, 10.0), points: int = 200) -> float:
