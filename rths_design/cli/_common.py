@@ -12,8 +12,8 @@ from ..plotting import save_figure
 from ._parser import Parser, ascii_float, ascii_int
 
 __all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "fmt", "finite", "default_output", "finish",
-           "add_record_arguments", "read_records", "add_operating_point", "linear_model", "check_rates", "add_vars_argument",
-           "controller_variables"]
+           "add_record_arguments", "read_records", "add_operating_point", "linear_model", "check_rates",
+           "add_vars_argument", "controller_variables"]
 
 
 def band(text: str) -> tuple[float, float]:
