@@ -86,20 +86,18 @@ def test_tick_loop_carries_the_sensor_and_valve_effects(command):
     a calibration error and an offset with drift, against predict."""
     eff = {"valve_bandwidth": (1.4,), "supply_pressure": (900.0,), "sensor_gain": (0.02,),
            "sensor_offset": (3e-4, 1e-4)}
+    def ticked(model):
+        p = tick_plant(model, 1, FS)
+        y = np.empty(command.size)
+        for k, u in enumerate(command):
+            y[k] = p.measure()[0][0]
+            p.step(np.array([u]))
+        return y
+
     m = Model(TABLE_4_1.transfer_function(), TABLE_4_1, eff, None)
-    p = tick_plant(m, 1, FS)
-    y = np.empty(command.size)
-    for k, u in enumerate(command):
-        y[k] = p.measure()[0][0]
-        p.step(np.array([u]))
-    assert _rms(y - predict(m, command, FS)) < 1e-6
+    assert _rms(ticked(m) - predict(m, command, FS)) < 1e-6
     tf_model = Model(TABLE_4_1.transfer_function(), None, {"sensor_offset": (3e-4, 1e-4), "sensor_gain": (0.02,)})
-    p = tick_plant(tf_model, 1, FS)
-    y = np.empty(command.size)
-    for k, u in enumerate(command):
-        y[k] = p.measure()[0][0]
-        p.step(np.array([u]))
-    assert np.max(np.abs(y - predict(tf_model, command, FS))) < 1e-12
+    assert np.max(np.abs(ticked(tf_model) - predict(tf_model, command, FS))) < 1e-12
 
 
 def test_stages_say_what_they_do_with_the_new_effects():

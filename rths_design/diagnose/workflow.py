@@ -482,31 +482,34 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
             rounds.append(tuple(ranked))
 
             def judged(c):                  # with every effect found so far refitted together
+                """``(trial model, candidates, per-record shares, held-out SSR or None)``; the SSR of a
+                first-round candidate (no refit) is computed only when asked (:func:`held_ssr`)."""
                 trial, with_c = current.with_effect(c.effect, c.params), found + [c]
                 if not found:
-                    return trial, with_c, c.per_record
+                    return trial, with_c, c.per_record, None
                 trial, with_c = _refit(trial, with_c, records, fit_idx)
-                return trial, with_c, _record_shares(ssr0_r, _per_record(_residuals(trial, records, "held_out"),
-                                                                         sizes), sizes, sigma0)
+                r = _residuals(trial, records, "held_out")
+                return (trial, with_c, _record_shares(ssr0_r, _per_record(r, sizes), sizes, sigma0),
+                        max(float(r @ r), 1e-300))
 
             options = []                    # those that hold in every record carrying the gap
             for c in named:
-                trial, with_c, shares = judged(c)
+                trial, with_c, shares, ssr = judged(c)
                 if not holds(shares):
                     continue
-                score = (0.5 * n_eff * math.log(ssr0 / held_ssr(trial)) if found else c.dll) - c.threshold
-                options.append((score, c, trial, with_c))
+                score = (0.5 * n_eff * math.log(ssr0 / ssr) if found else c.dll) - c.threshold
+                options.append((score, c, trial, with_c, ssr))
                 if not found or len(options) == REFIT_CANDIDATES:
                     break
             chosen = None
             if options:                     # the best after the refit (the first of equals)
-                _, c, trial, with_c = max(options, key=lambda o: o[0])
+                _, c, trial, with_c, ssr = max(options, key=lambda o: o[0])
                 for b in (b for b in named if b.effect in NESTS.get(c.effect, ())):   # the simpler, unless beaten
-                    tb, wb, sb = judged(b)
+                    tb, wb, sb, ssr_b = judged(b)
                     k_extra = len(effect_spec(c.effect, model.physical).params) - len(
                         effect_spec(b.effect, model.physical).params)
-                    if holds(sb) and n_eff * math.log(held_ssr(tb) / held_ssr(trial)) < scipy.stats.chi2.ppf(
-                            1 - alpha, k_extra):
+                    if holds(sb) and n_eff * math.log((ssr_b or held_ssr(tb)) / (ssr or held_ssr(trial))) \
+                            < scipy.stats.chi2.ppf(1 - alpha, k_extra):
                         trial, with_c = tb, wb
                         break
                 chosen = (trial, with_c)

@@ -62,7 +62,7 @@ from ..delays import delayed_zoh, split_delay
 from ..exceptions import InputError
 from ..lti import dlsim, zoh_matrices
 from .model import Model
-from .physical_forms import PHYSICAL_EFFECTS, physical_matrices
+from .physical_forms import physical_matrices
 
 __all__ = ["predict", "command_path", "PHYSICAL_SUBSTEPS"]
 
@@ -88,12 +88,6 @@ def _delayed(u: np.ndarray, tau: float, fs: float) -> np.ndarray:
     return (1 - f) * _shift(u, i) + f * _shift(u, i + 1) if f else _shift(u, i)
 
 
-def _physical_changed(model: Model) -> bool:
-    """Whether a physical model carries effects that change its physics (then its linear plant
-    is :func:`~rths_design.plants.physical_forms.physical_matrices`, the sensor gain included)."""
-    return model.actuator is not None and any(n in model.effects for n in PHYSICAL_EFFECTS)
-
-
 def _linear_polynomials(model: Model):
     """``(num, den)`` of the model's linear plant (specimen and valve changes, a second mode,
     linear factors and the sensor gain), by numpy products, or None where the plant is not a
@@ -103,7 +97,7 @@ def _linear_polynomials(model: Model):
     G, e = model.G, model.effects
     if not isinstance(G, control.TransferFunction) or G.ninputs != 1 or G.noutputs != 1:
         return None
-    if _physical_changed(model):
+    if model.physics_changed:
         A, B, C = physical_matrices(model.actuator, e)
         num, den = scipy.signal.ss2tf(A, B[:, :1], C[None, :], np.zeros((1, 1)))
         num, den = np.trim_zeros(num[0], "f"), den
@@ -124,7 +118,7 @@ def _state_space(model: Model):
     """``(A, B, C)`` of the strictly proper linear plant: the controllable canonical form of its
     polynomials, diagonally balanced (``scipy.linalg.matrix_balance``: the exponential of the
     ZOH then needs few squarings), or python-control's realization of a non-SISO form."""
-    if _physical_changed(model) and "unmodeled_zero" not in model.effects and "unmodeled_mode" not in model.effects:
+    if model.physics_changed and "unmodeled_zero" not in model.effects and "unmodeled_mode" not in model.effects:
         A, B, C = physical_matrices(model.actuator, model.effects)      # the physical states themselves
         return A, B[:, :1], C[None, :]
     polys = _linear_polynomials(model)
@@ -300,7 +294,7 @@ def _plant_response(model: Model, x_c: np.ndarray, fs: float) -> np.ndarray:
         if other:
             raise InputError(f"the physical friction / flow / pressure / spring forms do not combine with "
                              f"{', '.join(other)}: diagnose them in turn")
-        o = model.physical_options(spring=True)      # the [nonlinear] options with the effects merged in
+        o = model.physical_options()      # the [nonlinear] options with the effects merged in
         spool = math.inf if o.spool_limit is None else o.spool_limit
         ps = math.inf if o.supply_pressure is None else o.supply_pressure
         return _physical_loop(model, x_c, fs, tau, o.coulomb_force, spool, ps, o.friction_velocity,

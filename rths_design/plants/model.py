@@ -139,6 +139,13 @@ class Model:
         return self.actuator is not None
 
     @property
+    def physics_changed(self) -> bool:
+        """Whether a physical model carries effects that change its physics (:data:`PHYSICAL_EFFECTS`:
+        its linear plant is then :func:`~rths_design.plants.physical_forms.physical_matrices`, the
+        sensor gain included, not the transfer function it was read with)."""
+        return self.actuator is not None and any(n in self.effects for n in PHYSICAL_EFFECTS)
+
+    @property
     def delays(self) -> np.ndarray:
         """The delay of each input (s): ``input_delay``, plus a ``time_delay`` effect, plus a physical
         model's ``[nonlinear] input_delay``."""
@@ -163,18 +170,11 @@ class Model:
                 names.append("supply_pressure")
         return tuple(names)
 
-    def physical_options(self, spring: bool = False):
+    def physical_options(self):
         """The physical model's :class:`~rths_design.plants.NonlinearOptions` with the effects that
         are physical options merged in: the delays as ``input_delay``, a friction force added to
         ``coulomb_force``, a spool limit as the tighter ``spool_limit``, a supply pressure as the
         lower ``supply_pressure`` (what the nonlinear actuator model runs).
-
-        Parameters
-        ----------
-        spring : bool
-            Whether the caller steps a ``stiffness_nonlinearity`` itself (the physical forms of
-            :func:`~rths_design.plants.predict` do; the nonlinear actuator model has no cubic
-            spring, so by default it is refused).
 
         Returns
         -------
@@ -192,10 +192,6 @@ class Model:
         if other:
             raise InputError(f"the nonlinear actuator model cannot carry the effect{'s' if len(other) > 1 else ''} "
                              f"{', '.join(other)} of this model (they are transfer-function forms)")
-        if "stiffness_nonlinearity" in e and not spring:
-            raise InputError("the nonlinear actuator model of the tick loop has no cubic spring: the model's "
-                             "stiffness_nonlinearity enters the time domain through predict only (or linearize "
-                             "it: --amplitude)")
         o = self.actuator.nonlinear
         spool, ps = o.spool_limit, o.supply_pressure
         if "flow_saturation" in e and math.isfinite(e["flow_saturation"][0]):
@@ -243,7 +239,7 @@ class Model:
         effects and the sensor's gain (no delay)."""
         e = self.effects
         G = self.G
-        if self.actuator is not None and any(n in e for n in PHYSICAL_EFFECTS):
+        if self.physics_changed:
             A, B, C = physical_matrices(self.actuator, e)             # the sensor gain is in C
             G = control.tf(control.ss(A, B[:, :1], C[None, :], 0.0))
             G = control.tf(G.num[0][0], G.den[0][0])

@@ -188,6 +188,10 @@ def tick_plant(plant, n: int, fs: float):
                 raise InputError("the tick loop's nonlinear actuator model has one specimen degree of freedom, "
                                  "so it cannot carry a second_mode: simulate the model's linear plant as a "
                                  "transfer function (Model.linear_plant())")
+            if "stiffness_nonlinearity" in e:
+                raise InputError("the nonlinear actuator model of the tick loop has no cubic spring: the model's "
+                                 "stiffness_nonlinearity enters the time domain through predict only (or linearize "
+                                 "it: --amplitude)")
             model = physical_actuator(plant.actuator, e).with_parameters(nonlinear=plant.physical_options())
             return PhysicalTickPlant(model, fs, e.get("sensor_gain", (0.0,))[0], e.get("sensor_offset", (0.0, 0.0)))
         return PhysicalTickPlant(plant, fs)
