@@ -72,6 +72,11 @@ Errors (``rths_design.exceptions``)
 -----------------------------------
 RthsDesignError, InputError, FileFormatError          the family; bad input; a bad file
 ParameterError, NumericalError, SimulationDiverged    a bad value; a failed self-check; a diverged run
+ExecutionError                                        the workers could not run the job
+
+Where the work runs (``rths_design.parallel``)
+----------------------------------------------
+open_executor, map_ordered                            --workers / --scheduler (dask); ordered results
 """
 
 from __future__ import annotations
@@ -98,7 +103,8 @@ _HOME = {
     **dict.fromkeys(("optimize_design", "rths_problem"), "design"),
     **dict.fromkeys(("Diagnosis", "Measured"), "diagnose"),
     **dict.fromkeys(("RthsDesignError", "InputError", "FileFormatError", "ParameterError", "NumericalError",
-                     "SimulationDiverged"), "exceptions"),
+                     "SimulationDiverged", "ExecutionError"), "exceptions"),
+    **dict.fromkeys(("open_executor", "map_ordered"), "parallel"),
 }
 
 __all__ = ["__version__", *_HOME]

@@ -167,3 +167,21 @@ class SimulationDiverged(NumericalError):
         self.t = float(t)
         self.reason = reason
         super().__init__(f"unstable at t = {self.t:.6g} s: {reason}")
+
+
+class ExecutionError(RthsDesignError, RuntimeError):
+    """The executor could not run the work: a process pool's worker died, or the pool was shut down.
+
+    Also a ``RuntimeError``. A dask scheduler re-runs a lost worker's tasks instead
+    (:mod:`rths_design.parallel`).
+
+    Parameters
+    ----------
+    *args : object
+        As for :class:`Exception`: the one-line message.
+
+    Examples
+    --------
+    >>> isinstance(ExecutionError("a worker process died"), RuntimeError)
+    True
+    """

@@ -10,12 +10,12 @@ import difflib
 import inspect
 import sys
 import tempfile
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from tqdm import tqdm
 
-from rths_design.design import limit_blas_threads
+from rths_design.exceptions import InputError
+from rths_design.parallel import _scheduler_spec, open_executor
 
 from . import STUDIES
 
@@ -27,11 +27,16 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=str(Path(__file__).resolve().parents[1] / "reports"))
     p.add_argument("--workers", type=int, default=1,
                    help="processes for the studies' sweeps and searches (default 1: serial)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run them on a dask.distributed scheduler instead: local:N or tcp://host:port "
+                        "(default $RTHS_DESIGN_SCHEDULER when --workers is 1)")
     p.add_argument("--check", action="store_true",
                    help="regenerate into a scratch directory and compare with --out (nothing is written there)")
     args = p.parse_args(argv)
-    if not 1 <= args.workers <= 64:
-        p.error(f"--workers must be 1-64, got {args.workers}")
+    try:
+        _scheduler_spec(args.workers, args.scheduler)
+    except InputError as exc:
+        p.error(str(exc))
     names = sorted(STUDIES) if args.name == "all" else [args.name]
     if args.check:
         with tempfile.TemporaryDirectory() as scratch:
@@ -42,17 +47,12 @@ def main(argv=None) -> int:
 
 
 def _run(names, out: Path, args) -> None:
-    pool = ProcessPoolExecutor(args.workers, initializer=limit_blas_threads, initargs=(1,)) \
-        if args.workers > 1 else None
-    try:
+    with open_executor(args.workers, args.scheduler, debug=True) as pool:
         for name in tqdm(names, desc="studies", unit="study", disable=len(names) == 1):
             run = STUDIES[name].run
             kwargs = {"executor": pool} if "executor" in inspect.signature(run).parameters else {}
             result = run(out, quick=args.quick, **kwargs)
             tqdm.write(f"{name}: wrote {result['report']}")
-    finally:
-        if pool is not None:
-            pool.shutdown()
 
 
 def _compare(names, new: Path, old: Path) -> int:

@@ -52,7 +52,14 @@ def test_null_records_give_none(seed):
     assert d.gap_before == pytest.approx(d.gap_after)
 
 
-@pytest.mark.parametrize("effect", sorted(SIZES))
+#: Kept in the default run: the three injected through the nonlinear actuator model and one linear
+#: effect. The others run with ``-m slow`` (the default run's quick campaign, tests/test_studies.py,
+#: names every one of the 15 kinds at its large size with the rig as the generator).
+DEFAULT_RUN = ("coulomb_friction", "flow_saturation", "time_delay", "unmodeled_mode")
+
+
+@pytest.mark.parametrize("effect", [e if e in DEFAULT_RUN else pytest.param(e, marks=pytest.mark.slow)
+                                    for e in sorted(SIZES)])
 def test_every_effect_is_named_at_the_larger_size(effect):
     """Issue figure: each effect named correctly at the larger size, the held-out gap after the
     fix below half the gap before. Delay, friction and flow saturation are injected with the

@@ -1,38 +1,30 @@
-"""``--workers N``: the process pool of the commands that run many independent evaluations."""
+"""``--workers N`` and ``--scheduler ADDRESS``: where a command's many independent evaluations run
+(:func:`rths_design.parallel.open_executor`)."""
 
 from __future__ import annotations
 
-import contextlib
-import os
-from concurrent.futures import ProcessPoolExecutor
+from ..parallel import SCHEDULER_ENV, open_executor, worker_setup
 
-from ..exceptions import InputError
+__all__ = ["add_parallel_arguments", "command_executor", "worker_pool", "_worker_setup"]
 
-__all__ = ["worker_pool"]
+#: The worker initializer (kept under its old name for the tests and scripts that use it).
+_worker_setup = worker_setup
 
 
-def _worker_setup(debug: bool) -> None:
-    """Initializer of a ``--workers`` process: one BLAS thread, and numpy's and Python's warnings
-    hidden as in the main process (``RTHS_DESIGN_DEBUG=1`` shows them), whatever the start
-    method (a spawned or forkserver worker does not inherit the parent's filters)."""
-    import warnings
+def add_parallel_arguments(p, what: str = "the evaluations") -> None:
+    """``--workers N`` and ``--scheduler ADDRESS`` on the parser of a command."""
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help=f"local processes running {what} (default 1; the same numbers with any N)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help=f"run {what} on a dask.distributed scheduler: local:N (a LocalCluster of N "
+                        f"workers) or tcp://host:port (default ${SCHEDULER_ENV} when --workers is 1)")
 
-    import numpy as np
 
-    from ..design import limit_blas_threads
-
-    limit_blas_threads(1)
-    if not debug:
-        warnings.simplefilter("ignore")
-        np.seterr(all="ignore")
+def command_executor(args):
+    """The executor of a command's ``--workers`` / ``--scheduler`` (a context manager)."""
+    return open_executor(args.workers, getattr(args, "scheduler", None))
 
 
 def worker_pool(workers: int):
-    """``--workers N``: a process pool of N workers set up like the main process, or (N = 1) a
-    context that gives None (run in this process)."""
-    if not 1 <= workers <= 64:
-        raise InputError(f"--workers must be 1-64, got {workers}")
-    if workers == 1:
-        return contextlib.nullcontext(None)
-    return ProcessPoolExecutor(workers, initializer=_worker_setup,
-                               initargs=(bool(os.environ.get("RTHS_DESIGN_DEBUG")),))
+    """``--workers N`` alone (a process pool, or None for 1): :func:`open_executor` without a scheduler."""
+    return open_executor(workers, None)

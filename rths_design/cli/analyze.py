@@ -9,6 +9,7 @@ from ..io import read_controller, read_partition, read_plant_file
 from ..plotting import analysis_figure, figure_format
 from ..rths import analyze
 from ._common import add_operating_point, add_vars_argument, check_rates, controller_variables, finish, linear_model
+from ._workers import add_parallel_arguments, command_executor
 
 
 def add_arguments(p) -> None:
@@ -24,6 +25,7 @@ def add_arguments(p) -> None:
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 7.3-7.5 (8.10-8.11 for two floors)")
     add_operating_point(p)
+    add_parallel_arguments(p, "the sweeps' partitions")
 
 
 def run(args) -> int:
@@ -43,7 +45,9 @@ def run(args) -> int:
     if args.delay < 0:
         raise InputError(f"--delay must be >= 0 samples, got {args.delay}")
     methods = ("sampled", "continuous") if args.method == "both" else (args.method,)
-    res = analyze(G, K, spec, methods=methods, integrator=args.integrator, delay_samples=args.delay)
+    with command_executor(args) as pool:
+        res = analyze(G, K, spec, methods=methods, integrator=args.integrator, delay_samples=args.delay,
+                      executor=pool)
     figure = None
     if args.plot:
         figure_format(args.plot)

@@ -10,7 +10,7 @@ from ..io import read_plant_file, save_system
 from ..plants import Model
 from ..plotting import diagnosis_figure, figure_format
 from ._common import add_record_arguments, finish, read_records
-from ._workers import worker_pool
+from ._workers import add_parallel_arguments, command_executor
 
 #: Fewest rows a diagnosis takes: halves of 64 samples to fit and to hold out.
 MIN_ROWS = 128
@@ -25,8 +25,7 @@ def add_arguments(p) -> None:
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="FIG.png", help="measured vs model before and after, time and FRF")
     p.add_argument("--out", metavar="MODEL_OUT.toml", help="the model with the effects found ([effects])")
-    p.add_argument("--workers", type=int, default=1, metavar="N",
-                   help="processes fitting the candidates in parallel (default 1; the same result)")
+    add_parallel_arguments(p, "the candidates' fits")
     add_record_arguments(p)
 
 
@@ -47,7 +46,7 @@ def run(args) -> int:
     records = [Measured.from_record(r) for r in read_records(args, args.data, MIN_ROWS)]
     if len({round(r.fs, 6) for r in records}) != 1:
         raise InputError("the records must share one sample rate")
-    with worker_pool(args.workers) as pool:
+    with command_executor(args) as pool:
         d = diagnose(model, records, progress=True, executor=pool)
     figure = None
     if args.plot:

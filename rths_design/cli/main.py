@@ -16,7 +16,7 @@ import traceback
 import warnings
 
 from .. import __version__
-from ..exceptions import InputError, NumericalError
+from ..exceptions import ExecutionError, InputError, NumericalError
 from ._parser import Parser
 
 __all__ = ["main", "run", "COMMANDS"]
@@ -141,6 +141,9 @@ def _run(args) -> int:
         return 2
     except NumericalError as exc:
         print(f"rths-design {args.command}: numerical failure: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except ExecutionError as exc:
+        print(f"rths-design {args.command}: execution failure: {_one_line(exc)}", file=sys.stderr)
         return 1
     except (KeyboardInterrupt, BrokenPipeError):
         raise

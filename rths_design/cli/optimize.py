@@ -12,7 +12,7 @@ from ..exceptions import InputError
 from ..io import read_partition, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format, knob_figure
 from ._common import check_rates, default_output, finish
-from ._workers import _worker_setup, worker_pool  # noqa: F401 (_worker_setup: tests)
+from ._workers import _worker_setup, add_parallel_arguments, command_executor  # noqa: F401 (_worker_setup: tests)
 
 #: The options that only the robust design takes (and --fix).
 _FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
@@ -25,7 +25,7 @@ def add_arguments(d) -> None:
                    help="search the loop-shaping knobs for the largest predicted limit over the set")
     d.add_argument("--budget", type=int, default=600, metavar="N", help="candidates to evaluate (default 600)")
     d.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the search (default 0)")
-    d.add_argument("--workers", type=int, default=1, metavar="N", help="parallel processes (default 1)")
+    add_parallel_arguments(d, "the search's candidates")
     d.add_argument("--fix", action="append", default=[], metavar="KNOB=VALUE",
                    help="hold a knob fixed during --optimize (repeatable)")
     d.add_argument("--max-tracking-error", type=float, metavar="PCT",
@@ -91,8 +91,6 @@ def run(args, f, G) -> int:
         raise InputError("--optimize searches the target loop: --target cannot be combined with it")
     if not 1 <= args.budget <= 100000:
         raise InputError(f"--budget must be 1-100000, got {args.budget}")
-    if not 1 <= args.workers <= 64:
-        raise InputError(f"--workers must be 1-64, got {args.workers}")
     spec = partition_family(args.partition)
     check_rates(args.fs, spec, "the design (--fs)")
     pset = read_uncertainty(args.uncertainty, G.linear_plant()) if args.uncertainty else None
@@ -100,7 +98,7 @@ def run(args, f, G) -> int:
     problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=_constraints(args, pset),
                            parameter=spec.parameter, fs=args.fs,
                            knobs={k: v for k, v in KNOBS.items() if k not in fixed}, fixed=fixed)
-    with worker_pool(args.workers) as pool:
+    with command_executor(args) as pool:
         r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=_progress)
     sens = figure = None
     if args.knob_plot:

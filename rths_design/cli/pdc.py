@@ -9,6 +9,7 @@ from ..io import read_system_file
 from ..plotting import figure_format, pdc_figure
 from ..uncertainty import performance_degradation_curve
 from ._common import finish
+from ._workers import add_parallel_arguments, command_executor
 
 
 def add_arguments(p) -> None:
@@ -22,6 +23,7 @@ def add_arguments(p) -> None:
     p.add_argument("--seed", type=int, default=0, metavar="N")
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="FIG.png")
+    add_parallel_arguments(p, "the Monte Carlo chunks")
 
 
 def run(args) -> int:
@@ -39,7 +41,9 @@ def run(args) -> int:
     if args.seed < 0:
         raise InputError(f"--seed must be >= 0, got {args.seed}")
     bounds = np.round(np.linspace(0.0, args.max_bound, args.steps + 1), 12)
-    res = performance_degradation_curve(f.actuator, names, bounds, samples=args.samples, seed=args.seed)
+    with command_executor(args) as pool:
+        res = performance_degradation_curve(f.actuator, names, bounds, samples=args.samples, seed=args.seed,
+                                            executor=pool, progress=True)
     figure = None
     if args.plot:
         figure_format(args.plot)

@@ -19,6 +19,7 @@ import control
 import numpy as np
 
 from ..exceptions import ParameterError
+from ..parallel import map_ordered
 from ..rths.partition import PartitionFamily
 from ..rths.sweep import stability_sweep
 from ..uncertainty.parametric import Realizations
@@ -165,8 +166,8 @@ def rths_limits_over_set(r: Realizations, controller, frequencies_hz, *,
         Discrete SISO controller ``[x_d, x_m] -> x_c``.
     frequencies_hz : array_like
         Reference frequencies of the sweep (Hz), upward.
-    executor : concurrent.futures.Executor, optional
-        Runs the per-realization sweeps (``executor.map``).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Runs the per-realization sweeps (:func:`rths_design.parallel.map_ordered`).
     **table_7_1_kwargs
         Options of :meth:`~rths_design.rths.Partition.table_7_1` (``Me``, ``stiffness_ratio``, ...).
 
@@ -188,5 +189,5 @@ def rths_limits_over_set(r: Realizations, controller, frequencies_hz, *,
     """
     values = np.asarray(frequencies_hz, dtype=float)
     jobs = [(r.num[i], r.den[i], controller, values, table_7_1_kwargs) for i in range(len(r))]
-    it = executor.map(_limit_job, jobs) if executor is not None else map(_limit_job, jobs)
+    it = map_ordered(_limit_job, jobs, executor, desc="RTHS limits over the set", unit="plant")
     return np.array([np.nan if v is None else v for v in it], dtype=float)

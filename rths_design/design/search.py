@@ -15,6 +15,7 @@ import scipy.stats
 from threadpoolctl import threadpool_limits
 
 from ..exceptions import NumericalError, ParameterError
+from ..parallel import as_executor, executor_width, map_ordered
 from ..rths.sampled import TIMING
 from ..synthesis.loopshape import LoopShapingDesign
 from .evaluation import Evaluation, _chirp, _design, evaluate
@@ -177,8 +178,9 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
         Seed of the search (same seed, same design).
     popsize : int or None
         Population per generation (default ``max(8, 2 * knobs)``).
-    executor : concurrent.futures.Executor or None
-        Evaluates each generation in parallel (``executor.map``).
+    executor : concurrent.futures.Executor, dask.distributed.Client or None
+        Evaluates each generation in parallel (:func:`rths_design.parallel.map_ordered`, two
+        chunks of candidates per worker).
     progress : callable or None
         ``progress(generation, generations, best_objective)`` after each generation.
     start : dict or None
@@ -234,10 +236,12 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
         if progress is not None:
             progress(len(history), generations, history[-1])
 
-    def parallel(func, xs):                # chunks: the objective is pickled once per chunk
+    def parallel(func, xs):                # chunks: the objective is shipped once per chunk
         xs = list(xs)
-        return list(executor.map(func, xs, chunksize=max(1, len(xs) // 8)))
+        return map_ordered(func, xs, executor, chunksize=max(1, len(xs) // (2 * width)))
 
+    executor = as_executor(executor)
+    width = executor_width(executor)
     workers = 1 if executor is None else parallel
     with limit_blas_threads(blas_threads):
         res = scipy.optimize.differential_evolution(

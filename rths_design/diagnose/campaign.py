@@ -28,7 +28,6 @@ of the library, then five a servo-hydraulic lab meets (``supply_pressure``, ``se
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -241,10 +240,11 @@ def run_campaign(cases, *, executor=None, progress: bool = True) -> list:
     Parameters
     ----------
     cases : sequence of Case
-    executor : concurrent.futures.Executor, optional
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Runs the cases in parallel; each case is seeded by itself, so the rows are the same
         whatever the executor.
-    progress : bool
+    progress : bool or callable
+        A bar on stderr, or ``progress(done, total)`` (:func:`rths_design.parallel.map_ordered`).
 
     Returns
     -------
@@ -257,12 +257,9 @@ def run_campaign(cases, *, executor=None, progress: bool = True) -> list:
     >>> rows[0]["named"], rows[0]["right"]
     (['time_delay'], True)
     """
-    from tqdm import tqdm
+    from ..parallel import map_ordered
 
-    cases = list(cases)
-    it = executor.map(run_case, cases) if executor is not None else map(run_case, cases)
-    return list(tqdm(it, total=len(cases), desc="diagnosis campaign", disable=not progress, file=sys.stderr,
-                     unit="case"))
+    return map_ordered(run_case, cases, executor, progress=progress, desc="diagnosis campaign", unit="case")
 
 
 def summarize(rows) -> dict:

@@ -57,16 +57,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import sys
 
 import numpy as np
 import scipy.optimize
 import scipy.signal
 import scipy.stats
 from threadpoolctl import threadpool_limits
-from tqdm import tqdm
 
 from ..exceptions import InputError, ParameterError
+from ..parallel import as_executor, map_ordered
 from ..plants.effect_forms import predict
 from ..plants.effects import EFFECTS, NESTS, effect_spec
 from ..plants.model import Model
@@ -378,7 +377,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
         only with an ``actuator``).
     progress : bool
         A progress bar on stderr (tqdm) over the candidates of each round.
-    executor : concurrent.futures.Executor, optional
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Fits the candidates of a round in parallel (each fit is deterministic: the result is
         the same with any executor).
 
@@ -413,6 +412,7 @@ def diagnose(model: Model, records, *, alpha: float = ALPHA, min_explained: floa
     >>> round(d.gap_before, 2), round(d.gap_after, 3)                   # percent
     (35.73, 0.071)
     """
+    executor = as_executor(executor)
     with threadpool_limits(limits=1, user_api="blas"):     # the same arithmetic in any executor's worker
         return _diagnose(model, list(records), alpha, min_explained, max_effects, candidates, progress, executor)
 
@@ -535,9 +535,9 @@ def _diagnose(model, records, alpha, min_explained, max_effects, candidates, pro
         m = len(pool) + 1
         ranked = []
         jobs = [(current, n, records, fit_idx) for n in pool]
-        fits = executor.map(_candidate_fit, jobs) if executor is not None else map(_candidate_fit, jobs)
-        for n, fitted in zip(pool, tqdm(fits, total=len(pool), desc=f"diagnosis, round {k}", unit="candidate",
-                                        leave=False, disable=not progress, file=sys.stderr)):
+        fits = map_ordered(_candidate_fit, jobs, executor, progress=progress, desc=f"diagnosis, round {k}",
+                           unit="candidate")
+        for n, fitted in zip(pool, fits):
             if fitted is None:          # not combinable with the effects already in the model
                 continue
             p, ci, res1 = fitted

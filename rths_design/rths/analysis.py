@@ -20,6 +20,7 @@ import numpy as np
 
 from ..exceptions import InputError, NumericalError, ParameterError
 from ..lti import frequency_response
+from ..parallel import executor_width, map_ordered
 from .continuous import TIMING as CONTINUOUS_TIMING
 from .continuous import system_error
 from .partition import Partition, PartitionSpec
@@ -179,8 +180,18 @@ def _verdict(method, partition, plant, controller, integrator, delay):
     return {"stable": bool(ok), key: measure if method == "sampled" else int(measure)}
 
 
+class _SweepError:
+    """``value -> E_SS`` of the family's member (picklable, for an executor)."""
+
+    def __init__(self, plant, controller, member):
+        self.plant, self.controller, self.member = plant, controller, member
+
+    def __call__(self, value: float) -> float:
+        return system_error(self.member(float(value)), self.plant, self.controller).e_ss
+
+
 def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrator: str = "cr",
-            delay_samples: int = 0) -> Analysis:
+            delay_samples: int = 0, executor=None) -> Analysis:
     """Predict stability and accuracy of every partition the spec names (module docstring).
 
     Parameters
@@ -198,6 +209,8 @@ def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrat
         Integrator of the sampled analysis.
     delay_samples : int
         Extra command delay in ticks (sampled analysis).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Evaluates the sweeps' values and E_SS along the sweep (:func:`rths_design.parallel.map_ordered`).
 
     Returns
     -------
@@ -258,16 +271,16 @@ def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrat
             try:
                 sweeps[m] = stability_sweep(plant, K, spec.sweep, spec.member, method=m,
                                             parameter=spec.parameter, integrator=integrator,
-                                            delay_samples=delay_samples)
+                                            delay_samples=delay_samples, executor=executor)
             except (InputError, NumericalError) as exc:
                 if m == "sampled":
                     raise
                 shown.append({"label": "continuous sweep skipped", "note": " ".join(str(exc).split())})
         if spec.member(float(spec.sweep[0])).dofs == 1 and "continuous" in sweeps:
-            vals, es = [], []
-            for x, ok in zip(spec.sweep, sweeps["continuous"].stable):
-                vals.append(float(x))
-                es.append(system_error(spec.member(float(x)), plant, K).e_ss if ok else None)
-            e_ss_sweep = {"values": vals, "e_ss": es}
+            vals = [float(x) for x in spec.sweep]
+            ok = sweeps["continuous"].stable
+            es = iter(map_ordered(_SweepError(plant, K, spec.member), [x for x, s in zip(vals, ok) if s], executor,
+                                  chunksize=max(1, len(vals) // (4 * executor_width(executor)))))
+            e_ss_sweep = {"values": vals, "e_ss": [next(es) if s else None for s in ok]}
     timing = {m: (SAMPLED_TIMING[integrator] if m == "sampled" else CONTINUOUS_TIMING) for m in methods}
     return Analysis(shown=shown, sweeps=sweeps, e_ss_sweep=e_ss_sweep, timing=timing)

@@ -15,6 +15,7 @@ import control
 import numpy as np
 
 from ..exceptions import InputError, ParameterError
+from ..parallel import executor_width, map_ordered
 from .continuous import TIMING as CONTINUOUS_TIMING
 from .continuous import continuous_unstable_poles
 from .partition import Partition
@@ -78,31 +79,48 @@ class StabilitySweep:
                 "first_unstable": self.first_unstable}
 
 
-def _verdict(plant, controller, method: str, integrator: str, delay_samples: int):
-    """``partition -> (stable, measure)`` with the plant and controller prepared once."""
-    if method == "sampled":
-        K = control.ss(controller)
-        if K.dt in (0, None):
-            raise ParameterError("controller", "the sampled analysis needs a discrete controller")
-        loops = {}
+class _Verdict:
+    """``partition -> (stable, measure)`` with the plant and controller prepared once (picklable:
+    an executor ships it with the partitions of a sweep)."""
 
-        def sampled(partition):
-            n = partition.dofs
-            if n not in loops:
-                loops[n] = SampledLoop(plant, K, 1.0 / K.dt, integrator=integrator,
-                                       delay_samples=delay_samples, dofs=n)
-            rho = loops[n].radius(partition)
-            return rho < 1.0, rho
-        return sampled
-    if method == "continuous":
-        if delay_samples:
-            raise ParameterError("delay_samples", "the continuous analysis has no sample delay")
+    def __init__(self, plant, controller, method: str, integrator: str, delay_samples: int):
+        if method == "sampled":
+            K = control.ss(controller)
+            if K.dt in (0, None):
+                raise ParameterError("controller", "the sampled analysis needs a discrete controller")
+            controller = K
+        elif method == "continuous":
+            if delay_samples:
+                raise ParameterError("delay_samples", "the continuous analysis has no sample delay")
+        else:
+            raise ParameterError("method", f"must be 'sampled' or 'continuous', got {method!r}")
+        self.plant, self.controller, self.method = plant, controller, method
+        self.integrator, self.delay_samples = integrator, delay_samples
+        self._loops: dict = {}
 
-        def continuous(partition):
-            k = continuous_unstable_poles(partition, plant, controller)
+    def __getstate__(self):
+        return {**self.__dict__, "_loops": {}}       # the loops are rebuilt where they run
+
+    def __call__(self, partition) -> tuple[bool, float]:
+        if self.method == "continuous":
+            k = continuous_unstable_poles(partition, self.plant, self.controller)
             return k == 0, float(k)
-        return continuous
-    raise ParameterError("method", f"must be 'sampled' or 'continuous', got {method!r}")
+        n = partition.dofs
+        if n not in self._loops:
+            self._loops[n] = SampledLoop(self.plant, self.controller, 1.0 / self.controller.dt,
+                                         integrator=self.integrator, delay_samples=self.delay_samples, dofs=n)
+        rho = self._loops[n].radius(partition)
+        return rho < 1.0, rho
+
+
+class _MemberVerdict:
+    """``value -> verdict(family(value))`` (picklable)."""
+
+    def __init__(self, verdict: _Verdict, family):
+        self.verdict, self.family = verdict, family
+
+    def __call__(self, value: float) -> tuple[bool, float]:
+        return self.verdict(self.family(float(value)))
 
 
 def is_stable(partition: Partition, plant, controller, *, method: str = "sampled",
@@ -144,7 +162,7 @@ def is_stable(partition: Partition, plant, controller, *, method: str = "sampled
     >>> is_stable(p, G, K, delay_samples=1)[0], is_stable(p, G, K, method="continuous")
     (False, (True, 0.0))
     """
-    return _verdict(plant, controller, method, integrator, delay_samples)(partition)
+    return _Verdict(plant, controller, method, integrator, delay_samples)(partition)
 
 
 def _sweep_values(values) -> np.ndarray:
@@ -165,7 +183,7 @@ def _bisect(verdict, family, lo: float, hi: float, tol: float) -> tuple[float, f
 def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
                     method: str = "sampled", parameter: str = "reference frequency (Hz)",
                     integrator: str = "cr", delay_samples: int = 0,
-                    tolerance: float | None = None) -> StabilitySweep:
+                    tolerance: float | None = None, executor=None) -> StabilitySweep:
     """Stability of ``family(v)`` for each ``v`` in ``values``, with the limit refined.
 
     Parameters
@@ -189,6 +207,9 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
         Extra command delay in ticks (sampled analysis only).
     tolerance : float, optional
         Bisection tolerance of the limit (default: 1/64 of the step around the transition).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Evaluates the values' verdicts (:func:`rths_design.parallel.map_ordered`); the
+        bisection that follows is sequential, here.
 
     Returns
     -------
@@ -215,8 +236,9 @@ def stability_sweep(plant, controller, values, family=Partition.table_7_1, *,
     ([0.0, 0.0, 2.0], 8.203125)
     """
     v = _sweep_values(values)
-    verdict = _verdict(plant, controller, method, integrator, delay_samples)
-    verdicts = [verdict(family(float(x))) for x in v]
+    verdict = _Verdict(plant, controller, method, integrator, delay_samples)
+    verdicts = map_ordered(_MemberVerdict(verdict, family), v.tolist(), executor,
+                           chunksize=max(1, v.size // (4 * executor_width(executor))))
     stable = np.array([s for s, _ in verdicts])
     measure = np.array([m for _, m in verdicts], dtype=float)
     limit = first_bad = None
@@ -323,7 +345,7 @@ def stability_limit(plant, controller, values, family=Partition.table_7_1, *, in
     (10.0, None)
     """
     v = _sweep_values(values)
-    verdict = _verdict(plant, controller, "sampled", integrator, delay_samples)
+    verdict = _Verdict(plant, controller, "sampled", integrator, delay_samples)
     for i, x in enumerate(v):
         if not verdict(family(float(x)))[0]:
             if i == 0:

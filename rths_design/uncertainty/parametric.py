@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
@@ -38,6 +39,7 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..lti import zoh_matrices
+from ..parallel import map_ordered
 from ..plants.actuator import ACTUATOR_KEYS, SPECIMEN_KEYS, ActuatorModel, eq_4_6_coefficients
 
 __all__ = ["PARAMETER_NAMES", "scale_interval", "sample_factors", "Realizations", "realize",
@@ -455,7 +457,8 @@ class PdcResult:
 def performance_degradation_curve(model: ActuatorModel, names, bounds, samples: int = 1000, *,
                                   seed: int = 0, floor: float = DEFAULT_FLOOR, f_hz=None,
                                   chunk: int = DEFAULT_CHUNK,
-                                  executor: Executor | None = None) -> PdcResult:
+                                  executor: Executor | None = None,
+                                  progress: bool | Callable = False) -> PdcResult:
     """MSG against the uncertainty bound (seed Fig. 4.7), nested so it never decreases.
 
     Parameters
@@ -476,8 +479,11 @@ def performance_degradation_curve(model: ActuatorModel, names, bounds, samples: 
         Grid for the peaks (default :func:`default_grid`).
     chunk : int
         Realizations per work item (bounds memory to ``chunk x len(f)`` complex numbers).
-    executor : concurrent.futures.Executor, optional
-        Runs the chunks (e.g. a ``ProcessPoolExecutor`` or a dask client's executor).
+    executor : concurrent.futures.Executor or dask.distributed.Client, optional
+        Runs the chunks (:func:`rths_design.parallel.map_ordered`: a ``ProcessPoolExecutor``, a
+        dask client or its executor); at most four chunks per worker are in flight.
+    progress : bool or callable
+        A bar on stderr over the chunks, or ``progress(done, total)``.
 
     Returns
     -------
@@ -512,7 +518,7 @@ def performance_degradation_curve(model: ActuatorModel, names, bounds, samples: 
         for seq, cnt in zip(per_bound[k].spawn(len(counts)), counts):
             jobs.append((model, names, float(bk), floor, cnt, seq, f))
             owners.append(k)
-    results = list(executor.map(_chunk_job, jobs)) if executor is not None else [_chunk_job(j) for j in jobs]
+    results = map_ordered(_chunk_job, jobs, executor, progress=progress, desc="PDC", unit="chunk")
     msg = np.full(b.size, -np.inf)
     all_stable = np.ones(b.size, dtype=bool)
     worst = np.ones((b.size, len(names)))
