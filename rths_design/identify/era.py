@@ -189,12 +189,9 @@ def era(Y, dt: float, order: int | None = None, *, rows: int | None = None,
     c = cols or max(2, K - 1 - r)
     if r + c + 1 > K or r * p < 2 or c * m < 2:
         raise InputError(f"{K} samples are too few for the Hankel matrices ({r} x {c} blocks)")
-    H0 = np.empty((r * p, c * m))
-    H1 = np.empty((r * p, c * m))
-    for i in range(r):
-        for j in range(c):
-            H0[i * p:(i + 1) * p, j * m:(j + 1) * m] = Y[i + j]
-            H1[i * p:(i + 1) * p, j * m:(j + 1) * m] = Y[i + j + 1]
+    lag = np.arange(r)[:, None] + np.arange(c)[None, :]          # block (i, j) holds Y[i + j]
+    H0 = Y[lag].transpose(0, 2, 1, 3).reshape(r * p, c * m)
+    H1 = Y[lag + 1].transpose(0, 2, 1, 3).reshape(r * p, c * m)
     U, s, Vt = np.linalg.svd(H0, full_matrices=False)
     if order is None:
         ratio = s[:-1] / np.maximum(s[1:], 1e-300)

@@ -22,6 +22,10 @@ hold), as a D/A converter does. The delayed command is sampled at the middle
 of each Runge-Kutta substep and held over it, so a delay is resolved to the
 substep ``dt/substeps`` (exactly, when it is a multiple of it). The step is checked against the linearized
 dynamics (including the friction slope) before a run starts.
+
+The substeps run in one compiled kernel (numba, no fast-math: the same IEEE arithmetic as the
+Python it replaced, so the same numbers); the tick's bookkeeping (the held command, the delay's
+history) stays in Python.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from ..exceptions import InputError, SimulationDiverged
 from .actuator import ActuatorModel
@@ -202,49 +207,63 @@ class NonlinearActuator:
         inv_comp, m, c, k = 1.0 / p.compliance, p.m, p.c, p.k
         Ps, lim, Fc, vs = o.supply_pressure, o.spool_limit, o.coulomb_force, o.friction_velocity
         command = self._command_at
-
-        def f(u, xv, pl, x, v):
-            dxv = (-xv + Kp * (u - x)) / tau
-            xo = xv
-            if lim is not None:
-                if xv >= lim:
-                    xo = lim
-                    dxv = min(dxv, 0.0)
-                elif xv <= -lim:
-                    xo = -lim
-                    dxv = max(dxv, 0.0)
-            q = Kq * xo
-            if Ps is not None:
-                q *= math.sqrt(max(Ps - (pl if xo >= 0 else -pl), 0.0) / Ps)   # sgn(x_v) p_L, signed
-            dpl = inv_comp * (q - Kc * pl - Cl * pl - A * v)
-            force = A * pl - c * v - k * x
-            if Fc:
-                force -= Fc * math.tanh(v / vs)
-            return dxv, dpl, v, force / m
-
+        prm = (Kp, tau, Kq, Kc, Cl, A, inv_comp, m, c, k, -1.0 if Ps is None else Ps,
+               -1.0 if lim is None else lim, Fc or 0.0, vs)
         xv, pl, x, v = self.state
         t0 = self.t
         for a, b in self._segments:        # the delayed command is constant on each segment
             u = command(t0 + 0.5 * (a + b) * self.dt)
             n = max(1, math.ceil(self.substeps * (b - a) - 1e-9))
             h = (b - a) * self.dt / n         # never longer than dt / substeps
-            for _ in range(n):
-                k1 = f(u, xv, pl, x, v)
-                k2 = f(u, xv + 0.5 * h * k1[0], pl + 0.5 * h * k1[1], x + 0.5 * h * k1[2], v + 0.5 * h * k1[3])
-                k3 = f(u, xv + 0.5 * h * k2[0], pl + 0.5 * h * k2[1], x + 0.5 * h * k2[2], v + 0.5 * h * k2[3])
-                k4 = f(u, xv + h * k3[0], pl + h * k3[1], x + h * k3[2], v + h * k3[3])
-                xv += h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-                pl += h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-                x += h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
-                v += h / 6.0 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
-                if lim is not None:
-                    xv = min(max(xv, -lim), lim)
+            xv, pl, x, v = _rk4_substeps(prm, u, xv, pl, x, v, h, n)
         if not all(math.isfinite(z) for z in (xv, pl, x, v)):
             raise SimulationDiverged(t0 + self.dt, "actuator state became non-finite")
         self.state = [xv, pl, x, v]
         self.k += 1
         self.t = self.k * self.dt
         return x
+
+
+@njit(cache=True)
+def _rates(prm, u, xv, pl, x, v):
+    """The right-hand side of the module docstring's equations (``prm`` as built by ``step``;
+    a negative supply pressure or spool limit means none)."""
+    Kp, tau, Kq, Kc, Cl, A, inv_comp, m, c, k, Ps, lim, Fc, vs = prm
+    dxv = (-xv + Kp * (u - x)) / tau
+    xo = xv
+    if lim >= 0.0:
+        if xv >= lim:
+            xo = lim
+            dxv = min(dxv, 0.0)
+        elif xv <= -lim:
+            xo = -lim
+            dxv = max(dxv, 0.0)
+    q = Kq * xo
+    if Ps >= 0.0:
+        q *= math.sqrt(max(Ps - (pl if xo >= 0 else -pl), 0.0) / Ps)   # sgn(x_v) p_L, signed
+    dpl = inv_comp * (q - Kc * pl - Cl * pl - A * v)
+    force = A * pl - c * v - k * x
+    if Fc != 0.0:
+        force -= Fc * math.tanh(v / vs)
+    return dxv, dpl, v, force / m
+
+
+@njit(cache=True)
+def _rk4_substeps(prm, u, xv, pl, x, v, h, n):
+    """``n`` classical Runge-Kutta substeps of length ``h`` with the command ``u`` held."""
+    lim = prm[11]
+    for _ in range(n):
+        k1 = _rates(prm, u, xv, pl, x, v)
+        k2 = _rates(prm, u, xv + 0.5 * h * k1[0], pl + 0.5 * h * k1[1], x + 0.5 * h * k1[2], v + 0.5 * h * k1[3])
+        k3 = _rates(prm, u, xv + 0.5 * h * k2[0], pl + 0.5 * h * k2[1], x + 0.5 * h * k2[2], v + 0.5 * h * k2[3])
+        k4 = _rates(prm, u, xv + h * k3[0], pl + h * k3[1], x + h * k3[2], v + h * k3[3])
+        xv += h / 6.0 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
+        pl += h / 6.0 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+        x += h / 6.0 * (k1[2] + 2 * k2[2] + 2 * k3[2] + k4[2])
+        v += h / 6.0 * (k1[3] + 2 * k2[3] + 2 * k3[3] + k4[3])
+        if lim >= 0.0:
+            xv = min(max(xv, -lim), lim)
+    return xv, pl, x, v
 
 
 def simulate_actuator(model: ActuatorModel, t, x_c, *, substeps: int | None = None) -> ActuatorResponse:
