@@ -72,36 +72,48 @@ def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
     raise InputError(f"expected a TransferFunction or StateSpace, not {type(G).__name__}")
 
 
-#: Most states evaluated by batched solves (:func:`_ss_response`); larger systems go to
-#: python-control (SLICOT ``tb05ad``: a Hessenberg form once, ``O(n^2)`` a point). Measured on
-#: random systems, 6001 points: 7.5x faster at 4 states, 2x at 10, even at 16.
-_SS_BATCHED_STATES = 12
-#: Points solved at once (memory: this many ``n x n`` complex matrices, 2.4 MB at 12 states).
-_SS_CHUNK = 1024
+#: Most states evaluated by :func:`_ss_response`; larger systems go to python-control (SLICOT
+#: ``tb05ad``, one point a call).
+_SS_BATCHED_STATES = 64
+#: Points evaluated at once (memory: ``n x _SS_CHUNK x inputs`` complex numbers).
+_SS_CHUNK = 4096
 
 
 def _ss_response(G: control.StateSpace, s: np.ndarray) -> np.ndarray:
-    """``C (sI - A)^-1 B + D`` at every ``s`` by batched LU solves (numpy, ``_SS_CHUNK`` points at a
-    time). **Decision**: python-control evaluates a state space one point at a time (a SLICOT
-    call each, about 11 us); the predictions evaluate the same plant and controller (4 and 10
-    states) at thousands of points in every sweep step, and those calls were 10.4 s of a 12 s
-    ``rths-design analyze``. Agrees with python-control to 1e-13 relative on random systems. A
-    point on a pole (a singular ``sI - A``) takes python-control's value for its chunk."""
+    """``C (sI - A)^-1 B + D`` at every ``s``: ``A = Q T Q^H`` (complex Schur form, once), then the
+    triangular systems ``(sI - T) X = Q^H B`` by back substitution vectorized over the points.
+
+    **Decision**: python-control evaluates a state space one point at a time (a SLICOT call
+    each, about 11 us), and batched LU solves cost ``O(n^3)`` a point; the predictions evaluate
+    the same plant and controller (4 and 10 states) at thousands of points in every sweep step.
+    The unitary reduction and the triangular solve are backward stable, as the LU solve is.
+    Measured: a 10-state controller on 6001 points 24 ms (LU) -> 2.4 ms; against python-control on
+    300 random stable systems of 1-39 states, the error relative to each system's largest response
+    is 5e-14 in the median and 4e-11 at worst (batched LU: 8e-14 and 3e-10). A point-wise relative
+    error grows only where the response itself nears a zero, as every method's does. A point on
+    a pole (a zero pivot) takes python-control's value."""
     A, B, C, D = (np.asarray(M, dtype=float) for M in (G.A, G.B, G.C, G.D))
     p, m, n = C.shape[0], B.shape[1], A.shape[0]
     out = np.empty((p, m, s.size), dtype=complex)
     if n == 0:
         out[:] = D[:, :, None]
         return out
-    eye = np.eye(n)
-    for i in range(0, s.size, _SS_CHUNK):
-        sl = slice(i, min(i + _SS_CHUNK, s.size))
-        try:
-            X = np.linalg.solve(s[sl, None, None] * eye - A, B)             # (k, n, m)
-        except np.linalg.LinAlgError:
-            out[:, :, sl] = np.asarray(G(s[sl]), dtype=complex).reshape(p, m, -1)
-            continue
-        out[:, :, sl] = np.einsum("pn,knm->pmk", C, X) + D[:, :, None]
+    T, Q = scipy.linalg.schur(A, output="complex")
+    QB = Q.conj().T @ B                                                  # (n, m)
+    CQ = C @ Q                                                           # (p, n)
+    diag = np.diag(T)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i in range(0, s.size, _SS_CHUNK):
+            sk = s[i:i + _SS_CHUNK]
+            X = np.empty((n, sk.size, m), dtype=complex)
+            for r in range(n - 1, -1, -1):                            # back substitution
+                rhs = QB[r] + np.tensordot(T[r, r + 1:], X[r + 1:], axes=(0, 0)) if r < n - 1 else \
+                    np.broadcast_to(QB[r], (sk.size, m))
+                X[r] = rhs / (sk - diag[r])[:, None]
+            out[:, :, i:i + sk.size] = np.tensordot(CQ, X, axes=(1, 0)).transpose(0, 2, 1) + D[:, :, None]
+    bad = ~np.all(np.isfinite(out), axis=(0, 1))
+    if bad.any():                                                        # on a pole: SLICOT's verdict
+        out[:, :, bad] = np.asarray(G(s[bad]), dtype=complex).reshape(p, m, -1)
     return out
 
 

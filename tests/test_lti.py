@@ -37,6 +37,23 @@ def test_frequency_response_matches_python_control(examples):
                                rtol=1e-10)
 
 
+def test_state_space_response_matches_python_control_on_random_systems():
+    """The Schur back-substitution of lti._ss_response against python-control's SLICOT (one call a
+    point), on seeded random stable systems of 1-30 states, continuous and discrete. Tolerance:
+    1e-9 of each system's largest response (the method's own worst is 4e-11, LU's 3e-10)."""
+    rng = np.random.default_rng(24)
+    f = np.geomspace(0.05, 500.0, 120)
+    for n in (1, 2, 5, 12, 13, 30):
+        A = rng.standard_normal((n, n)) * 20.0
+        A -= (np.max(np.linalg.eigvals(A).real) + 1.0) * np.eye(n)
+        S = control.ss(A, rng.standard_normal((n, 2)), rng.standard_normal((3, n)), rng.standard_normal((3, 2)))
+        for sys_ in (S, control.c2d(S, 1 / 1024)):
+            s = 2j * np.pi * f if sys_.dt in (0, None) else np.exp(2j * np.pi * f * sys_.dt)
+            ref = np.asarray(sys_(s)).reshape(3, 2, -1)
+            H = frequency_response(sys_, f)
+            assert np.max(np.abs(H - ref)) <= 1e-9 * np.max(np.abs(ref)), (n, sys_.dt)
+
+
 def test_modal_summary(examples):
     s = modal_summary(load_system(examples / "frame_eq6_17.toml"))
     assert s.stable and s.order == 4

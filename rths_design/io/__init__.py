@@ -56,37 +56,26 @@ write_json, atomic_write    JSON (finite numbers only); any text or bytes, writt
 set_stdout                  where an output named ``-`` goes (the CLI's standard output)
 """
 
-from ._files import atomic_write, set_stdout, write_json
-from .ccode import CExport, harness_source, read_c, write_c
-from .controller import (
-                      CONTROLLER_FORMAT,
-                      CONTROLLER_VERSION,
-                      LAB_VARIABLES,
-                      ControllerFile,
-                      load_controller,
-                      read_controller,
-                      save_controller,
-                      save_simulink,
-)
-from .expression import ExpressionError, parse_rational
-from .ground_motion import el_centro, read_at2, read_ground_csv, read_ground_motion
-from .partitions import MAX_SWEEP_POINTS, read_partition
-from .records import (
-                      FORCE_UNITS,
-                      LENGTH_UNITS,
-                      MAX_RECORD_BYTES,
-                      MIN_ROWS,
-                      TIME_UNITS,
-                      RecordMap,
-                      describe,
-                      read_record,
-                      read_record_map,
-                      write_frame,
-                      write_record,
-)
-from .systems import SYSTEM_SUFFIXES, SystemFile, load_system, parse_system_document, read_plant_file, read_system_file
-from .systems_write import save_system, system_document
-from .uncertainty import read_uncertainty
+import importlib
+
+#: Public name -> the module of ``rths_design.io`` that defines it (imported on first access,
+#: PEP 562), so a command that reads a system file does not import the ground-motion reader's
+#: simulator, nor a record reader its HDF5 library.
+_HOME = {
+    **dict.fromkeys(("atomic_write", "set_stdout", "write_json"), "_files"),
+    **dict.fromkeys(("CExport", "harness_source", "read_c", "write_c"), "ccode"),
+    **dict.fromkeys(("CONTROLLER_FORMAT", "CONTROLLER_VERSION", "LAB_VARIABLES", "ControllerFile",
+                     "load_controller", "read_controller", "save_controller", "save_simulink"), "controller"),
+    **dict.fromkeys(("ExpressionError", "parse_rational"), "expression"),
+    **dict.fromkeys(("el_centro", "read_at2", "read_ground_csv", "read_ground_motion"), "ground_motion"),
+    **dict.fromkeys(("MAX_SWEEP_POINTS", "read_partition"), "partitions"),
+    **dict.fromkeys(("FORCE_UNITS", "LENGTH_UNITS", "MAX_RECORD_BYTES", "MIN_ROWS", "TIME_UNITS", "RecordMap",
+                     "describe", "read_record", "read_record_map", "write_frame", "write_record"), "records"),
+    **dict.fromkeys(("SYSTEM_SUFFIXES", "SystemFile", "load_system", "parse_system_document", "read_plant_file",
+                     "read_system_file"), "systems"),
+    **dict.fromkeys(("save_system", "system_document"), "systems_write"),
+    "read_uncertainty": "uncertainty",
+}
 
 __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "parse_system_document",
            "save_system", "system_document", "SYSTEM_SUFFIXES", "load_controller", "read_controller",
@@ -96,3 +85,15 @@ __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "
            "MAX_RECORD_BYTES", "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
            "read_ground_motion", "el_centro", "read_at2", "read_ground_csv", "parse_rational", "ExpressionError",
            "write_json", "atomic_write", "set_stdout"]
+
+
+def __getattr__(name: str):
+    if name in _HOME:
+        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'rths_design.io' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_HOME))

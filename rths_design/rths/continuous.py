@@ -221,25 +221,39 @@ def system_error(partition: Partition, plant, controller, *, response=None) -> S
     return SystemErrorIndex(e_ss=e, peak_rths=m_r, peak_ref=m_0, f_rths_hz=f_r, f_ref_hz=f_00)
 
 
-def _system_matrix_logdet(partition, P, C, w, delays):
-    """Phase of ``det M(jw) / (det(M_n) (jw + a)^order)`` (unwrapping left to the caller)."""
+def _system_matrix_logdet(partition, P, C, w, delays, plant_poles, strict):
+    """Phase of ``det M(jw)`` (unwrapping left to the caller) of the loop's system matrix
+
+    .. code-block:: text
+
+        M = [ Z_n   Z_e C     0          ]      Z = M s^2 + C s + K (numerical, experimental)
+            [ 0     sI - A   -B e^(-s tau) ]
+            [ -K_d  -K_m C    I          ]
+
+    by its Schur complement on the plant block: ``det M = det(sI - A) det S`` with
+    ``S = [[Z_n, Z_e G], [-K_d, I - K_m G]]`` and ``G = C (sI - A)^-1 B e^(-s tau)`` (``strict``:
+    the plant without its feedthrough, as ``M`` has none). **Decision**: the ``2n x 2n``
+    complement and ``det(sI - A) = prod(s - lambda_i)`` replace the ``(2n + n_x)``-square
+    determinant at every point (the same phase, a third of the time)."""
     p = partition
-    n, nx = p.dofs, P.nstates
+    n = p.dofs
     s = 1j * w
-    Kf = frequency_response(C, w / (2 * np.pi)).transpose(2, 0, 1)   # z = e^(jwT) if discrete
+    f = w / (2 * np.pi)
+    Kf = frequency_response(C, f).transpose(2, 0, 1)                  # z = e^(jwT) if discrete
     Kd, Km = Kf[:, :, :n], Kf[:, :, n:]
-    size = n + nx + n
-    M = np.zeros((w.size, size, size), dtype=complex)
+    G = frequency_response(strict, f).transpose(2, 0, 1) * np.exp(-s[:, None, None] * np.asarray(delays)[None, None, :])
     s3 = s[:, None, None]
-    M[:, :n, :n] = p.Mn * s3 ** 2 + p.Cn * s3 + p.Kn
-    M[:, :n, n:n + nx] = (p.Me * s3 ** 2 + p.Ce * s3 + p.Ke) @ P.C
-    M[:, n:n + nx, n:n + nx] = s3 * np.eye(nx) - P.A
-    M[:, n:n + nx, n + nx:] = -P.B[None] * np.exp(-s[:, None, None] * np.asarray(delays)[None, None, :])
-    M[:, n + nx:, :n] = -Kd
-    M[:, n + nx:, n:n + nx] = -Km @ P.C
-    M[:, n + nx:, n + nx:] = np.eye(n)
-    sign, _ = np.linalg.slogdet(M)
-    return np.angle(sign)
+    Ze = p.Me * s3 ** 2 + p.Ce * s3 + p.Ke
+    S = np.empty((w.size, 2 * n, 2 * n), dtype=complex)
+    S[:, :n, :n] = p.Mn * s3 ** 2 + p.Cn * s3 + p.Kn
+    S[:, :n, n:] = Ze @ G
+    S[:, n:, :n] = -Kd
+    S[:, n:, n:] = np.eye(n) - Km @ G
+    sign, _ = np.linalg.slogdet(S)
+    phase = np.angle(sign)
+    if plant_poles.size:
+        phase = phase + np.sum(np.angle(s[:, None] - plant_poles[None, :]), axis=1)
+    return phase
 
 
 def continuous_unstable_poles(partition: Partition, plant, controller, *,
@@ -282,8 +296,10 @@ def continuous_unstable_poles(partition: Partition, plant, controller, *,
     [0, 2]
     """
     P, C, delays = _check(partition, plant, controller)
-    if P.nstates and np.max(np.linalg.eigvals(P.A).real) >= 0:
+    plant_poles = np.linalg.eigvals(P.A) if P.nstates else np.zeros(0, dtype=complex)
+    if P.nstates and np.max(plant_poles.real) >= 0:
         raise InputError("the continuous analysis needs a stable plant")
+    strict = control.ss(P.A, P.B, P.C, np.zeros((P.noutputs, P.ninputs)))
     if C.nstates:
         ev = np.linalg.eigvals(C.A)
         if (C.dt not in (0, None) and np.max(np.abs(ev)) >= 1) or \
@@ -294,14 +310,14 @@ def continuous_unstable_poles(partition: Partition, plant, controller, *,
     order = 2 * n + nx
     scale = max(partition.frequencies_hz) * 2 * np.pi
     a = scale
-    poles = np.abs(np.linalg.eigvals(P.A)) if nx else np.array([scale])
+    poles = np.abs(plant_poles) if nx else np.array([scale])
     w_hi = 200.0 * max(scale, float(np.max(poles)))
     if C.dt not in (0, None):
         w_hi = max(w_hi, 40.0 * np.pi / C.dt)
     w = np.concatenate(([0.0], np.geomspace(1e-3 * scale, w_hi, 6000)))
 
     def phase(wv):
-        return _system_matrix_logdet(partition, P, C, wv, delays) - order * np.angle(1j * wv + a)
+        return _system_matrix_logdet(partition, P, C, wv, delays, plant_poles, strict) - order * np.angle(1j * wv + a)
 
     ph = phase(w)
     for _ in range(max_refinements):

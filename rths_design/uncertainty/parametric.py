@@ -39,7 +39,7 @@ import numpy as np
 
 from ..exceptions import ParameterError
 from ..lti import zoh_matrices
-from ..parallel import map_ordered
+from ..parallel import executor_width, map_ordered
 from ..plants.actuator import ACTUATOR_KEYS, SPECIMEN_KEYS, ActuatorModel, eq_4_6_coefficients
 
 __all__ = ["PARAMETER_NAMES", "scale_interval", "sample_factors", "Realizations", "realize",
@@ -518,7 +518,11 @@ def performance_degradation_curve(model: ActuatorModel, names, bounds, samples: 
         for seq, cnt in zip(per_bound[k].spawn(len(counts)), counts):
             jobs.append((model, names, float(bk), floor, cnt, seq, f))
             owners.append(k)
-    results = map_ordered(_chunk_job, jobs, executor, progress=progress, desc="PDC", unit="chunk")
+    # a task holds several chunks (run one after the other: the memory stays one chunk's), about
+    # eight tasks a worker, so a scheduler's per-task cost (ms on dask) stays small against the work
+    per_task = max(1, len(jobs) // (8 * executor_width(executor)))
+    results = map_ordered(_chunk_job, jobs, executor, chunksize=per_task, progress=progress, desc="PDC",
+                          unit="task")
     msg = np.full(b.size, -np.inf)
     all_stable = np.ones(b.size, dtype=bool)
     worst = np.ones((b.size, len(names)))
