@@ -120,7 +120,9 @@ def main():
         cluster.close()
     tasks["search"] = results[("search", "serial")].evaluations
     print(f"PDC: {n_real} realizations x 5 parameters ({', '.join(PARAMS)}), 2000 frequencies, "
-          f"{tasks['pdc']} chunks of 2000; search: {tasks['search']} candidates (eq. 6.17, Kp set + 1 sample)")
+          f"{tasks['pdc']} chunks of 2000; search: budget {budget}, {tasks['search']} candidates evaluated "
+          f"(eq. 6.17, Kp set + 1 sample; differential evolution stops early when every member of its "
+          f"population scores the same)")
     print("job     executor           wall (s)   bit-identical   peak RSS per process (MB)")
     for name in jobs:
         for where, label in (("serial", "serial"), ("pool", "2-process pool"), ("cluster", "2-worker cluster")):

@@ -6,8 +6,10 @@ __all__ = ["worker_setup"]
 
 
 def worker_setup(debug: bool = False) -> None:
-    """Set up a worker process like the command's own: one BLAS thread, and numpy's and
-    Python's warnings hidden (``debug`` shows them), whatever the start method.
+    """Set up a worker process like the command's own: one BLAS thread, and Python's warnings
+    hidden (``debug`` shows them), whatever the start method. numpy's floating-point error state
+    is set too; it is per thread, so on a dask worker (whose tasks run in another thread than
+    this set-up) the warning filter is what hides numpy's warnings.
 
     Parameters
     ----------

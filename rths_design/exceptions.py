@@ -19,6 +19,7 @@ __all__ = [
     "ParameterError",
     "NumericalError",
     "SimulationDiverged",
+    "ExecutionError",
 ]
 
 
@@ -89,6 +90,9 @@ class FileFormatError(InputError):
         where = f" [{key}]" if key else ""
         super().__init__(f"{self.path}:{where} {self.reason}")
 
+    def __reduce__(self):       # rebuilt from its fields where a worker process's error is read
+        return type(self), (self.path, self.key, self.reason)
+
 
 class ParameterError(InputError):
     """A named physical or design parameter with an invalid value.
@@ -116,6 +120,9 @@ class ParameterError(InputError):
         self.name = name
         self.reason = " ".join(str(reason).split())
         super().__init__(f"{name}: {self.reason}")
+
+    def __reduce__(self):
+        return type(self), (self.name, self.reason)
 
 
 class NumericalError(RthsDesignError, ArithmeticError):
@@ -167,6 +174,9 @@ class SimulationDiverged(NumericalError):
         self.t = float(t)
         self.reason = reason
         super().__init__(f"unstable at t = {self.t:.6g} s: {reason}")
+
+    def __reduce__(self):
+        return type(self), (self.t, self.reason)
 
 
 class ExecutionError(RthsDesignError, RuntimeError):

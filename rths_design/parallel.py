@@ -32,7 +32,7 @@ import contextlib
 import os
 import re
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, Executor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, wait
 
 from ._worker import worker_setup
 from .exceptions import ExecutionError, InputError, ParameterError
@@ -84,7 +84,7 @@ def as_executor(executor):
     if executor is None or isinstance(executor, Executor):
         return executor
     if _is_client(executor):
-        return executor.get_executor()
+        return executor.get_executor(pure=False)        # no hashing of every task's data
     raise ParameterError("executor", "must be None, a concurrent.futures.Executor or a dask.distributed "
                                      f"Client, got {type(executor).__name__}")
 
@@ -152,9 +152,12 @@ def map_ordered(func: Callable, jobs: Iterable, executor=None, *, chunksize: int
     Raises
     ------
     ExecutionError
-        A process pool's worker died (killed, out of memory) or the executor was shut down.
+        A process pool's worker died (killed, out of memory), the executor was shut down, or a
+        dask task was lost with more workers than its allowed failures, or cancelled.
     Exception
-        Whatever ``func`` raised, for the first item (in order) that raised.
+        Whatever ``func`` raised: serially the first item's that raised; in parallel the
+        lowest-numbered failing item's among the tasks finished when a failure is first seen.
+        The tasks not started are cancelled.
 
     Examples
     --------
@@ -167,6 +170,8 @@ def map_ordered(func: Callable, jobs: Iterable, executor=None, *, chunksize: int
 
     if isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1:
         raise ParameterError("chunksize", f"must be a positive integer, got {chunksize!r}")
+    if window is not None and (isinstance(window, bool) or not isinstance(window, int) or window < 1):
+        raise ParameterError("window", f"must be a positive integer or None, got {window!r}")
     jobs = list(jobs)
     executor = as_executor(executor)
     tasks = [jobs[i:i + chunksize] for i in range(0, len(jobs), chunksize)]
@@ -182,15 +187,22 @@ def map_ordered(func: Callable, jobs: Iterable, executor=None, *, chunksize: int
             pending: dict = {}
             nxt = done = 0
             run = _Chunk(func)
-            while done < len(tasks):
-                while nxt < len(tasks) and len(pending) < width:
-                    pending[executor.submit(run, tasks[nxt])] = nxt
-                    nxt += 1
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    out[pending.pop(fut)] = fut.result()
-                    done += 1
-                    report(done)
+            try:
+                while done < len(tasks):
+                    while nxt < len(tasks) and len(pending) < width:
+                        pending[executor.submit(run, tasks[nxt])] = nxt
+                        nxt += 1
+                    finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    failed = sorted((pending[f], f) for f in finished if f.exception() is not None)
+                    if failed:
+                        failed[0][1].result()                   # raises the lowest-numbered error
+                    for fut in finished:
+                        out[pending.pop(fut)] = fut.result()
+                        done += 1
+                        report(done)
+            finally:
+                for fut in pending:                           # after an error: nothing more runs
+                    fut.cancel()
     except BrokenProcessPool as exc:
         raise ExecutionError("a worker process died (killed, or out of memory) and the process pool "
                              "cannot re-run its work: run again, or on a dask scheduler "
@@ -198,6 +210,12 @@ def map_ordered(func: Callable, jobs: Iterable, executor=None, *, chunksize: int
     except RuntimeError as exc:
         if "shutdown" in str(exc):
             raise ExecutionError(f"the executor was shut down: {exc}") from exc
+        raise
+    except CancelledError as exc:
+        raise ExecutionError("a task was cancelled (the scheduler or its workers went away)") from exc
+    except Exception as exc:
+        if type(exc).__name__ == "KilledWorker":        # dask: lost with more workers than allowed
+            raise ExecutionError(f"the dask scheduler gave up a task: {' '.join(str(exc).split())}") from exc
         raise
     finally:
         if bar is not None:
@@ -281,8 +299,13 @@ def open_executor(workers: int = 1, scheduler: str | None = None, *, debug: bool
             return
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(workers, initializer=worker_setup, initargs=(debug,)) as pool:
+        pool = ProcessPoolExecutor(workers, initializer=worker_setup, initargs=(debug,))
+        try:
             yield pool
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)      # the queued tasks do not run on
+            raise
+        pool.shutdown(wait=True)
         return
     m = re.fullmatch(r"local:(\d{1,3})", spec)
     if spec.startswith("local:") and (m is None or not 1 <= int(m.group(1)) <= _MAX_WORKERS):
@@ -302,16 +325,21 @@ def open_executor(workers: int = 1, scheduler: str | None = None, *, debug: bool
             client = distributed.Client(cluster)
         else:
             client = distributed.Client(spec, timeout=f"{CONNECT_TIMEOUT_S}s")
-    except (OSError, TimeoutError, ValueError) as exc:
+    except Exception as exc:  # noqa: BLE001 - OSError, TimeoutError, dask's own: all "cannot connect"
         if cluster is not None:
             cluster.close()
         raise InputError(f"--scheduler {spec}: cannot connect ({type(exc).__name__}: "
                          f"{' '.join(str(exc).split())})") from None
     try:
+        try:
+            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        except Exception:  # noqa: BLE001 - dask raises TimeoutError of its own kinds
+            raise InputError(f"--scheduler {spec}: the scheduler has no workers (none joined within "
+                             f"{CONNECT_TIMEOUT_S:g} s)") from None
         from ._dask_setup import WorkerSetup
 
         client.register_plugin(WorkerSetup(debug), name="rths-design-setup")
-        yield client.get_executor()
+        yield client.get_executor(pure=False)
     finally:
         client.close()
         if cluster is not None:

@@ -38,11 +38,14 @@ def main(argv=None) -> int:
     except InputError as exc:
         p.error(str(exc))
     names = sorted(STUDIES) if args.name == "all" else [args.name]
-    if args.check:
-        with tempfile.TemporaryDirectory() as scratch:
-            _run(names, Path(scratch), args)
-            return _compare(names, Path(scratch), Path(args.out))
-    _run(names, Path(args.out), args)
+    try:
+        if args.check:
+            with tempfile.TemporaryDirectory() as scratch:
+                _run(names, Path(scratch), args)
+                return _compare(names, Path(scratch), Path(args.out))
+        _run(names, Path(args.out), args)
+    except InputError as exc:             # a scheduler that cannot be reached, and the like
+        p.error(str(exc))
     return 0
 
 

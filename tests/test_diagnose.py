@@ -72,6 +72,7 @@ def test_every_effect_is_named_at_the_larger_size(effect):
     json.dumps(d.as_dict())
 
 
+@pytest.mark.slow          # the default run's quick campaign (tests/test_studies.py) names a pair
 def test_two_hidden_effects_are_both_found():
     m, recs = make_records("time_delay", 2e-3, seed=7, extra=("coulomb_friction", 10.0))
     d = diagnose(m, recs)
@@ -80,6 +81,7 @@ def test_two_hidden_effects_are_both_found():
     assert d.gap_after < 0.1 * d.gap_before
 
 
+@pytest.mark.slow          # the default run's quick campaign has the three outside kinds
 def test_an_effect_outside_the_library_is_unexplained():
     """An even (quadratic) sensor distortion is in no candidate's family."""
     m, recs = make_records("quadratic_sensor", 2.0, seed=8)

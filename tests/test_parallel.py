@@ -99,23 +99,45 @@ def test_pdc_bit_identical_serial_pool_and_cluster(pool, cluster):
     assert _same_pdc(serial, _pdc(cluster.get_executor()))        # or its executor
 
 
-def test_a_killed_cluster_worker_changes_nothing(cluster):
+def _kill_a_busy_worker(client) -> int:
+    """SIGKILL the worker process that is running tasks (any, if none is); its pid."""
+    busy = [addr for addr, keys in client.processing().items() if keys] or list(client.scheduler_info()["workers"])
+    pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
+    os.kill(pid, signal.SIGKILL)
+    return pid
+
+
+def _replaced(client, pid, timeout=60.0) -> bool:
+    """Whether two workers run again and neither is the killed process (polled: the scheduler may
+    still list the dead worker for a moment)."""
+    import time
+
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        try:
+            pids = set(client.run(os.getpid).values())
+        except Exception:  # noqa: BLE001 - a worker listed but gone: ask again
+            pids = set()
+        if len(pids) == 2 and pid not in pids:
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def test_a_killed_cluster_worker_changes_nothing_in_the_pdc(cluster):
     """A worker killed (SIGKILL) while the PDC runs: the nanny restarts it, the scheduler re-runs
     its tasks, and the curve is the serial one bit for bit."""
     serial = _pdc(grid=20000)
-    pids = list(cluster.run(os.getpid).values())
     killed = []
 
     def kill_one(done, total):
         if done == 2 and not killed:
-            os.kill(pids[0], signal.SIGKILL)
-            killed.append((done, total))
+            killed.append((done, total, _kill_a_busy_worker(cluster)))
 
     got = _pdc(cluster, progress=kill_one, grid=20000)
     assert killed and killed[0][0] < killed[0][1]                  # killed mid-job
     assert _same_pdc(serial, got)
-    cluster.wait_for_workers(2, timeout=60)
-    assert pids[0] not in cluster.run(os.getpid).values()          # a new process took its place
+    assert _replaced(cluster, killed[0][2])                        # a new process took its place
 
 
 def _small_search():
@@ -130,24 +152,56 @@ def _small_search():
                         knobs={k: KNOBS[k] for k in ("bandwidth_hz", "gamma_factor")})
 
 
-def test_robust_design_bit_identical_serial_pool_and_cluster(pool, cluster):
+def test_robust_design_bit_identical_serial_pool_and_cluster_and_a_killed_worker(pool, cluster):
+    """The search serial, on the pool, on the cluster, and on the cluster with a worker killed
+    while the second generation's eight candidates run (0.1 s after the first generation ends)."""
+    import threading
+
     from rths_design.design import optimize_design
 
     problem = _small_search()
-    runs = [optimize_design(problem, budget=20, popsize=5, seed=3, executor=ex) for ex in (None, pool, cluster)]
+    runs = [optimize_design(problem, budget=32, popsize=8, seed=3, executor=ex) for ex in (None, pool, cluster)]
+    killed, timers, busy = [], [], []
+
+    def kill():
+        busy.append(any(cluster.processing().values()))
+        killed.append(_kill_a_busy_worker(cluster))
+
+    def kill_in_generation_two(generation, generations, best):
+        if generation == 1:
+            timers.append(threading.Timer(0.1, kill))
+            timers[0].start()
+
+    runs.append(optimize_design(problem, budget=32, popsize=8, seed=3, executor=cluster,
+                                progress=kill_in_generation_two))
+    timers[0].join()
+    assert killed and busy == [True], "the kill must land while candidates run"
+    assert _replaced(cluster, killed[0])
     for r in runs[1:]:
         assert r.evaluation.settings == runs[0].evaluation.settings
         assert r.evaluation.limits == runs[0].evaluation.limits and r.history == runs[0].history
 
 
 def test_diagnosis_rows_bit_identical_serial_pool_and_cluster(pool, cluster):
+    """The campaign's rows serial, on the pool, and on the cluster with the worker that runs the
+    second case killed when the first is done."""
     from rths_design.diagnose.campaign import campaign_cases, run_campaign
 
-    cases = campaign_cases(kinds=["coulomb_friction"], magnitudes=(2,), seeds=(0,), pairs=(), clean=1,
+    cases = campaign_cases(kinds=["coulomb_friction"], magnitudes=(2,), seeds=(0,), pairs=(), clean=2,
                            outside=False)
-    rows = [run_campaign(cases, executor=ex, progress=False) for ex in (None, pool, cluster)]
+    killed, busy = [], []
+
+    def kill_after_the_first(done, total):
+        if done == 1 and not killed:
+            busy.append(any(cluster.processing().values()))
+            killed.append(_kill_a_busy_worker(cluster))
+
+    rows = [run_campaign(cases, executor=ex, progress=False) for ex in (None, pool)]
+    rows.append(run_campaign(cases, executor=cluster, progress=kill_after_the_first))
+    assert killed and busy == [True], "the kill must land while a case runs"
+    assert _replaced(cluster, killed[0])
     assert rows[0] == rows[1] == rows[2]
-    assert [r["right"] for r in rows[0]] == [True, True]
+    assert [r["right"] for r in rows[0]] == [True, True, True]
 
 
 def test_analyze_sweep_identical_on_a_cluster(cluster):

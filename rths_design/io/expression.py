@@ -102,6 +102,9 @@ class ExpressionError(InputError):
         where = f" at character {position + 1}" if position is not None else ""
         super().__init__(f"{reason}{where}")
 
+    def __reduce__(self):       # rebuilt from its fields where a worker process's error is read
+        return type(self), (self.reason, self.position)
+
 
 @dataclass(frozen=True)
 class _Tok:

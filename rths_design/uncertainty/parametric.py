@@ -481,7 +481,8 @@ def performance_degradation_curve(model: ActuatorModel, names, bounds, samples: 
         Realizations per work item (bounds memory to ``chunk x len(f)`` complex numbers).
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
         Runs the chunks (:func:`rths_design.parallel.map_ordered`: a ``ProcessPoolExecutor``, a
-        dask client or its executor); at most four chunks per worker are in flight.
+        dask client or its executor), several chunks a task (about eight tasks a worker), each
+        chunk computed after the other, so a worker holds one chunk's arrays at a time.
     progress : bool or callable
         A bar on stderr over the chunks, or ``progress(done, total)``.
 
