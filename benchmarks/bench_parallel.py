@@ -135,10 +135,16 @@ def main():
     pop = max(1, round(r.evaluations / (len(r.history) + 1)))
     print("projection (not measured): serial compute / min(N, parallel width) + tasks x the cluster's "
           "overhead per task")
+    def n_tasks(name, w):               # the PDC groups its chunks about eight tasks a worker
+        if name == "search":
+            return tasks["search"]
+        per = max(1, tasks["pdc"] // (8 * w))
+        return -(-tasks["pdc"] // per)
+
     for name, width in (("pdc", tasks["pdc"]), ("search", pop)):
         compute = times[(name, "serial")]
-        proj = ", ".join(f"{w} workers {compute / min(w, width) + tasks[name] * overhead['cluster']:.1f} s"
-                         for w in (8, 64))
+        proj = ", ".join(f"{w} workers {compute / min(w, width) + n_tasks(name, w) * overhead['cluster']:.1f} s "
+                         f"({n_tasks(name, w)} tasks)" for w in (8, 64))
         note = f" (a generation of {pop} candidates is the search's width)" if name == "search" else ""
         print(f"  {name}: {proj}{note}")
 

@@ -87,6 +87,19 @@ def _die_at_two(x):
     return x
 
 
+def _bad_parameter_at(x):
+    if x == 2:
+        raise ParameterError("tau_v", f"must be positive, got {-x}")
+    return x
+
+
+def test_a_workers_own_error_arrives_as_itself(pool):
+    """A ParameterError raised in a pool worker reaches the caller as that error (it unpickles),
+    not as a dead pool."""
+    with pytest.raises(ParameterError, match="got -2$"):
+        map_ordered(_bad_parameter_at, range(12), pool, window=12)
+
+
 def test_a_dead_pool_worker_is_an_execution_error_not_a_wrong_result():
     with ProcessPoolExecutor(2) as ex, pytest.raises(ExecutionError, match="worker process died"):
         map_ordered(_die_at_two, range(6), ex)
