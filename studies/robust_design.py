@@ -33,7 +33,14 @@ from rths_design.signals import chirp
 from rths_design.simulate import simulate_tracking
 
 plt = pyplot()
-from rths_design.design import DesignConstraints, knob_sensitivity, optimize_design, rths_problem, scenario_limits
+from rths_design.design import (
+                                 HARDWARE_DEFAULTS,
+                                 DesignConstraints,
+                                 knob_sensitivity,
+                                 optimize_design,
+                                 rths_problem,
+                                 scenario_limits,
+)
 from rths_design.io import el_centro
 from rths_design.rths import Partition, PartitionFamily
 from rths_design.simulate import ring_down, semi_active_rths
@@ -239,8 +246,11 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                       "is the search's first candidate and the baseline column.",
                       "The unconstrained optimum buys its limits with a small NCF margin (robustness to "
                       f"unmodeled dynamics beyond the set) and a larger command gain above {cons.hf_band_hz:g} Hz "
-                      "(sensor noise into the valve, seed Fig. 6.3): state min_margin / max_hf_gain for the test "
-                      f"at hand; the margin row shows the price of a {MIN_MARGIN:g} floor."])
+                      "(sensor noise into the valve, seed Fig. 6.3). The searches here state their constraints "
+                      "(the library imposes what it is given); `rths-design design --optimize` holds a search "
+                      "to the hardware defaults (rths_design.design.HARDWARE_DEFAULTS: margin "
+                      f"{HARDWARE_DEFAULTS['min_margin']:g}, command gain {HARDWARE_DEFAULTS['max_hf_gain']:g}) "
+                      f"unless told otherwise. The margin row shows the price of a {MIN_MARGIN:g} floor."])
     result["report"] = str(report)
     return result
 

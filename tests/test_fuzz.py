@@ -964,7 +964,8 @@ def uncertainty_documents(draw):
     doc = {"uncertainty": t}
     for table, keys in (("requirements", ["nominal", "set", "delay", "junk"]),
                         ("constraints", ["max_tracking_error_pct", "min_margin", "max_hf_gain", "hf_band_hz",
-                                         "stable_controller", "junk"])):
+                                         "stable_controller", "max_stroke_in", "max_velocity_in_s",
+                                         "hardware_defaults", "junk"])):
         if draw(st.integers(0, 2)) == 0:
             doc[table] = {k: draw(st.one_of(st.floats(0.1, 50), st.booleans(), VALUE))
                           for k in draw(st.lists(st.sampled_from(keys), max_size=3, unique=True))}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -15,7 +16,8 @@ from ._common import check_rates, default_output, finish
 from ._workers import _worker_setup, add_parallel_arguments, command_executor  # noqa: F401 (_worker_setup: tests)
 
 #: The options that only the robust design takes (and --fix).
-_FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain")
+_FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain", "max_stroke",
+          "max_velocity")
 
 
 def add_arguments(d) -> None:
@@ -30,16 +32,25 @@ def add_arguments(d) -> None:
                    help="hold a knob fixed during --optimize (repeatable)")
     d.add_argument("--max-tracking-error", type=float, metavar="PCT",
                    help="constraint: chirp tracking error (eq. (6.15)) on the nominal plant")
-    d.add_argument("--min-margin", type=float, metavar="B", help="constraint: NCF margin b(G, H Fs)")
+    d.add_argument("--min-margin", type=float, metavar="B",
+                   help="constraint: NCF margin b(G, H Fs) (default 0.05; 0 lifts it)")
     d.add_argument("--max-hf-gain", type=float, metavar="G",
-                   help="constraint: largest |x_c/x_m| of the controller from 100 Hz to Nyquist")
+                   help="constraint: largest |x_c/x_m| of the controller from 100 Hz to Nyquist (default 10; "
+                        "0 lifts it)")
+    d.add_argument("--max-stroke", type=float, metavar="IN",
+                   help="constraint: largest |x_c| (in) while the nominal loop tracks the chirp")
+    d.add_argument("--max-velocity", type=float, metavar="IN/S",
+                   help="constraint: largest x_c rate (in/s) over the chirp")
+    d.add_argument("--no-hardware-defaults", action="store_true",
+                   help="impose only the constraints given (no default margin floor or command-gain bound)")
     d.add_argument("--knob-plot", metavar="FIG.png",
                    help="with --optimize: the predicted limit against each knob around the optimum")
 
 
 def flags_given(args) -> list:
     """The robust-design options given on the command line."""
-    return [n for n in _FLAGS if getattr(args, n) is not None] + (["fix"] if args.fix else [])
+    return [n for n in _FLAGS if getattr(args, n) is not None] + (["fix"] if args.fix else []) + \
+        (["no_hardware_defaults"] if args.no_hardware_defaults else [])
 
 
 def partition_family(path):
@@ -51,16 +62,20 @@ def partition_family(path):
 
 
 def _constraints(args, pset) -> DesignConstraints:
-    """The file's [constraints], overridden by the command line's."""
+    """The hardware defaults (:meth:`DesignConstraints.hardware`), the file's [constraints] over
+    them, the command line's over both; a margin floor or a gain bound of 0 lifts it."""
     cons = dict(pset.constraints) if pset is not None else {}
     for flag, key in (("max_tracking_error", "max_tracking_error_pct"), ("min_margin", "min_margin"),
-                      ("max_hf_gain", "max_hf_gain")):
+                      ("max_hf_gain", "max_hf_gain"), ("max_stroke", "max_stroke_in"),
+                      ("max_velocity", "max_velocity_in_s")):
         val = getattr(args, flag)
         if val is not None:
-            if not (np.isfinite(val) and val > 0):
-                raise InputError(f"--{flag.replace('_', '-')} must be a positive number, got {val}")
+            liftable = key in ("min_margin", "max_hf_gain")
+            if not (np.isfinite(val) and (val > 0 or (liftable and val == 0))):
+                raise InputError(f"--{flag.replace('_', '-')} must be a positive number"
+                                 f"{' (or 0: not imposed)' if liftable else ''}, got {val}")
             cons[key] = val
-    return DesignConstraints(**cons)
+    return DesignConstraints.from_table(cons, hardware=not args.no_hardware_defaults)
 
 
 def _fixed(args) -> dict:
@@ -117,5 +132,6 @@ def run(args, f, G) -> int:
     knobs = None if sens is None else knob_figure(sens, [s.label for s in problem.scenarios], spec.parameter)
     record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
               "partition": str(args.partition), "uncertainty": args.uncertainty, "parameter": spec.parameter,
-              **summary, **({"knob_sensitivity": sens} if sens is not None else {})}
+              "imposed_constraints": dataclasses.asdict(problem.constraints), **summary,
+              **({"knob_sensitivity": sens} if sens is not None else {})}
     return finish(lines, [(knobs, args.knob_plot), (figure, args.plot)], args.json, record)

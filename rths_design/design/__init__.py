@@ -5,6 +5,7 @@ The problem (``rths_design.design.problem``)
 --------------------------------------------
 rths_problem, RobustDesignProblem       the nominal plant, a plant set, extra delays, requirements
 Scenario, DesignConstraints             one plant and loop timing; tracking, margin, noise-gain bounds
+HARDWARE_DEFAULTS                       the constraints --optimize imposes unless told otherwise
 Knob, KNOBS, SEED_SETTINGS              the searched settings, their ranges, the seed's hand design
 
 One candidate (``rths_design.design.evaluation``)
@@ -63,12 +64,21 @@ from .evaluation import (
                        scenario_limits,
 )
 from .over_set import SetRobustness, controller_over_set, rths_limits_over_set
-from .problem import KNOBS, SEED_SETTINGS, DesignConstraints, Knob, RobustDesignProblem, Scenario, rths_problem
+from .problem import (
+                      HARDWARE_DEFAULTS,
+                      KNOBS,
+                      SEED_SETTINGS,
+                      DesignConstraints,
+                      Knob,
+                      RobustDesignProblem,
+                      Scenario,
+                      rths_problem,
+)
 from .robustness import Robustness, loop_margins, robustness
 from .search import RobustDesign, knob_sensitivity, limit_blas_threads, optimize_design
 from .tuning import TuningCurve, tune
 
-__all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints", "Knob", "KNOBS",
+__all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS", "Knob", "KNOBS",
            "SEED_SETTINGS", "evaluate", "Evaluation", "scenario_limits", "chirp_tracking_error",
            "hf_command_gain", "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE", "optimize_design", "RobustDesign",
            "knob_sensitivity", "limit_blas_threads", "controller_over_set", "SetRobustness",

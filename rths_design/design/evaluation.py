@@ -140,19 +140,30 @@ def chirp_tracking_error(plant, controller, x_d) -> float:
     >>> round(chirp_tracking_error(G, inverse_compensator(15), chirp()[1]), 2)   # seed Table 6.3
     7.47
     """
+    return chirp_tracking(plant, controller, x_d)[0]
+
+
+def chirp_tracking(plant, controller, x_d) -> tuple[float, float, float]:
+    """``(E_T %, largest |x_c| in, largest |x_c| rate in/s)`` of the sampled tracking loop for the
+    command ``x_d`` on every channel (as :func:`chirp_tracking_error`); ``inf`` for all three if
+    the loop is unstable. The rate is ``max |x_c[k] - x_c[k-1]| fs``: the velocity the servo-valve
+    is asked for."""
     K = control.ss(controller)
     P, delays = linear_parts(plant)
     L = tracking_loop(delayed_discrete(P, delays, 1.0 / K.dt) if np.any(delays) else zoh(P, 1.0 / K.dt), K)
     if L.nstates and np.max(np.abs(np.linalg.eigvals(L.A))) >= 1.0:
-        return math.inf
+        return math.inf, math.inf, math.inf
     x_d = np.asarray(x_d, dtype=float)
     t = np.arange(x_d.size) * K.dt
     X = np.tile(x_d, (L.ninputs, 1)) if L.ninputs > 1 else x_d
     try:
         lin = Model(P, input_delay=tuple(delays)) if np.any(delays) else P   # a physical model: eq. (4.6)
-        return simulate_tracking(lin, K, t, X, backend="linear").e_t
+        r = simulate_tracking(lin, K, t, X, backend="linear")
     except SimulationDiverged:
-        return math.inf
+        return math.inf, math.inf, math.inf
+    xc = np.atleast_2d(r.x_c)
+    rate = float(np.max(np.abs(np.diff(xc, axis=1)))) / K.dt if xc.shape[1] > 1 else 0.0
+    return r.e_t, float(np.max(np.abs(xc))), rate
 
 
 def hf_command_gain(controller, band_lo_hz: float, points: int = 200) -> float:
@@ -294,11 +305,15 @@ def evaluate(problem: RobustDesignProblem, settings: dict, *, tolerance: float |
     values["controller_spectral_radius"] = rho_k
     if c.stable_controller and rho_k >= 1.0:
         viol["controller_spectral_radius"] = rho_k - 1.0 + 1e-3
-    if c.max_tracking_error_pct is not None or measure_all:
-        e_t = chirp_tracking_error(problem.plant, Kz, _chirp(problem) if x_d is None else x_d)
-        values["tracking_error_pct"] = e_t
-        if c.max_tracking_error_pct is not None and e_t > c.max_tracking_error_pct:
-            viol["tracking_error_pct"] = min(e_t / c.max_tracking_error_pct - 1.0, 10.0)
+    if (c.max_tracking_error_pct is not None or c.max_stroke_in is not None or c.max_velocity_in_s is not None
+            or measure_all):
+        e_t, stroke, rate = chirp_tracking(problem.plant, Kz, _chirp(problem) if x_d is None else x_d)
+        values.update(tracking_error_pct=e_t, command_stroke_in=stroke, command_velocity_in_s=rate)
+        for name, got, bound in (("tracking_error_pct", e_t, c.max_tracking_error_pct),
+                                 ("command_stroke_in", stroke, c.max_stroke_in),
+                                 ("command_velocity_in_s", rate, c.max_velocity_in_s)):
+            if bound is not None and got > bound:
+                viol[name] = min(got / bound - 1.0, 10.0)
     if c.min_margin is not None and d.plant_margin < c.min_margin:
         viol["ncf_margin"] = 1.0 - d.plant_margin / c.min_margin
     if c.max_hf_gain is not None or measure_all:

@@ -65,7 +65,8 @@ from ..exceptions import ParameterError
 from ..plants.model import Model, linear_parts
 from ..validation import as_statespace
 
-__all__ = ["Knob", "KNOBS", "SEED_SETTINGS", "Scenario", "DesignConstraints", "RobustDesignProblem",
+__all__ = ["Knob", "KNOBS", "SEED_SETTINGS", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS",
+           "RobustDesignProblem",
            "rths_problem", "DelayedFamily"]
 
 #: The seed's hand design (Sec. 6.3) in these knobs: eq. (6.16) is ``target_loop(60.5, 1.01, 99.0)``.
@@ -160,6 +161,9 @@ class Scenario:
 class DesignConstraints:
     """Constraints the design must satisfy (None: not imposed).
 
+    :meth:`hardware` gives the constraints ``rths-design design --optimize`` imposes unless told
+    otherwise (:data:`HARDWARE_DEFAULTS`).
+
     Attributes
     ----------
     max_tracking_error_pct : float or None
@@ -173,6 +177,10 @@ class DesignConstraints:
         Require the discrete controller's own poles inside the unit circle.
     chirp_s : float
         Duration of the tracking chirp (seed: 0.3 in, 0-10 Hz; 20 s by default).
+    max_stroke_in : float or None
+        Largest ``|x_c|`` (in) while the nominal loop tracks the chirp: the actuator's stroke.
+    max_velocity_in_s : float or None
+        Largest ``|x_c[k] - x_c[k-1]| fs`` (in/s) over the chirp: what the valve's flow allows.
 
     Examples
     --------
@@ -193,6 +201,62 @@ class DesignConstraints:
     hf_band_hz: float = 100.0
     stable_controller: bool = True
     chirp_s: float = 20.0
+    max_stroke_in: float | None = None
+    max_velocity_in_s: float | None = None
+
+    @classmethod
+    def hardware(cls, **given) -> DesignConstraints:
+        """:data:`HARDWARE_DEFAULTS` with ``given`` over them (a value of None lifts a default).
+
+        **Decision** (issue: designs a lab would run): a search left free buys its limits with
+        an NCF margin near 0.02 and forty times the LVDT's noise into the servo-valve above
+        100 Hz, so these are imposed unless the uncertainty file or the command line says
+        otherwise. The stroke and the velocity have no default: a plant file does not carry
+        the actuator's stroke or its valve's flow; give them (``max_stroke_in``,
+        ``max_velocity_in_s``) and the chirp's command is held within them.
+
+        Examples
+        --------
+        >>> c = DesignConstraints.hardware(max_tracking_error_pct=4.5)
+        >>> c.min_margin, c.max_hf_gain, c.stable_controller, c.max_tracking_error_pct
+        (0.05, 10.0, True, 4.5)
+        >>> DesignConstraints.hardware(max_hf_gain=None).max_hf_gain is None
+        True
+        """
+        return cls(**{**HARDWARE_DEFAULTS, **given})
+
+    @classmethod
+    def from_table(cls, table: dict, *, hardware: bool = False) -> DesignConstraints:
+        """An uncertainty file's ``[constraints]`` (docs/interfaces.md 7a): ``min_margin`` or
+        ``max_hf_gain`` of 0 is "not imposed", ``hardware_defaults = false`` drops the defaults.
+
+        Parameters
+        ----------
+        table : dict
+            The table (:attr:`~rths_design.uncertainty.plant_set.PlantSet.constraints`).
+        hardware : bool
+            Start from :meth:`hardware` (the command line's ``--optimize``) unless the table says
+            ``hardware_defaults = false``; the library's own default is not to.
+
+        Examples
+        --------
+        >>> DesignConstraints.from_table({"min_margin": 0.0}, hardware=True).min_margin is None
+        True
+        >>> DesignConstraints.from_table({"hardware_defaults": False}, hardware=True).max_hf_gain is None
+        True
+        """
+        t = dict(table)
+        hardware = bool(t.pop("hardware_defaults", True)) and hardware
+        for key in ("min_margin", "max_hf_gain"):
+            if t.get(key) == 0:
+                t[key] = None
+        return cls.hardware(**t) if hardware else cls(**t)
+
+
+#: The constraints of :meth:`DesignConstraints.hardware` (``--optimize``'s defaults): the
+#: feedback's NCF margin at least 0.05, at most 10 from ``x_m`` to ``x_c`` above 100 Hz, a stable
+#: controller.
+HARDWARE_DEFAULTS = {"min_margin": 0.05, "max_hf_gain": 10.0, "stable_controller": True}
 
 
 @dataclass(frozen=True)
@@ -405,7 +469,7 @@ def rths_problem(plant, family, values, *, plant_set=None, requirements: dict | 
         if fam is not None and delays is not None:
             fam = DelayedFamily(fam, tuple(delays))
         if constraints is None and plant_set.constraints:
-            constraints = DesignConstraints(**plant_set.constraints)
+            constraints = DesignConstraints.from_table(plant_set.constraints)
     return RobustDesignProblem(plant=plant, family=family, values=np.asarray(values, dtype=float),
                                scenarios=tuple(sc), constraints=constraints or DesignConstraints(),
                                design_family=fam, design_range=rng, parameter=parameter, fs=fs,

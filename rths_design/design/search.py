@@ -105,8 +105,12 @@ class RobustDesign:
         lines.append(f"  tracking error {c.get('tracking_error_pct', float('nan')):.3f}% (chirp 0.3 in, 0-10 Hz); "
                      f"NCF margin {c['ncf_margin']:.4f}; command gain above {problem.constraints.hf_band_hz:g} Hz "
                      f"{c.get('hf_command_gain', float('nan')):.4g}; controller {c['order']} states")
+        if "command_stroke_in" in c:
+            lines.append(f"  chirp command: largest |x_c| {c['command_stroke_in']:.4g} in, largest rate "
+                         f"{c['command_velocity_in_s']:.4g} in/s")
         lines.append(f"  limited by: {self.binding}" + (f"; active constraints: {', '.join(self.active)}"
                                                          if self.active else "; no constraint active"))
+        lines.append("  constraints: " + _constraint_text(problem.constraints))
         if ev.violations:
             lines.append("  WARNING: constraints not met: " + ", ".join(f"{k} ({v:.3g} over)"
                                                                         for k, v in ev.violations.items()))
@@ -124,10 +128,26 @@ class RobustDesign:
                 "design": self.design.summary()}
 
 
+def _constraint_text(c) -> str:
+    """What the search was held to, in one line."""
+    parts = [f"NCF margin >= {c.min_margin:g}" if c.min_margin is not None else "no margin floor",
+             f"|x_c/x_m| above {c.hf_band_hz:g} Hz <= {c.max_hf_gain:g}" if c.max_hf_gain is not None
+             else "no command-gain bound",
+             "stable controller" if c.stable_controller else "controller stability not required"]
+    if c.max_tracking_error_pct is not None:
+        parts.append(f"chirp E_T <= {c.max_tracking_error_pct:g}%")
+    if c.max_stroke_in is not None:
+        parts.append(f"|x_c| <= {c.max_stroke_in:g} in")
+    if c.max_velocity_in_s is not None:
+        parts.append(f"x_c rate <= {c.max_velocity_in_s:g} in/s")
+    return ", ".join(parts)
+
+
 def _active(problem: RobustDesignProblem, ev: Evaluation) -> tuple:
     c, out = problem.constraints, list(ev.violations)
     pairs = (("tracking_error_pct", c.max_tracking_error_pct, 1), ("hf_command_gain", c.max_hf_gain, 1),
-             ("ncf_margin", c.min_margin, -1))
+             ("ncf_margin", c.min_margin, -1), ("command_stroke_in", c.max_stroke_in, 1),
+             ("command_velocity_in_s", c.max_velocity_in_s, 1))
     for name, bound, sign in pairs:
         if bound is not None and name not in out and name in ev.constraints:
             if sign * (ev.constraints[name] - bound) > -0.02 * abs(bound):

@@ -28,7 +28,8 @@ KINDS = {"kp_family": {"kp_ratio", "points", "design_point"},
          "plants": {"files"},
          "parametric": {"model", "params", "bound", "samples", "seed"}}
 COMMON = {"kind", "extra_delay_samples"}
-CONSTRAINT_KEYS = {"max_tracking_error_pct", "min_margin", "max_hf_gain", "hf_band_hz", "stable_controller"}
+CONSTRAINT_KEYS = {"max_tracking_error_pct", "min_margin", "max_hf_gain", "hf_band_hz", "stable_controller",
+                   "max_stroke_in", "max_velocity_in_s", "hardware_defaults"}
 REQUIREMENT_KEYS = {"nominal", "set", "delay"}
 
 
@@ -50,13 +51,18 @@ MAX_SAMPLES = 5000
 
 def _constraint(v: Validator):
     def value(k, x, key):
-        if k == "stable_controller":
+        if k in ("stable_controller", "hardware_defaults"):
             if not isinstance(x, bool):
                 raise v.fail(key, "must be true or false")
             return x
         x = v.number(x, key)
+        if k in ("min_margin", "max_hf_gain") and x == 0:      # 0: the default lifted
+            return 0.0
         if x <= 0:
-            raise v.fail(key, "must be positive")
+            raise v.fail(key, "must be positive" + (" (or 0: not imposed)" if k in ("min_margin", "max_hf_gain")
+                                                    else ""))
+        if k == "min_margin" and x >= 1:
+            raise v.fail(key, "must be below 1 (an NCF margin is at most 1)")
         return x
     return value
 
