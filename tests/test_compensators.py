@@ -113,6 +113,7 @@ def test_ranking_table_6_1(plants):
     assert np.all(np.isfinite(mrac.history["k"])) and abs(mrac.history["k"][-1] / 171.53 - 1) < 0.05
 
 
+@pytest.mark.slow          # 24 s of tick-loop tuning; the ch6_tracking study runs the tuning by default
 def test_chirp_optimal_alphas_figs_6_4_6_8(plants, chirp1024):
     """Inverse: optimum 19 on the spring (15-20) and 15 on the frame (12-17). Model-based: E_T
     falls monotonically over 10-25 (no interior optimum in a noise-free simulation: the

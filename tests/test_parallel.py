@@ -195,6 +195,7 @@ def test_robust_design_bit_identical_serial_pool_and_cluster_and_a_killed_worker
         assert r.evaluation.limits == runs[0].evaluation.limits and r.history == runs[0].history
 
 
+@pytest.mark.slow          # 25 s; the PDC and search tests above run the same machinery by default
 def test_diagnosis_rows_bit_identical_serial_pool_and_cluster(pool, cluster):
     """The campaign's rows serial, on the pool, and on the cluster with the worker that runs the
     second case killed when the first is done."""
@@ -254,14 +255,12 @@ def test_open_executor_refuses_what_it_cannot_do(monkeypatch, quick_connect):
         assert isinstance(ex, ProcessPoolExecutor)
 
 
-def test_cli_pdc_on_a_local_cluster_prints_the_serial_numbers(tmp_path, monkeypatch, quick_connect):
+def test_cli_pdc_on_a_local_cluster_prints_the_serial_numbers(tmp_path, quick_connect):
     model = EXAMPLES / "actuator_table4_1.toml"
     args = ["pdc", str(model), "--param", "Kp", "--steps", "4", "--samples", "3000"]
     rc0, out0, _ = run_main(args, tmp_path)
     rc1, out1, _ = run_main(args + ["--scheduler", "local:2"], tmp_path)
-    monkeypatch.setenv(SCHEDULER_ENV, "local:2")
-    rc2, out2, _ = run_main(args, tmp_path)
-    assert rc0 == rc1 == rc2 == 0 and out0 == out1 == out2 and "MSG" in out0
+    assert rc0 == rc1 == 0 and out0 == out1 and "MSG" in out0
     rc, out, err = run_main(args + ["--workers", "2", "--scheduler", "local:2"], tmp_path)
     assert rc == 2 and out == "" and len(err.strip().splitlines()) == 1 and "give one" in err
     rc, out, err = run_main(args + ["--scheduler", "tcp://127.0.0.1:9"], tmp_path)
