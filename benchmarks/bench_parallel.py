@@ -88,16 +88,20 @@ def main():
         results[(name, "serial")] = job(None)
         times[(name, "serial")] = time.perf_counter() - t0
     memory["serial"] = [resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0]
-    with ProcessPoolExecutor(2, initializer=worker_setup) as pool:
-        map_ordered(_noop, range(4), pool)          # the workers started
+
+    def measure(where, ex, cluster=None):
+        map_ordered(_noop, range(4), ex)            # the workers started
         for name, job in jobs.items():
             t0 = time.perf_counter()
-            results[(name, "pool")] = job(pool)
-            times[(name, "pool")] = time.perf_counter() - t0
-        memory["pool"] = _peak_memory(pool, None)
+            results[(name, where)] = job(ex)
+            times[(name, where)] = time.perf_counter() - t0
+        memory[where] = _peak_memory(ex, cluster)
         t0 = time.perf_counter()
-        map_ordered(_noop, range(2000), pool)
-        overhead["pool"] = (time.perf_counter() - t0) / 2000
+        map_ordered(_noop, range(2000), ex)
+        overhead[where] = (time.perf_counter() - t0) / 2000
+
+    with ProcessPoolExecutor(2, initializer=worker_setup) as pool:
+        measure("pool", pool)
     t0 = time.perf_counter()
     from rths_design._dask_setup import WorkerSetup
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
@@ -106,15 +110,7 @@ def main():
     client.register_plugin(WorkerSetup(), name="rths-design-setup")
     start = time.perf_counter() - t0
     try:
-        map_ordered(_noop, range(4), client)
-        for name, job in jobs.items():
-            t0 = time.perf_counter()
-            results[(name, "cluster")] = job(client)
-            times[(name, "cluster")] = time.perf_counter() - t0
-        memory["cluster"] = _peak_memory(None, client)
-        t0 = time.perf_counter()
-        map_ordered(_noop, range(2000), client)
-        overhead["cluster"] = (time.perf_counter() - t0) / 2000
+        measure("cluster", client, client)
     finally:
         client.close()
         cluster.close()

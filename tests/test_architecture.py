@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1] / "rths_design"
 #: simulation -> design -> diagnosis, then the file formats, the figures and the command line on
 #: top. A module may import its own stage or any lower one, never a higher one.
 STAGES = [
-    {"exceptions", "_worker", "parallel", "_dask_setup"},
+    {"exceptions", "_lazy", "_worker", "parallel", "_dask_setup"},
     {"polynomial", "validation", "signals", "records", "riccati", "lti", "delays"},
     {"plants"},
     {"identify"},

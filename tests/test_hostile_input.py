@@ -371,7 +371,7 @@ def test_optimize_workers_hide_warnings_like_the_main_process(debug, expected):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    from rths_design.cli.optimize import _worker_setup
+    from rths_design.parallel import worker_setup as _worker_setup
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
                              initializer=_worker_setup, initargs=(debug,)) as pool:
         assert pool.submit(_warn_and_report).result() == expected

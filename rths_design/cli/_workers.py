@@ -3,12 +3,9 @@
 
 from __future__ import annotations
 
-from ..parallel import SCHEDULER_ENV, open_executor, worker_setup
+from ..parallel import SCHEDULER_ENV, open_executor
 
-__all__ = ["add_parallel_arguments", "command_executor", "worker_pool", "_worker_setup"]
-
-#: The worker initializer (kept under its old name for the tests and scripts that use it).
-_worker_setup = worker_setup
+__all__ = ["add_parallel_arguments", "command_executor"]
 
 
 def add_parallel_arguments(p, what: str = "the evaluations") -> None:
@@ -23,8 +20,3 @@ def add_parallel_arguments(p, what: str = "the evaluations") -> None:
 def command_executor(args):
     """The executor of a command's ``--workers`` / ``--scheduler`` (a context manager)."""
     return open_executor(args.workers, getattr(args, "scheduler", None))
-
-
-def worker_pool(workers: int):
-    """``--workers N`` alone (a process pool, or None for 1): :func:`open_executor` without a scheduler."""
-    return open_executor(workers, None)

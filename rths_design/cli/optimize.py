@@ -13,7 +13,7 @@ from ..exceptions import InputError
 from ..io import read_partition, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format, knob_figure
 from ._common import check_rates, default_output, finish
-from ._workers import _worker_setup, add_parallel_arguments, command_executor  # noqa: F401 (_worker_setup: tests)
+from ._workers import add_parallel_arguments, command_executor
 
 #: The options that only the robust design takes (and --fix).
 _FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain", "max_stroke",

@@ -56,7 +56,7 @@ write_json, atomic_write    JSON (finite numbers only); any text or bytes, writt
 set_stdout                  where an output named ``-`` goes (the CLI's standard output)
 """
 
-import importlib
+from .._lazy import lazy_names
 
 #: Public name -> the module of ``rths_design.io`` that defines it (imported on first access,
 #: PEP 562), so a command that reads a system file does not import the ground-motion reader's
@@ -87,13 +87,4 @@ __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "
            "write_json", "atomic_write", "set_stdout"]
 
 
-def __getattr__(name: str):
-    if name in _HOME:
-        value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'rths_design.io' has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(_HOME))
+__getattr__, __dir__ = lazy_names(__name__, _HOME)
