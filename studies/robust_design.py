@@ -9,9 +9,17 @@ scaled El Centro record and 20 s of free vibration):
    ``Kp`` 0.83-1.17 (Table 7.2's range) and one extra sample of loop delay;
    required: stable 1-35 Hz nominal, 1-20 Hz for every plant in the set,
    1-15 Hz with the extra sample, chirp tracking error <= 4.5%;
+   1b (issue 20): the same set held to the hardware defaults (NCF margin >=
+   0.05, |x_c/x_m| above 100 Hz <= 10, a stable controller), searched with one
+   and with two degrees of freedom (the 2-DOF search keeps its Pareto front),
+   compared with the seed's hand design and the inverse and model-based
+   compensators: limits per scenario, chirp E_T, noise gain, E_RTHS at 5 Hz
+   with El Centro and sensor noise; the 2-DOF design run in time, with noise,
+   1 Hz short of and 2 Hz past its limits;
 2. the two-floor MIMO frame (eq. 8.4, Table 8.3 family): the lowest mass per
    floor for which the loop stays stable, against the seed's hand design
-   (unstable at 1500 kg in the lab);
+   (unstable at 1500 kg in the lab), unconstrained and held to the hardware
+   defaults (one and two degrees of freedom);
 3. the MR damper plant of eq. 9.5: designed on ``G_off`` with ``G_on`` in the
    set (Table 7.1 family), and the Phase II hybrid test of Sec. 9.3 run with
    both plants.
@@ -28,7 +36,7 @@ from tqdm import tqdm
 from rths_design.compensators import LinearController
 from rths_design.io import load_system
 from rths_design.plants import TABLE_9_1
-from rths_design.plotting import knob_figure, pyplot
+from rths_design.plotting import knob_figure, pareto_figure, pyplot
 from rths_design.signals import chirp
 from rths_design.simulate import simulate_tracking
 
@@ -36,14 +44,20 @@ plt = pyplot()
 from rths_design.design import (
                                  HARDWARE_DEFAULTS,
                                  DesignConstraints,
+                                 chirp_tracking_error,
+                                 compensator_design,
+                                 hf_command_gain,
                                  knob_sensitivity,
                                  optimize_design,
                                  rths_problem,
                                  scenario_limits,
+                                 verify_in_time,
 )
+from rths_design.design.verification import SEED_NOISE_XM_IN
+from rths_design.exceptions import SimulationDiverged
 from rths_design.io import el_centro
 from rths_design.rths import Partition, PartitionFamily
-from rths_design.simulate import ring_down, semi_active_rths
+from rths_design.simulate import ring_down, semi_active_rths, simulate_rths
 from rths_design.synthesis import loopshape
 from rths_design.uncertainty.plant_set import PlantSet, kp_set
 
@@ -174,6 +188,9 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                         "tracking_pct": ev.constraints["tracking_error_pct"], "tracking_sim_pct": e_t_sim,
                         "time_domain_stable": td, "past_limit_stable": past, "settings": ev.settings}
 
+    # 1b. issue 20: the hardware defaults, one and two degrees of freedom, and the field's trackers
+    rows += _comparison(G, pset, freqs, quick, executor, result, figs, out)
+
     # 2. two-floor MIMO, lowest mass per floor
     G2 = load_system(EXAMPLES / "two_floor_eq8_4.toml")
     masses = np.arange(8000.0, 299.0, -100.0)
@@ -197,6 +214,22 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                  f"El Centro x {SCALE_TWO_FLOOR:g}, then free vibration"))
     result["two_floor"] = {"lowest_kg": m_opt, "seed_kg": m_seed, "time_domain_stable": td2,
                            "seed_at_1500_stable": td2_seed}
+    # the same frame held to the hardware defaults, one and two degrees of freedom
+    hw2 = {}
+    for structure in ("1dof", "2dof"):
+        ph = rths_problem(G2, fam, masses, requirements={"nominal": 300.0}, parameter="mass per floor (kg)",
+                          constraints=DesignConstraints.hardware(max_tracking_error_pct=MAX_E_T), structure=structure)
+        rh = optimize_design(ph, budget=40 if quick else 300, seed=SEARCH_SEED, executor=executor,
+                             progress=_Progress(f"two floors, hardware, {structure}"))
+        c = rh.evaluation.constraints
+        hw2[structure] = {"lowest_kg": rh.evaluation.limits[0], "noise_gain": c["hf_command_gain"],
+                          "margin": c["ncf_margin"], "violations": rh.evaluation.violations}
+        rows.append((f"two floors, hardware defaults, {structure}: lowest stable mass per floor (kg)",
+                     f"unconstrained optimum {_fmt(m_opt)}",
+                     _fmt(rh.evaluation.limits[0]),
+                     f"noise gain {c['hf_command_gain']:.3g}, margin {c['ncf_margin']:.3f}, E_T "
+                     f"{c['tracking_error_pct']:.2f}%; violated: {', '.join(rh.evaluation.violations) or 'none'}"))
+    result["two_floor_hardware"] = hw2
 
     # 3. eq. 9.5: G_off design, G_on in the set
     G_off = load_system(EXAMPLES / "mr_damper_off_eq9_5.toml")
@@ -253,6 +286,81 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                       f"unless told otherwise. The margin row shows the price of a {MIN_MARGIN:g} floor."])
     result["report"] = str(report)
     return result
+
+
+#: Issue 20's comparison: the Table 7.1 member of the E_RTHS run (Hz), El Centro's scale there.
+COMPARE_HZ, COMPARE_SCALE = 5.0, 0.1
+
+
+def _comparison(G, pset, freqs, quick, executor, result, figs, out):
+    """Issue 20: the searches held to the hardware defaults (1-DOF, 2-DOF with its Pareto front),
+    compared with the seed's hand design and the inverse and model-based compensators on the same
+    scenarios, with the simulator's checks (with noise) of the 2-DOF design."""
+    rows = []
+    cons = DesignConstraints.hardware(max_tracking_error_pct=MAX_E_T)
+    designs, searches = {}, {}
+    for structure in ("1dof", "2dof"):
+        prob = rths_problem(G, Partition.table_7_1, freqs, plant_set=pset, requirements=REQUIRED, constraints=cons,
+                            structure=structure)
+        rr = optimize_design(prob, budget=40 if quick else 600, seed=SEARCH_SEED, executor=executor,
+                             progress=_Progress(f"eq. 6.17, hardware, {structure}"), pareto=structure == "2dof")
+        designs[f"{structure.upper()} optimum (hardware defaults)"] = rr.design.discrete
+        searches[structure] = (prob, rr)
+    prob, r2 = searches["2dof"]
+    base = {"seed hand design (Sec. 6.3)": loopshape(G).discrete,
+            **designs,
+            "inverse compensator, alpha 15 (eq. 1.7)": compensator_design(G, "inverse", alpha=15).K,
+            "model-based compensator, alpha 17 (eq. 1.10)": compensator_design(G, "model-based", alpha=17).K}
+    labels = [sc.label for sc in prob.scenarios]
+    set_idx = [i for i, lab in enumerate(labels) if lab.startswith("Kp")]
+    delay_idx = labels.index(f"nominal, +{EXTRA_SAMPLES} sample")
+    gm = el_centro().scaled(COMPARE_SCALE)
+    if quick:
+        gm = gm.resample(1024.0, 6.0)
+    part = Partition.table_7_1(COMPARE_HZ)
+    noise_fm = SEED_NOISE_XM_IN * float(np.max(part.Ke))
+    table = {}
+    for name, K in base.items():
+        lims = scenario_limits(prob, K, tolerance=1 / 16)
+        worst = min((lims[i] if lims[i] is not None else freqs[0]) for i in set_idx)
+        e_t = chirp_tracking_error(G, K, chirp()[1])
+        gain = hf_command_gain(K, cons.hf_band_hz)
+        try:
+            run = simulate_rths(part, G, K, gm, noise_xm=SEED_NOISE_XM_IN, noise_fm=noise_fm, backend="tick")
+            e_rths = run.metrics["dof1"]["E_RTHS"]
+        except SimulationDiverged:
+            e_rths = float("inf")
+        table[name] = {"limits": dict(zip(labels, lims)), "worst_kp": worst, "e_t": e_t, "noise_gain": gain,
+                       "e_rths": e_rths}
+        rows.append((f"issue 20 comparison, {name}: nominal / worst Kp / +{EXTRA_SAMPLES} sample (Hz)",
+                     "required " + " / ".join(f"{REQUIRED[k]:g}" for k in ("nominal", "set", "delay")),
+                     f"{_fmt(lims[0])} / {_fmt(worst)} / {_fmt(lims[delay_idx])}",
+                     f"E_T {e_t:.2f}%, noise gain {gain:.3g}, E_RTHS {e_rths:.2f}% at {COMPARE_HZ:g} Hz "
+                     f"(El Centro x {COMPARE_SCALE:g}, noise x_m {SEED_NOISE_XM_IN:g} in, f_m {noise_fm:.3g} lbf)"))
+    for structure, (pp, rr) in searches.items():
+        c = rr.evaluation.constraints
+        rows.append((f"issue 20, {structure} optimum under the hardware defaults: NCF margin / |x_c/x_m| / "
+                     f"|x_c/x_d| above {cons.hf_band_hz:g} Hz", "margin >= 0.05, noise gain <= 10",
+                     f"{c['ncf_margin']:.4f} / {c['hf_command_gain']:.3g} / {c['ff_command_gain']:.3g}",
+                     f"limited by {rr.binding}; active: {', '.join(rr.active) or 'none'}; {rr.evaluations} candidates"))
+    checks = verify_in_time(prob, r2.design.discrete, r2.evaluation.limits, el_centro(), tail_s=6.0 if quick else 10.0,
+                            record_s=4.0 if quick else 10.0)
+    for ch in checks:
+        rows.append((f"issue 20, 2DOF optimum in time (noise): {ch.scenario} at {ch.value:.4g} Hz",
+                     "stable" if ch.predicted_stable else "unstable (predicted)",
+                     ("stable" if ch.stable else "unstable") + ("" if ch.agrees else " (DISAGREES)"),
+                     f"tail RMS ratio {ch.growth:.3g}" if np.isfinite(ch.growth) else f"diverged at {ch.diverged_at:.2f} s"))
+    front = list(r2.pareto)
+    fig = pareto_figure(front, prob.parameter, hf_band_hz=cons.hf_band_hz)
+    figs.append(save_figure(fig, out / "pareto_eq6_17.png"))
+    best = [r for r in front if r["feasible"]]
+    rows.append(("issue 20, 2DOF search: Pareto front (non-dominated over worst limit, noise gain, margin, E_T)",
+                 f"{len(front)} designs of {r2.evaluations}",
+                 f"best feasible worst limit {_fmt(max((r['worst_limit'] for r in best), default=None))} Hz; "
+                 f"best overall {_fmt(max((r['worst_limit'] for r in front), default=None))} Hz",
+                 "pareto_eq6_17.png; the infeasible points show what the margin and noise bounds cost"))
+    result["issue20"] = {"table": table, "time_checks": [c.as_dict() for c in checks], "pareto": front}
+    return rows
 
 
 def _seed_mimo(G2):

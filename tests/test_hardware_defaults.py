@@ -6,6 +6,7 @@ on the command line, and the output saying what was imposed and what binds."""
 from __future__ import annotations
 
 import json
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
@@ -118,24 +119,41 @@ def test_bad_constraint_flags_exit_2_in_one_line(tmp_path, examples, capsys, fla
     assert not (tmp_path / "k.json").exists()
 
 
-@pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="needs the two-degree-of-freedom structures of issue 20 item 1: the "
-                   "one-degree-of-freedom loop held to margin 0.05 and gain 10 reaches 23.59 / 16.25 / 14.34 Hz "
-                   "(nominal / worst Kp / +1 sample) with E_T <= 4.5% (the README's run); a tighter E_T cannot "
-                   "raise them")
-def test_issue_20_figures_under_the_hardware_defaults(examples):
-    """Issue 20's figure: the default --optimize design on eq. 6.17 with the Table 7.2 set keeps
-    the loop stable to >= 35 Hz nominal, >= 20 Hz for every Kp member, >= 15 Hz with one extra
-    sample, with chirp E_T <= 3%, margin >= 0.05 and noise gain <= 10."""
+def _default_optimize(examples, requirements=None):
+    """The problem and the design of ``design --optimize`` on eq. 6.17 with the Table 7.2 set: the
+    two-degree-of-freedom structure, the hardware defaults under the file's [constraints]."""
     from rths_design.design import optimize_design
 
     G = load_system(examples / "frame_eq6_17.toml")
     pset = read_uncertainty(examples / "uncertainty_kp_table7_2.toml", G)
-    p = rths_problem(G, Partition.table_7_1, np.arange(1.0, 51.0), plant_set=pset,
-                     constraints=DesignConstraints.hardware(max_tracking_error_pct=3.0))
-    r = optimize_design(p, budget=600, seed=0)
-    lim = dict(zip((s.label for s in p.scenarios), r.evaluation.limits))
+    cons = DesignConstraints.from_table(pset.constraints, hardware=True)
+    p = rths_problem(G, Partition.table_7_1, np.arange(1.0, 51.0), plant_set=pset, constraints=cons,
+                     requirements=requirements, structure="2dof")
+    with ProcessPoolExecutor(2) as pool:
+        r = optimize_design(p, budget=600, seed=0, executor=pool)
+    return p, r, dict(zip((s.label for s in p.scenarios), r.evaluation.limits))
+
+
+@pytest.mark.slow
+def test_issue_20_figures_under_the_hardware_defaults(examples):
+    """Issue 20's figure: the default --optimize design on eq. 6.17 with the Table 7.2 set keeps
+    the loop stable to >= 35 Hz nominal, >= 20 Hz for every Kp member, >= 15 Hz with one extra
+    sample, with chirp E_T <= 3%, margin >= 0.05 and noise gain <= 10 (the README's run: the
+    file's E_T <= 4.5%, which the design meets at 1.7%)."""
+    p, r, lim = _default_optimize(examples)
     c = r.evaluation.constraints
     assert c["ncf_margin"] >= 0.05 and c["hf_command_gain"] <= 10 and c["tracking_error_pct"] <= 3.0
     assert lim["nominal"] >= 35 and lim["nominal, +1 sample"] >= 15
     assert all((lim[k] or 0) >= 20 for k in lim if k.startswith("Kp"))
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="needs 40 / 25 / 20 Hz, gets 37.4 / 24.7 / 22.9 Hz (nominal / worst Kp / "
+                   "+1 sample; nominal binds) with no constraint active (noise gain 6.3, margin 0.16): what stops "
+                   "it is the model-following structure and the 600-candidate search, not the hardware bounds")
+def test_issue_20_aim_higher(examples):
+    """Issue 20's 'aim higher': 40 / 25 / 20 Hz (nominal / worst Kp / +1 sample) under the same
+    defaults, with the requirements raised to them."""
+    _, _, lim = _default_optimize(examples, {"nominal": 40.0, "set": 25.0, "delay": 20.0})
+    assert lim["nominal"] >= 40 and lim["nominal, +1 sample"] >= 20
+    assert all((lim[k] or 0) >= 25 for k in lim if k.startswith("Kp"))

@@ -53,10 +53,13 @@ def test_inner_loop_filters_and_a_second_mode_match_the_closed_loop(command):
     piston = (a.m + 0.01) * s ** 2 + (a.c + 3.0) * s + a.k + Z2           # force / displacement
     # valve: x_v = Kp w / (tau s + 1); pressure: (comp s + Kc + Cl) p_L = Kq x_v - A s x; A p_L = piston x
     open_loop = a.Kp / (a.tau_v * s + 1) * a.Kq * a.A / ((a.compliance * s + a.Kc + a.Cl) * piston + a.A ** 2 * s)
-    G = control.minreal(control.feedback(F * open_loop, 1), verbose=False)
+    # assembled in state space: the transfer function of the loop, formed by polynomial products
+    # and minreal, is itself off by 1.3e-6 (minreal or not) and its error moves with the BLAS
+    G = control.feedback(control.ss(F) * control.ss(open_loop), 1)
     r = rig_response(command, FS, o)
     ref = _zoh(G, command)
-    assert np.max(np.abs(r["x"] - ref)) < 1e-6 * np.max(np.abs(ref))
+    # measured 1.3e-8: the rig's Runge-Kutta truncation (64 substeps move it by as much)
+    assert np.max(np.abs(r["x"] - ref)) < 1e-7 * np.max(np.abs(ref))
 
 
 def test_shared_nonlinear_options_agree_with_the_older_model(command):

@@ -8,16 +8,33 @@ from pathlib import Path
 
 import numpy as np
 
-from ..design import KNOBS, DesignConstraints, knob_sensitivity, optimize_design, rths_problem
+from ..design import (
+    FEEDFORWARD_KNOBS,
+    KNOBS,
+    STRUCTURES,
+    DesignConstraints,
+    knob_sensitivity,
+    optimize_design,
+    rths_problem,
+)
+from ..design.verification import time_check_lines, verify_in_time
 from ..exceptions import InputError
-from ..io import read_partition, read_uncertainty, save_controller
-from ..plotting import design_figure, figure_format, knob_figure
+from ..io import el_centro, read_partition, read_uncertainty, save_controller
+from ..plotting import design_figure, figure_format, knob_figure, pareto_figure
 from ._common import check_rates, default_output, finish
 from ._workers import add_parallel_arguments, command_executor
 
 #: The options that only the robust design takes (and --fix).
-_FLAGS = ("uncertainty", "knob_plot", "max_tracking_error", "min_margin", "max_hf_gain", "max_stroke",
-          "max_velocity")
+_FLAGS = ("uncertainty", "knob_plot", "pareto", "max_tracking_error", "min_margin", "max_hf_gain", "max_stroke",
+          "max_velocity", "max_ff_gain", "structure")
+#: Boolean robust-design options (given when set).
+_SWITCHES = ("no_hardware_defaults", "no_time_check")
+
+
+#: ``--optimize``'s structure. **Decision**: the two-degree-of-freedom form, since held to the
+#: hardware defaults one controller cannot both track and keep the sensor's noise out of the valve
+#: (issue 20); ``--structure 1dof`` is the feedback alone.
+DEFAULT_STRUCTURE = "2dof"
 
 
 def add_arguments(d) -> None:
@@ -41,8 +58,19 @@ def add_arguments(d) -> None:
                    help="constraint: largest |x_c| (in) while the nominal loop tracks the chirp")
     d.add_argument("--max-velocity", type=float, metavar="IN/S",
                    help="constraint: largest x_c rate (in/s) over the chirp")
+    d.add_argument("--max-ff-gain", type=float, metavar="G",
+                   help="constraint: largest |x_c/x_d| of the controller from 100 Hz to Nyquist (no default)")
+    d.add_argument("--structure", choices=STRUCTURES,
+                   help="with --optimize: 2dof (default) adds a model-following feedforward from x_d to the "
+                        "loop-shaping feedback; 1dof is the feedback alone")
     d.add_argument("--no-hardware-defaults", action="store_true",
                    help="impose only the constraints given (no default margin floor or command-gain bound)")
+    d.add_argument("--no-time-check", action="store_true",
+                   help="with --optimize: skip the simulator's check of the nominal and the worst member 1 Hz "
+                        "short of and 2 Hz past their limits, with sensor noise")
+    d.add_argument("--pareto", metavar="FIG.png",
+                   help="with --optimize: measure every candidate and plot the non-dominated designs over (worst "
+                        "limit, noise gain, NCF margin, chirp E_T); the table is printed and in the JSON")
     d.add_argument("--knob-plot", metavar="FIG.png",
                    help="with --optimize: the predicted limit against each knob around the optimum")
 
@@ -50,7 +78,7 @@ def add_arguments(d) -> None:
 def flags_given(args) -> list:
     """The robust-design options given on the command line."""
     return [n for n in _FLAGS if getattr(args, n) is not None] + (["fix"] if args.fix else []) + \
-        (["no_hardware_defaults"] if args.no_hardware_defaults else [])
+        [n for n in _SWITCHES if getattr(args, n)]
 
 
 def partition_family(path):
@@ -67,7 +95,7 @@ def _constraints(args, pset) -> DesignConstraints:
     cons = dict(pset.constraints) if pset is not None else {}
     for flag, key in (("max_tracking_error", "max_tracking_error_pct"), ("min_margin", "min_margin"),
                       ("max_hf_gain", "max_hf_gain"), ("max_stroke", "max_stroke_in"),
-                      ("max_velocity", "max_velocity_in_s")):
+                      ("max_velocity", "max_velocity_in_s"), ("max_ff_gain", "max_ff_gain")):
         val = getattr(args, flag)
         if val is not None:
             liftable = key in ("min_margin", "max_hf_gain")
@@ -78,12 +106,14 @@ def _constraints(args, pset) -> DesignConstraints:
     return DesignConstraints.from_table(cons, hardware=not args.no_hardware_defaults)
 
 
-def _fixed(args) -> dict:
+def _fixed(args, structure: str) -> dict:
     fixed = {}
+    known = {**KNOBS, **(FEEDFORWARD_KNOBS if structure == "2dof" else {})}
     for item in args.fix:
         name, _, val = item.partition("=")
-        if name not in KNOBS:
-            raise InputError(f"--fix {item}: unknown knob {name!r} (knobs: {', '.join(KNOBS)})")
+        if name not in known:
+            raise InputError(f"--fix {item}: unknown knob {name!r} (knobs of --structure {structure}: "
+                             f"{', '.join(known)})")
         try:
             fixed[name] = float(val)
         except ValueError:
@@ -109,13 +139,21 @@ def run(args, f, G) -> int:
     spec = partition_family(args.partition)
     check_rates(args.fs, spec, "the design (--fs)")
     pset = read_uncertainty(args.uncertainty, G.linear_plant()) if args.uncertainty else None
-    fixed = _fixed(args)
+    structure = args.structure or DEFAULT_STRUCTURE
+    fixed = _fixed(args, structure)
     problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=_constraints(args, pset),
-                           parameter=spec.parameter, fs=args.fs,
+                           parameter=spec.parameter, fs=args.fs, structure=structure,
                            knobs={k: v for k, v in KNOBS.items() if k not in fixed}, fixed=fixed)
     with command_executor(args) as pool:
-        r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=_progress)
+        r = optimize_design(problem, budget=args.budget, seed=args.seed, executor=pool, progress=_progress,
+                            pareto=bool(args.pareto))
+    checks = () if args.no_time_check else verify_in_time(problem, r.design.discrete, r.evaluation.limits,
+                                                           el_centro())
     sens = figure = None
+    front = None
+    if args.pareto:
+        figure_format(args.pareto)
+        front = pareto_figure(list(r.pareto), spec.parameter, hf_band_hz=problem.constraints.hf_band_hz)
     if args.knob_plot:
         figure_format(args.knob_plot)
         sens = knob_sensitivity(problem, r.evaluation.settings, points=7)
@@ -128,10 +166,15 @@ def run(args, f, G) -> int:
     save_controller(out, r.design.discrete, kind="hinf-loopshaping", fs=r.design.fs, design=design_record,
                     description=f"RTHS-aware H-infinity loop shaping for {args.plant} ({args.partition})")
     lines = [f"{args.plant}: RTHS-aware design for {args.partition} ({spec.parameter}), {r.evaluations} "
-             f"candidates, seed {args.seed}", *r.report_lines(problem), f"  wrote {out}"]
+             f"candidates, seed {args.seed}", *r.report_lines(problem), *time_check_lines(checks),
+             *(r.pareto_lines(spec.parameter) if args.pareto else []), f"  wrote {out}"]
     knobs = None if sens is None else knob_figure(sens, [s.label for s in problem.scenarios], spec.parameter)
     record = {"plant": str(args.plant), "controller": str(out), "kind": "hinf-loopshaping",
               "partition": str(args.partition), "uncertainty": args.uncertainty, "parameter": spec.parameter,
+              "structure": problem.structure,
               "imposed_constraints": dataclasses.asdict(problem.constraints), **summary,
+              "time_checks": [c.as_dict() for c in checks],
               **({"knob_sensitivity": sens} if sens is not None else {})}
-    return finish(lines, [(knobs, args.knob_plot), (figure, args.plot)], args.json, record)
+    if args.pareto:
+        record["pareto"] = list(r.pareto)
+    return finish(lines, [(knobs, args.knob_plot), (figure, args.plot), (front, args.pareto)], args.json, record)

@@ -7,6 +7,8 @@ rths_problem, RobustDesignProblem       the nominal plant, a plant set, extra de
 Scenario, DesignConstraints             one plant and loop timing; tracking, margin, noise-gain bounds
 HARDWARE_DEFAULTS                       the constraints --optimize imposes unless told otherwise
 Knob, KNOBS, SEED_SETTINGS              the searched settings, their ranges, the seed's hand design
+FEEDFORWARD_KNOBS, FEEDFORWARD_DEFAULTS  the two-degree-of-freedom structure's knobs
+STRUCTURES                              the controller structures a search can take
 
 One candidate (``rths_design.design.evaluation``)
 -------------------------------------------------
@@ -15,10 +17,15 @@ scenario_limits                         the predicted sampled limit of every sce
 chirp_tracking_error, hf_command_gain   chirp E_T (eq. (6.15)) and |x_c/x_m| above a frequency
 PENALTY, FAILED_SCORE, UNSTABLE_SCORE   the score's constants
 
+The check in time (``rths_design.design.verification``)
+-------------------------------------------------------
+verify_in_time, TimeCheck               the simulator, with noise, short of and past each limit
+
 The search (``rths_design.design.search``)
 ------------------------------------------
 optimize_design, RobustDesign           seeded differential evolution, verified result
 knob_sensitivity                        predicted limits against each knob around a design
+pareto_front, PARETO_AXES               the non-dominated candidates (worst limit, noise gain, margin, E_T)
 limit_blas_threads                      one BLAS thread for the many small matrices
 
 A controller over a set (``rths_design.design.over_set``)
@@ -65,9 +72,12 @@ from .evaluation import (
 )
 from .over_set import SetRobustness, controller_over_set, rths_limits_over_set
 from .problem import (
+                      FEEDFORWARD_DEFAULTS,
+                      FEEDFORWARD_KNOBS,
                       HARDWARE_DEFAULTS,
                       KNOBS,
                       SEED_SETTINGS,
+                      STRUCTURES,
                       DesignConstraints,
                       Knob,
                       RobustDesignProblem,
@@ -75,13 +85,15 @@ from .problem import (
                       rths_problem,
 )
 from .robustness import Robustness, loop_margins, robustness
-from .search import RobustDesign, knob_sensitivity, limit_blas_threads, optimize_design
+from .search import PARETO_AXES, RobustDesign, knob_sensitivity, limit_blas_threads, optimize_design, pareto_front
 from .tuning import TuningCurve, tune
+from .verification import TimeCheck, verify_in_time
 
 __all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS", "Knob", "KNOBS",
-           "SEED_SETTINGS", "evaluate", "Evaluation", "scenario_limits", "chirp_tracking_error",
+           "SEED_SETTINGS", "FEEDFORWARD_KNOBS", "FEEDFORWARD_DEFAULTS", "STRUCTURES", "evaluate", "Evaluation", "scenario_limits", "chirp_tracking_error",
            "hf_command_gain", "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE", "optimize_design", "RobustDesign",
-           "knob_sensitivity", "limit_blas_threads", "controller_over_set", "SetRobustness",
+           "knob_sensitivity", "limit_blas_threads", "pareto_front", "PARETO_AXES", "controller_over_set", "SetRobustness",
            "rths_limits_over_set", "compensator_design", "CompensatorDesign", "COMPENSATOR_METHODS", "tune",
            "TuningCurve", "default_design", "DefaultDesign", "plant_features", "PlantFeatures", "default_rule",
-           "DefaultRule", "robustness", "Robustness", "loop_margins", "MIN_MARGIN", "FILTER_RATIOS"]
+           "DefaultRule", "robustness", "Robustness", "loop_margins", "MIN_MARGIN", "FILTER_RATIOS",
+           "verify_in_time", "TimeCheck"]

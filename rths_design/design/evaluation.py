@@ -21,7 +21,8 @@ from ..simulate.tracking import simulate_tracking
 from ..synthesis.discretize import zoh
 from ..synthesis.loopshape import LoopShapingDesign, loopshape
 from ..synthesis.shapes import target_loop
-from .problem import SEED_SETTINGS, RobustDesignProblem
+from ..synthesis.twodof import feedforward_gain, two_degree_of_freedom
+from .problem import RobustDesignProblem
 
 __all__ = ["Evaluation", "evaluate", "scenario_limits", "chirp_tracking_error", "hf_command_gain",
            "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE"]
@@ -103,9 +104,12 @@ def _design(problem: RobustDesignProblem, s: dict) -> LoopShapingDesign:
     G = problem.plant if "design_point" not in s or problem.design_family is None \
         else problem.design_family(s["design_point"])
     Gd = target_loop(s["bandwidth_hz"], s["low_hz"], s["high_hz"], channels=m)
-    return loopshape(G, Gd, rolloff_hz=s["rolloff_hz"], filter_cutoff_hz=s["filter_cutoff_hz"],
-                     filter_order=2, filter_damping=s["filter_damping"], gamma_factor=s["gamma_factor"],
-                     fs=problem.fs, order=s.get("order"), prewarp_hz=s.get("prewarp_hz"))
+    d = loopshape(G, Gd, rolloff_hz=s["rolloff_hz"], filter_cutoff_hz=s["filter_cutoff_hz"],
+                  filter_order=2, filter_damping=s["filter_damping"], gamma_factor=s["gamma_factor"],
+                  fs=problem.fs, order=s.get("order"), prewarp_hz=s.get("prewarp_hz"))
+    if problem.structure == "2dof":
+        d = two_degree_of_freedom(d, rolloff_hz=s["ff_rolloff_hz"], lead_ms=s["ff_lead_ms"], weight=s["ff_weight"])
+    return d
 
 
 def _chirp(problem: RobustDesignProblem) -> np.ndarray:
@@ -288,7 +292,7 @@ def evaluate(problem: RobustDesignProblem, settings: dict, *, tolerance: float |
     >>> round(ev.constraints["ncf_margin"], 4), ev.constraints["order"]
     (0.0727, 10)
     """
-    s = {**SEED_SETTINGS, **problem.fixed, **settings}
+    s = {**problem.defaults, **settings}
     try:
         d = _design(problem, s)
     except (NumericalError, InputError) as exc:
@@ -321,6 +325,11 @@ def evaluate(problem: RobustDesignProblem, settings: dict, *, tolerance: float |
         values["hf_command_gain"] = g
         if c.max_hf_gain is not None and g > c.max_hf_gain:
             viol["hf_command_gain"] = min(g / c.max_hf_gain - 1.0, 10.0)
+    if c.max_ff_gain is not None or measure_all:
+        g = feedforward_gain(Kz, c.hf_band_hz)
+        values["ff_command_gain"] = g
+        if c.max_ff_gain is not None and g > c.max_ff_gain:
+            viol["ff_command_gain"] = min(g / c.max_ff_gain - 1.0, 10.0)
     # a scenario stable over the whole sweep has its limit at or beyond the sweep's end: its score
     # is a lower bound, so it only counts when every scenario is there
     open_scores = [x for x, lim in zip(scores, limits) if lim != v[-1]]

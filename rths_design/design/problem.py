@@ -65,7 +65,7 @@ from ..exceptions import ParameterError
 from ..plants.model import Model, linear_parts
 from ..validation import as_statespace
 
-__all__ = ["Knob", "KNOBS", "SEED_SETTINGS", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS",
+__all__ = ["Knob", "KNOBS", "FEEDFORWARD_KNOBS", "FEEDFORWARD_DEFAULTS", "STRUCTURES", "SEED_SETTINGS", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS",
            "RobustDesignProblem",
            "rths_problem", "DelayedFamily"]
 
@@ -120,6 +120,19 @@ KNOBS = {
     "filter_damping": Knob(0.3, 1.2),
     "gamma_factor": Knob(1.05, 3.0),
 }
+
+
+#: The feedforward's knobs of a two-degree-of-freedom design (:mod:`rths_design.synthesis.twodof`):
+#: the reference model's roll-off and phase lead, and the blend ``beta`` (0: the feedback alone).
+FEEDFORWARD_KNOBS = {
+    "ff_rolloff_hz": Knob(100.0, 450.0, True),
+    "ff_lead_ms": Knob(0.0, 4.0),
+    "ff_weight": Knob(0.0, 1.0),
+}
+#: Their values where not searched: no feedforward, so the seed's hand design stays itself.
+FEEDFORWARD_DEFAULTS = {"ff_rolloff_hz": 400.0, "ff_lead_ms": 0.0, "ff_weight": 0.0}
+#: The controller structures a design can search.
+STRUCTURES = ("1dof", "2dof")
 
 
 @dataclass(frozen=True)
@@ -181,6 +194,10 @@ class DesignConstraints:
         Largest ``|x_c|`` (in) while the nominal loop tracks the chirp: the actuator's stroke.
     max_velocity_in_s : float or None
         Largest ``|x_c[k] - x_c[k-1]| fs`` (in/s) over the chirp: what the valve's flow allows.
+    max_ff_gain : float or None
+        Largest ``|x_c / x_d|`` of the discrete controller from ``hf_band_hz`` to ``fs/2``: what
+        the command's own content above the band reaches the valve with (a two-degree-of-freedom
+        design's feedforward inverts the plant up to its roll-off).
 
     Examples
     --------
@@ -203,6 +220,7 @@ class DesignConstraints:
     chirp_s: float = 20.0
     max_stroke_in: float | None = None
     max_velocity_in_s: float | None = None
+    max_ff_gain: float | None = None
 
     @classmethod
     def hardware(cls, **given) -> DesignConstraints:
@@ -247,7 +265,7 @@ class DesignConstraints:
         """
         t = dict(table)
         hardware = bool(t.pop("hardware_defaults", True)) and hardware
-        for key in ("min_margin", "max_hf_gain"):
+        for key in ("min_margin", "max_hf_gain", "max_ff_gain"):
             if t.get(key) == 0:
                 t[key] = None
         return cls.hardware(**t) if hardware else cls(**t)
@@ -287,6 +305,10 @@ class RobustDesignProblem:
     integrator : {"cr", "newmark"}
     tolerance : float or None
         Bisection tolerance of the limits (default: a quarter of the sweep step).
+    structure : {"1dof", "2dof"}
+        ``"2dof"`` adds the model-following feedforward of :mod:`rths_design.synthesis.twodof`
+        and its knobs (:data:`FEEDFORWARD_KNOBS`, those not in ``fixed``); the feedback's
+        constraints (margin, noise gain) are the feedback's in both.
 
     Examples
     --------
@@ -314,8 +336,11 @@ class RobustDesignProblem:
     fs: float = 1024.0
     integrator: str = "cr"
     tolerance: float | None = None
+    structure: str = "1dof"
 
     def __post_init__(self):
+        if self.structure not in STRUCTURES:
+            raise ParameterError("structure", f"must be one of {', '.join(STRUCTURES)}, got {self.structure!r}")
         P = as_statespace(linear_parts(self.plant)[0], "plant", square=True)
         v = np.atleast_1d(np.asarray(self.values, dtype=float))
         if v.ndim != 1 or v.size < 2 or not np.all(np.isfinite(v)):
@@ -334,10 +359,14 @@ class RobustDesignProblem:
                 raise ParameterError("scenarios", f"{s.label}: the required limit {s.required:g} must lie "
                                                   f"past the first sweep value {v[0]:g}")
         nyq = 0.45 * self.fs
+        known = {**KNOBS, **(FEEDFORWARD_KNOBS if self.structure == "2dof" else {})}
+        given = dict(self.knobs)
+        if self.structure == "2dof":
+            given.update({n: k for n, k in FEEDFORWARD_KNOBS.items() if n not in given and n not in self.fixed})
         knobs = {}
-        for name, k in self.knobs.items():
-            if name not in KNOBS and name != "design_point":
-                raise ParameterError("knobs", f"unknown knob {name!r} (expected {sorted(KNOBS)} or "
+        for name, k in given.items():
+            if name not in known and name != "design_point":
+                raise ParameterError("knobs", f"unknown knob {name!r} (expected {sorted(known)} or "
                                               "'design_point')")
             if name.endswith("_hz"):
                 k = Knob(min(k.low, nyq), min(k.high, nyq), k.log)
@@ -351,7 +380,7 @@ class RobustDesignProblem:
         elif "design_point" in knobs:
             raise ParameterError("knobs", "design_point needs a design_family")
         object.__setattr__(self, "knobs", knobs)
-        unknown = set(self.fixed) - set(KNOBS) - {"order", "prewarp_hz", "design_point"}
+        unknown = set(self.fixed) - set(known) - {"order", "prewarp_hz", "design_point"}
         if unknown:
             raise ParameterError("fixed", f"unknown setting {sorted(unknown)[0]!r}")
 
@@ -359,9 +388,14 @@ class RobustDesignProblem:
     def names(self) -> tuple:
         return tuple(self.knobs)
 
+    @property
+    def defaults(self) -> dict:
+        """The settings under the knobs: the seed's hand design (with no feedforward), the fixed ones."""
+        return {**SEED_SETTINGS, **(FEEDFORWARD_DEFAULTS if self.structure == "2dof" else {}), **self.fixed}
+
     def settings(self, x) -> dict:
         """Knob vector (unit scale) -> settings, merged over the fixed ones and the seed's."""
-        out = {**SEED_SETTINGS, **self.fixed}
+        out = self.defaults
         out.update({n: self.knobs[n].from_unit(float(u)) for n, u in zip(self.names, x)})
         return out
 
@@ -370,7 +404,8 @@ class RobustDesignProblem:
         x = []
         for n in self.names:
             k = self.knobs[n]
-            default = 0.5 * (k.low + k.high) if n == "design_point" else SEED_SETTINGS.get(n)
+            default = 0.5 * (k.low + k.high) if n == "design_point" else \
+                SEED_SETTINGS.get(n, FEEDFORWARD_DEFAULTS.get(n))
             v = settings.get(n, default)
             x.append(float(np.clip(k.to_unit(v), *k.bounds)))
         return np.array(x)

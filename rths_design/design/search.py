@@ -21,18 +21,91 @@ from ..synthesis.loopshape import LoopShapingDesign
 from .evaluation import Evaluation, _chirp, _design, evaluate
 from .problem import SEED_SETTINGS, RobustDesignProblem
 
-__all__ = ["RobustDesign", "optimize_design", "knob_sensitivity", "limit_blas_threads"]
+__all__ = ["RobustDesign", "optimize_design", "knob_sensitivity", "limit_blas_threads", "pareto_front",
+           "PARETO_AXES"]
 
 
 class _Objective:
-    """Picklable ``x -> -objective`` for differential evolution (and executors)."""
+    """Picklable ``x -> -objective`` for differential evolution (and executors); ``evaluation(x)``
+    the whole :class:`Evaluation` (every figure measured when ``measure_all``: the Pareto front)."""
 
-    def __init__(self, problem: RobustDesignProblem):
-        self.problem = problem
-        self.x_d = _chirp(problem) if problem.constraints.max_tracking_error_pct is not None else None
+    def __init__(self, problem: RobustDesignProblem, measure_all: bool = False):
+        self.problem, self.measure_all = problem, measure_all
+        c = problem.constraints
+        self.x_d = _chirp(problem) if c.max_tracking_error_pct is not None or measure_all else None
 
     def __call__(self, x) -> float:
         return -evaluate(self.problem, self.problem.settings(x), x_d=self.x_d).objective
+
+    def evaluation(self, x) -> Evaluation:
+        return evaluate(self.problem, self.problem.settings(x), x_d=self.x_d, measure_all=self.measure_all)
+
+
+#: The Pareto front's figures: name, the Evaluation's constraint key, +1 maximized / -1 minimized.
+PARETO_AXES = (("worst limit", None, 1), ("noise gain", "hf_command_gain", -1), ("NCF margin", "ncf_margin", 1),
+               ("chirp E_T %", "tracking_error_pct", -1))
+
+
+def pareto_front(problem: RobustDesignProblem, evaluations) -> list:
+    """The non-dominated candidates over (worst predicted limit, noise gain ``|x_c/x_m|`` above the
+    band, NCF margin, chirp E_T), best worst limit first.
+
+    The worst limit is the smallest scenario limit in the family's direction (a scenario unstable
+    at the first member counts as the first sweep value); a candidate that could not be designed,
+    or lacks a figure, is left out. A candidate dominates another when it is at least as good in
+    every figure and better in one; constraint violations are not filtered out, so the front shows
+    what a constraint costs.
+
+    Parameters
+    ----------
+    problem : RobustDesignProblem
+    evaluations : iterable of Evaluation
+        Candidates measured with ``measure_all`` (``optimize_design(pareto=True)`` keeps them).
+
+    Returns
+    -------
+    list of dict
+        ``{"worst_limit", "noise_gain", "ncf_margin", "tracking_error_pct", "feasible", "settings"}``.
+
+    Examples
+    --------
+    >>> import control
+    >>> from rths_design.design import SEED_SETTINGS, rths_problem, evaluate
+    >>> from rths_design.rths import Partition
+    >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
+    >>> p = rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0])
+    >>> evs = [evaluate(p, {**SEED_SETTINGS, "filter_cutoff_hz": fc}, measure_all=True) for fc in (30.0, 50.0, 80.0)]
+    >>> [(r["worst_limit"], round(r["noise_gain"], 2)) for r in pareto_front(p, evs)]   # 80 Hz: dominated
+    [(16.25, 3.7), (5.5, 9.38)]
+    """
+    v0, sign = problem.values[0], float(np.sign(problem.values[-1] - problem.values[0]))
+    rows, keys = [], []
+    for ev in evaluations:
+        c = ev.constraints
+        if ev.failure is not None or any(k is not None and k not in c for _, k, _ in PARETO_AXES):
+            continue
+        lims = [v0 if lim is None else lim for lim in ev.limits]
+        worst = min(lims, key=lambda x: sign * (x - v0))
+        row = {"worst_limit": float(worst), "noise_gain": float(c["hf_command_gain"]),
+               "ncf_margin": float(c["ncf_margin"]), "tracking_error_pct": float(c["tracking_error_pct"]),
+               "feasible": ev.feasible, "settings": ev.settings}
+        key = np.array([sign * worst, -row["noise_gain"], row["ncf_margin"], -row["tracking_error_pct"]])
+        if np.all(np.isfinite(key)):
+            rows.append(row)
+            keys.append(key)
+    if not rows:
+        return []
+    K = np.array(keys)
+    ge = np.all(K[:, None, :] >= K[None, :, :], axis=2)          # ge[i, j]: i at least as good as j
+    gt = np.any(K[:, None, :] > K[None, :, :], axis=2)
+    dominated = np.any(ge & gt, axis=0)
+    front, seen = [], set()
+    for i in np.flatnonzero(~dominated):
+        sig = tuple(np.round(K[i], 12))
+        if sig not in seen:                                      # the same figures twice: one row
+            seen.add(sig)
+            front.append(rows[i])
+    return sorted(front, key=lambda r: (-sign * r["worst_limit"], r["noise_gain"]))
 
 
 @dataclass(frozen=True)
@@ -87,6 +160,7 @@ class RobustDesign:
     timing: str
     evaluations: int
     history: tuple
+    pareto: tuple = ()
 
     def report_lines(self, problem: RobustDesignProblem) -> list:
         """The lines ``rths-design design --optimize`` prints: the settings, each scenario's predicted
@@ -105,6 +179,11 @@ class RobustDesign:
         lines.append(f"  tracking error {c.get('tracking_error_pct', float('nan')):.3f}% (chirp 0.3 in, 0-10 Hz); "
                      f"NCF margin {c['ncf_margin']:.4f}; command gain above {problem.constraints.hf_band_hz:g} Hz "
                      f"{c.get('hf_command_gain', float('nan')):.4g}; controller {c['order']} states")
+        if problem.structure == "2dof":
+            lines.append(f"  structure 2dof: model-following feedforward (weight {ev.settings['ff_weight']:.3g}, "
+                         f"roll-off {ev.settings['ff_rolloff_hz']:.4g} Hz, lead {ev.settings['ff_lead_ms']:.3g} ms); "
+                         f"|x_c/x_d| above {problem.constraints.hf_band_hz:g} Hz "
+                         f"{c.get('ff_command_gain', float('nan')):.4g}")
         if "command_stroke_in" in c:
             lines.append(f"  chirp command: largest |x_c| {c['command_stroke_in']:.4g} in, largest rate "
                          f"{c['command_velocity_in_s']:.4g} in/s")
@@ -114,6 +193,20 @@ class RobustDesign:
         if ev.violations:
             lines.append("  WARNING: constraints not met: " + ", ".join(f"{k} ({v:.3g} over)"
                                                                         for k, v in ev.violations.items()))
+        return lines
+
+    def pareto_lines(self, parameter: str, rows: int = 12) -> list:
+        """The Pareto front as ``design --optimize --pareto`` prints it (at most ``rows`` rows)."""
+        front = list(self.pareto)
+        lines = [f"  Pareto front: {len(front)} non-dominated of {self.evaluations} candidates ({parameter}; "
+                 "'*' violates a constraint):",
+                 "       worst limit   noise gain   NCF margin   chirp E_T %"]
+        step = max(1, -(-len(front) // rows))
+        for row in front[::step]:
+            lines.append(f"    {'*' if not row['feasible'] else ' '} {row['worst_limit']:11.4g}   "
+                         f"{row['noise_gain']:10.4g}   {row['ncf_margin']:10.4f}   {row['tracking_error_pct']:11.3f}")
+        if step > 1:
+            lines.append(f"    (one row in {step} shown; all in the JSON)")
         return lines
 
     def summary(self) -> dict:
@@ -140,12 +233,15 @@ def _constraint_text(c) -> str:
         parts.append(f"|x_c| <= {c.max_stroke_in:g} in")
     if c.max_velocity_in_s is not None:
         parts.append(f"x_c rate <= {c.max_velocity_in_s:g} in/s")
+    if c.max_ff_gain is not None:
+        parts.append(f"|x_c/x_d| above {c.hf_band_hz:g} Hz <= {c.max_ff_gain:g}")
     return ", ".join(parts)
 
 
 def _active(problem: RobustDesignProblem, ev: Evaluation) -> tuple:
     c, out = problem.constraints, list(ev.violations)
     pairs = (("tracking_error_pct", c.max_tracking_error_pct, 1), ("hf_command_gain", c.max_hf_gain, 1),
+             ("ff_command_gain", c.max_ff_gain, 1),
              ("ncf_margin", c.min_margin, -1), ("command_stroke_in", c.max_stroke_in, 1),
              ("command_velocity_in_s", c.max_velocity_in_s, 1))
     for name, bound, sign in pairs:
@@ -186,7 +282,7 @@ def limit_blas_threads(threads: int | None = 1):
 def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: int = 0,
                     popsize: int | None = None, executor: Executor | None = None,
                     progress: Callable | None = None, start: dict | None = None,
-                    blas_threads: int | None = 1) -> RobustDesign:
+                    blas_threads: int | None = 1, pareto: bool = False) -> RobustDesign:
     """Search the knobs by differential evolution (module docstring); verify and return the best.
 
     Parameters
@@ -208,6 +304,10 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
     blas_threads : int or None
         BLAS threads during the search (:func:`limit_blas_threads`; worker processes forked
         by ``executor`` inherit it, or use it as their initializer).
+    pareto : bool
+        Measure every figure of every candidate (the chirp and both command gains) and keep the
+        :func:`pareto_front` of all the candidates evaluated (``RobustDesign.pareto``). The search
+        itself is the same: the same candidates, the same design.
 
     Returns
     -------
@@ -248,8 +348,9 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
     lo, hi = np.array(bounds).T
     init = lo + (hi - lo) * scipy.stats.qmc.LatinHypercube(d=nk, seed=seed).random(pop)
     init[0] = problem.vector(start or SEED_SETTINGS)
-    objective = _Objective(problem)
+    objective = _Objective(problem, measure_all=pareto)
     history: list[float] = []
+    measured: list = []
 
     def callback(intermediate_result):
         history.append(-float(intermediate_result.fun))
@@ -260,9 +361,15 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
         xs = list(xs)
         return map_ordered(func, xs, executor, chunksize=max(1, len(xs) // (2 * width)))
 
+    def keep(func, xs):                  # the same objectives, every Evaluation kept
+        xs = list(xs)
+        evs = map_ordered(objective.evaluation, xs, executor, chunksize=max(1, len(xs) // (2 * width)))
+        measured.extend(evs)
+        return [-ev.objective for ev in evs]
+
     executor = as_executor(executor)
     width = executor_width(executor)
-    workers = 1 if executor is None else parallel
+    workers = keep if pareto else (1 if executor is None else parallel)
     with limit_blas_threads(blas_threads):
         res = scipy.optimize.differential_evolution(
             objective, bounds, maxiter=generations, popsize=1, init=init, seed=seed, polish=False,
@@ -287,7 +394,8 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
         binding = labels[min((i for i in range(len(labels)) if not capped[i]), key=lambda i: best.scores[i])]
     return RobustDesign(design=design, evaluation=best, baseline=baseline, labels=labels, binding=binding,
                         active=_active(problem, best), timing=TIMING[problem.integrator],
-                        evaluations=int(res.nfev), history=tuple(history))
+                        evaluations=int(res.nfev), history=tuple(history),
+                        pareto=tuple(pareto_front(problem, measured)) if pareto else ())
 
 
 def _nominal_point(problem: RobustDesignProblem) -> float:

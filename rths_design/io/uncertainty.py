@@ -29,7 +29,7 @@ KINDS = {"kp_family": {"kp_ratio", "points", "design_point"},
          "parametric": {"model", "params", "bound", "samples", "seed"}}
 COMMON = {"kind", "extra_delay_samples"}
 CONSTRAINT_KEYS = {"max_tracking_error_pct", "min_margin", "max_hf_gain", "hf_band_hz", "stable_controller",
-                   "max_stroke_in", "max_velocity_in_s", "hardware_defaults"}
+                   "max_stroke_in", "max_velocity_in_s", "max_ff_gain", "hardware_defaults"}
 REQUIREMENT_KEYS = {"nominal", "set", "delay"}
 
 

@@ -13,6 +13,7 @@ FIGURE_FORMATS                       the figure types, by suffix
 Designs (``rths_design.plotting.design``)
 -----------------------------------------
 design_figure, knob_figure           a design's loop and closed loop (Figs. 6.9, 6.10, 8.4); limits per knob
+pareto_figure                        a robust-design search's non-dominated designs
 
 Predictions and runs (``rths_design.plotting.prediction``)
 ----------------------------------------------------------
@@ -25,9 +26,9 @@ diagnosis_figure                     a diagnosis: measured against the model, be
 """
 
 from ._base import FIGURE_FORMATS, figure_format, pyplot, save_figure
-from .design import design_figure, knob_figure
+from .design import design_figure, knob_figure, pareto_figure
 from .identification import diagnosis_figure, identify_figure, pdc_figure
 from .prediction import analysis_figure, simulation_figure
 
-__all__ = ["pyplot", "figure_format", "save_figure", "FIGURE_FORMATS", "design_figure", "knob_figure",
+__all__ = ["pyplot", "figure_format", "save_figure", "FIGURE_FORMATS", "design_figure", "knob_figure", "pareto_figure",
            "analysis_figure", "simulation_figure", "pdc_figure", "identify_figure", "diagnosis_figure"]

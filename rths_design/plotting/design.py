@@ -9,7 +9,7 @@ import numpy as np
 from ..lti import frequency_response
 from ._base import _db, pyplot
 
-__all__ = ["design_figure", "knob_figure"]
+__all__ = ["design_figure", "knob_figure", "pareto_figure"]
 
 
 def design_figure(design, f_hz=None, title: str = ""):
@@ -179,5 +179,58 @@ def knob_figure(sensitivity: dict, labels, parameter: str):
     axes[0, 0].legend(fontsize=7)
     fig.suptitle("RTHS-aware design: predicted stability limit against each knob (dashed: chosen; "
                  "gaps: unstable at the first member)")
+    fig.tight_layout()
+    return fig
+
+
+def pareto_figure(front: list, parameter: str, *, hf_band_hz: float = 100.0):
+    """The Pareto front of a robust-design search (:func:`rths_design.design.pareto_front`): the
+    worst predicted limit against the noise gain (colour: the NCF margin) and against the chirp
+    E_T; a hollow marker violates a constraint of the search.
+
+    Parameters
+    ----------
+    front : list of dict
+        ``{"worst_limit", "noise_gain", "ncf_margin", "tracking_error_pct", "feasible"}`` rows.
+    parameter : str
+        The family's parameter with its unit.
+    hf_band_hz : float
+        Where the noise gain's band starts (axis label).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> rows = [{"worst_limit": 20.0, "noise_gain": 9.0, "ncf_margin": 0.06, "tracking_error_pct": 1.5, "feasible": True},
+    ...         {"worst_limit": 24.0, "noise_gain": 30.0, "ncf_margin": 0.03, "tracking_error_pct": 1.2, "feasible": False}]
+    >>> fig = pareto_figure(rows, "reference frequency (Hz)")
+    >>> [ax.get_xlabel() for ax in fig.axes[:2]]
+    ['|x_c/x_m| above 100 Hz', 'chirp E_T (%)']
+    >>> pyplot().close(fig)
+    """
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    lim = np.array([r["worst_limit"] for r in front], dtype=float)
+    gain = np.array([r["noise_gain"] for r in front], dtype=float)
+    marg = np.array([r["ncf_margin"] for r in front], dtype=float)
+    e_t = np.array([r["tracking_error_pct"] for r in front], dtype=float)
+    ok = np.array([bool(r["feasible"]) for r in front])
+    sc = None
+    for ax, x, xlabel in ((axes[0], gain, f"|x_c/x_m| above {hf_band_hz:g} Hz"), (axes[1], e_t, "chirp E_T (%)")):
+        for mask, face in ((ok, None), (~ok, "none")):
+            if mask.any():
+                kw = {"c": marg[mask], "cmap": "viridis", "vmin": marg.min(), "vmax": marg.max()} if face is None \
+                    else {"facecolors": "none", "edgecolors": "0.4"}
+                art = ax.scatter(x[mask], lim[mask], s=28, **kw)
+                sc = art if face is None else sc
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(f"worst predicted limit, {parameter}")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_xscale("log")
+    if sc is not None:
+        fig.colorbar(sc, ax=axes[1], label="NCF margin b(G, H Fs)")
+    fig.suptitle(f"Pareto front: {len(front)} non-dominated designs (hollow: a constraint violated)")
     fig.tight_layout()
     return fig

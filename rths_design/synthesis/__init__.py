@@ -32,6 +32,11 @@ model_based_compensator            eq. (1.10), exportable
 model_based_filter                 its continuous filter
 no_compensation                    x_c = x_d (the inner loop alone)
 
+Two degrees of freedom (``rths_design.synthesis.twodof``)
+---------------------------------------------------------
+two_degree_of_freedom              the loop-shaping feedback plus a model-following feedforward
+feedforward_gain, reference_model  |x_c/x_d| above a frequency; the reference model's lead
+
 Discretization (``rths_design.synthesis.discretize``)
 ------------------------------------------------------
 tustin, zoh                        controller (bilinear) and plant (D/A hold) at fs
@@ -50,9 +55,11 @@ from .ncf import NcfResult, NormalizedCoprimeFactors, four_block, ncf_factors, n
 from .precompensator import Precompensator, inverse_precompensator, rolloff
 from .realization import REALIZATIONS, Realization, realize, rounding_error
 from .shapes import SEED_TARGET, butterworth, lowpass2, seed_target, target_loop
+from .twodof import feedforward_gain, reference_model, two_degree_of_freedom
 
 __all__ = ["ncfsyn", "NcfResult", "ncf_factors", "NormalizedCoprimeFactors", "ncf_margin", "four_block",
            "loopshape", "LoopShapingDesign", "seed_target", "butterworth", "target_loop", "lowpass2",
            "DEFAULT_ROLLOFF_HZ", "DEFAULT_FILTER_CUTOFF_HZ", "REPORT_HZ", "SEED_TARGET", "inverse_precompensator", "Precompensator",
            "rolloff", "inverse_compensator", "model_based_compensator", "model_based_filter",
-           "no_compensation", "tustin", "zoh", "realize", "Realization", "rounding_error", "REALIZATIONS"]
+           "no_compensation", "tustin", "zoh", "realize", "Realization", "rounding_error", "REALIZATIONS",
+           "two_degree_of_freedom", "feedforward_gain", "reference_model"]

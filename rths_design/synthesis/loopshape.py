@@ -153,8 +153,13 @@ class LoopShapingDesign:
             plant = delayed_discrete(self.plant, self.delays, self.fs) if np.any(self.delays) else self.plant
             return tracking_response(plant, self.discrete, f_hz)
         G = (frequency_response(self.plant, f_hz) * delay_response(f_hz, self.delays)[None]).transpose(2, 0, 1)
-        H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
         m = G.shape[1]
+        if self.settings.get("structure") == "2dof":      # x_c = Kd x_d + Km x_m (synthesis.twodof)
+            if not feedback_filter:
+                raise ParameterError("feedback_filter", "a two-degree-of-freedom controller always has Fs")
+            K = frequency_response(self.controller, f_hz).transpose(2, 0, 1)
+            return np.linalg.solve(np.eye(m) - G @ K[:, :, m:], G @ K[:, :, :m]).transpose(1, 2, 0)
+        H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
         if feedback_filter and self.Fs is not None:
             F = frequency_response(self.Fs, f_hz).transpose(2, 0, 1)
         else:

@@ -202,6 +202,18 @@ def perturbation_set(plant, gain: float = 0.15, frequency: float = 0.05, draws: 
     return PlantSet(labels=tuple(labels), plants=tuple(plants))
 
 
+def _canonical(roots: np.ndarray) -> np.ndarray:
+    """The order that sorts ``roots`` by decreasing modulus, a pair's positive imaginary part
+    first, then by real part (rounded to 1e-9 of the largest root): the draws are assigned to the
+    roots in this order, which LAPACK's (CPU- and library-dependent) order of eigenvalues must not
+    change. It is the order ``np.roots`` gives the seed's plants."""
+    if roots.size == 0:
+        return np.arange(0)
+    scale = max(float(np.max(np.abs(roots))), 1e-300)
+    key = [(-round(abs(r) / scale, 9), -round(r.imag / scale, 9), round(r.real / scale, 9)) for r in roots]
+    return np.array(sorted(range(roots.size), key=key.__getitem__), dtype=int)
+
+
 def _groups(roots: np.ndarray) -> list:
     """Indices of ``roots`` grouped as they move together: a complex pair, or one real root."""
     left, out = list(range(roots.size)), []
@@ -228,6 +240,7 @@ class _siso_member:
             self.p = np.linalg.eigvals(P.A)
             self.z = P.zeros()
             self.z = self.z[np.isfinite(self.z)]
+        self.z, self.p = self.z[_canonical(self.z)], self.p[_canonical(self.p)]
         dc = complex(np.asarray(control.ss(P).dcgain()).ravel()[0])
         if not np.isfinite(dc) or dc == 0 or np.any(np.abs(self.z) < 1e-12):
             raise InputError("the plant has no finite non-zero DC gain: no perturbation set around it")
@@ -251,6 +264,8 @@ class _mimo_member:
 
     def __init__(self, P):
         lam, V = np.linalg.eig(P.A)
+        order = _canonical(lam)
+        lam, V = lam[order], V[:, order]
         if np.linalg.cond(V) > 1e10:
             raise InputError("the plant's A is (nearly) defective: no modal perturbation set around it")
         self.P, self.lam, self.V, self.Vi = P, lam, V, np.linalg.inv(V)
