@@ -43,6 +43,7 @@ from rths_design.simulate import simulate_tracking
 plt = pyplot()
 from rths_design.design import (
                                  HARDWARE_DEFAULTS,
+                                 STRUCTURES,
                                  DesignConstraints,
                                  chirp_tracking_error,
                                  compensator_design,
@@ -216,19 +217,20 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                            "seed_at_1500_stable": td2_seed}
     # the same frame held to the hardware defaults, one and two degrees of freedom
     hw2 = {}
-    for structure in ("1dof", "2dof"):
-        ph = rths_problem(G2, fam, masses, requirements={"nominal": 300.0}, parameter="mass per floor (kg)",
-                          constraints=DesignConstraints.hardware(max_tracking_error_pct=MAX_E_T), structure=structure)
-        rh = optimize_design(ph, budget=40 if quick else 300, seed=SEARCH_SEED, executor=executor,
-                             progress=_Progress(f"two floors, hardware, {structure}"))
-        c = rh.evaluation.constraints
-        hw2[structure] = {"lowest_kg": rh.evaluation.limits[0], "noise_gain": c["hf_command_gain"],
-                          "margin": c["ncf_margin"], "violations": rh.evaluation.violations}
+    for structure in STRUCTURES:
+        prob_hw = rths_problem(G2, fam, masses, requirements={"nominal": 300.0}, parameter="mass per floor (kg)",
+                               constraints=DesignConstraints.hardware(max_tracking_error_pct=MAX_E_T),
+                               structure=structure)
+        r_hw = optimize_design(prob_hw, budget=40 if quick else 300, seed=SEARCH_SEED, executor=executor,
+                               progress=_Progress(f"two floors, hardware, {structure}"))
+        c_hw, m_hw = r_hw.evaluation.constraints, r_hw.evaluation.limits[0]
+        hw2[structure] = {"lowest_kg": m_hw, "noise_gain": c_hw["hf_command_gain"],
+                          "margin": c_hw["ncf_margin"], "violations": r_hw.evaluation.violations}
         rows.append((f"two floors, hardware defaults, {structure}: lowest stable mass per floor (kg)",
                      f"unconstrained optimum {_fmt(m_opt)}",
-                     _fmt(rh.evaluation.limits[0]),
-                     f"noise gain {c['hf_command_gain']:.3g}, margin {c['ncf_margin']:.3f}, E_T "
-                     f"{c['tracking_error_pct']:.2f}%; violated: {', '.join(rh.evaluation.violations) or 'none'}"))
+                     _fmt(m_hw) + (" (whole sweep)" if m_hw == masses[-1] else ""),
+                     f"noise gain {c_hw['hf_command_gain']:.3g}, margin {c_hw['ncf_margin']:.3f}, E_T "
+                     f"{c_hw['tracking_error_pct']:.2f}%; violated: {', '.join(r_hw.evaluation.violations) or 'none'}"))
     result["two_floor_hardware"] = hw2
 
     # 3. eq. 9.5: G_off design, G_on in the set
@@ -283,34 +285,48 @@ def run(out_dir: Path, quick: bool = False, executor=None) -> dict:
                       "(the library imposes what it is given); `rths-design design --optimize` holds a search "
                       "to the hardware defaults (rths_design.design.HARDWARE_DEFAULTS: margin "
                       f"{HARDWARE_DEFAULTS['min_margin']:g}, command gain {HARDWARE_DEFAULTS['max_hf_gain']:g}) "
-                      f"unless told otherwise. The margin row shows the price of a {MIN_MARGIN:g} floor."])
+                      f"unless told otherwise. The margin row shows the price of a {MIN_MARGIN:g} floor.",
+                      "The designs a lab would run: held to the hardware defaults, one controller cannot both "
+                      "track and keep the LVDT's noise out of the valve; the two-degree-of-freedom structure "
+                      "(rths_design.synthesis.twodof: a model-following feedforward from x_d beside the same "
+                      "feedback) leaves the feedback's margin and noise gain alone and meets the requirements. "
+                      "Its price is the command gain from x_d above the band (the x_c/x_d column). The field's "
+                      "other trackers the issue names (Phillips and Spencer's feedforward-feedback controller, "
+                      "the adaptive time series compensator, the adaptive model-based compensator) are not "
+                      "built yet: the comparison has the seed's inverse and model-based compensators."])
     result["report"] = str(report)
     return result
 
 
-#: Issue 20's comparison: the Table 7.1 member of the E_RTHS run (Hz), El Centro's scale there.
+#: The comparison of the designs a lab would run: the Table 7.1 member of the E_RTHS run (Hz), El
+#: Centro's scale there, the compensators' alphas (the seed's optima, Table 6.3), the issue's name.
 COMPARE_HZ, COMPARE_SCALE = 5.0, 0.1
+INVERSE_ALPHA, MODEL_BASED_ALPHA = 15.0, 17.0
+ISSUE = "designs a lab would run"
+TWO_DOF = STRUCTURES[-1]
 
 
 def _comparison(G, pset, freqs, quick, executor, result, figs, out):
     """Issue 20: the searches held to the hardware defaults (1-DOF, 2-DOF with its Pareto front),
     compared with the seed's hand design and the inverse and model-based compensators on the same
     scenarios, with the simulator's checks (with noise) of the 2-DOF design."""
-    rows = []
+    lines = []
     cons = DesignConstraints.hardware(max_tracking_error_pct=MAX_E_T)
     designs, searches = {}, {}
-    for structure in ("1dof", "2dof"):
+    for structure in STRUCTURES:
         prob = rths_problem(G, Partition.table_7_1, freqs, plant_set=pset, requirements=REQUIRED, constraints=cons,
                             structure=structure)
         rr = optimize_design(prob, budget=40 if quick else 600, seed=SEARCH_SEED, executor=executor,
-                             progress=_Progress(f"eq. 6.17, hardware, {structure}"), pareto=structure == "2dof")
-        designs[f"{structure.upper()} optimum (hardware defaults)"] = rr.design.discrete
+                             progress=_Progress(f"eq. 6.17, hardware, {structure}"), pareto=structure == TWO_DOF)
+        designs[f"{structure} optimum (hardware defaults)"] = rr.design.discrete
         searches[structure] = (prob, rr)
-    prob, r2 = searches["2dof"]
+    prob, r2 = searches[TWO_DOF]
     base = {"seed hand design (Sec. 6.3)": loopshape(G).discrete,
             **designs,
-            "inverse compensator, alpha 15 (eq. 1.7)": compensator_design(G, "inverse", alpha=15).K,
-            "model-based compensator, alpha 17 (eq. 1.10)": compensator_design(G, "model-based", alpha=17).K}
+            f"inverse compensator, alpha {INVERSE_ALPHA:g} (eq. 1.7)": compensator_design(G, "inverse",
+                                                                                         alpha=INVERSE_ALPHA).K,
+            f"model-based compensator, alpha {MODEL_BASED_ALPHA:g} (eq. 1.10)":
+                compensator_design(G, "model-based", alpha=MODEL_BASED_ALPHA).K}
     labels = [sc.label for sc in prob.scenarios]
     set_idx = [i for i, lab in enumerate(labels) if lab.startswith("Kp")]
     delay_idx = labels.index(f"nominal, +{EXTRA_SAMPLES} sample")
@@ -332,35 +348,36 @@ def _comparison(G, pset, freqs, quick, executor, result, figs, out):
             e_rths = float("inf")
         table[name] = {"limits": dict(zip(labels, lims)), "worst_kp": worst, "e_t": e_t, "noise_gain": gain,
                        "e_rths": e_rths}
-        rows.append((f"issue 20 comparison, {name}: nominal / worst Kp / +{EXTRA_SAMPLES} sample (Hz)",
+        lines.append((f"{ISSUE}, comparison, {name}: nominal / worst Kp / +{EXTRA_SAMPLES} sample (Hz)",
                      "required " + " / ".join(f"{REQUIRED[k]:g}" for k in ("nominal", "set", "delay")),
                      f"{_fmt(lims[0])} / {_fmt(worst)} / {_fmt(lims[delay_idx])}",
                      f"E_T {e_t:.2f}%, noise gain {gain:.3g}, E_RTHS {e_rths:.2f}% at {COMPARE_HZ:g} Hz "
                      f"(El Centro x {COMPARE_SCALE:g}, noise x_m {SEED_NOISE_XM_IN:g} in, f_m {noise_fm:.3g} lbf)"))
     for structure, (pp, rr) in searches.items():
         c = rr.evaluation.constraints
-        rows.append((f"issue 20, {structure} optimum under the hardware defaults: NCF margin / |x_c/x_m| / "
-                     f"|x_c/x_d| above {cons.hf_band_hz:g} Hz", "margin >= 0.05, noise gain <= 10",
+        lines.append((f"{ISSUE}, {structure} optimum under the hardware defaults: NCF margin / |x_c/x_m| / "
+                     f"|x_c/x_d| above {cons.hf_band_hz:g} Hz",
+                     f"margin >= {cons.min_margin:g}, noise gain <= {cons.max_hf_gain:g}",
                      f"{c['ncf_margin']:.4f} / {c['hf_command_gain']:.3g} / {c['ff_command_gain']:.3g}",
                      f"limited by {rr.binding}; active: {', '.join(rr.active) or 'none'}; {rr.evaluations} candidates"))
     checks = verify_in_time(prob, r2.design.discrete, r2.evaluation.limits, el_centro(), tail_s=6.0 if quick else 10.0,
                             record_s=4.0 if quick else 10.0)
     for ch in checks:
-        rows.append((f"issue 20, 2DOF optimum in time (noise): {ch.scenario} at {ch.value:.4g} Hz",
+        lines.append((f"{ISSUE}, {TWO_DOF} optimum in time (noise): {ch.scenario} at {ch.value:.4g} Hz",
                      "stable" if ch.predicted_stable else "unstable (predicted)",
                      ("stable" if ch.stable else "unstable") + ("" if ch.agrees else " (DISAGREES)"),
                      f"tail RMS ratio {ch.growth:.3g}" if np.isfinite(ch.growth) else f"diverged at {ch.diverged_at:.2f} s"))
     front = list(r2.pareto)
-    fig = pareto_figure(front, prob.parameter, hf_band_hz=cons.hf_band_hz)
-    figs.append(save_figure(fig, out / "pareto_eq6_17.png"))
+    front_fig = pareto_figure(front, prob.parameter, hf_band_hz=cons.hf_band_hz)
+    figs.append(save_figure(front_fig, out / "pareto_eq6_17.png"))
     best = [r for r in front if r["feasible"]]
-    rows.append(("issue 20, 2DOF search: Pareto front (non-dominated over worst limit, noise gain, margin, E_T)",
+    lines.append((f"{ISSUE}, {TWO_DOF} search: Pareto front (non-dominated over worst limit, noise gain, margin, E_T)",
                  f"{len(front)} designs of {r2.evaluations}",
                  f"best feasible worst limit {_fmt(max((r['worst_limit'] for r in best), default=None))} Hz; "
                  f"best overall {_fmt(max((r['worst_limit'] for r in front), default=None))} Hz",
                  "pareto_eq6_17.png; the infeasible points show what the margin and noise bounds cost"))
-    result["issue20"] = {"table": table, "time_checks": [c.as_dict() for c in checks], "pareto": front}
-    return rows
+    result["lab_designs"] = {"table": table, "time_checks": [c.as_dict() for c in checks], "pareto": front}
+    return lines
 
 
 def _seed_mimo(G2):

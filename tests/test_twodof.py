@@ -192,3 +192,19 @@ def test_pareto_front_is_the_non_dominated_set():
     a = optimize_design(q, budget=10, popsize=5)
     b = optimize_design(q, budget=10, popsize=5, pareto=True)
     assert a.evaluation.settings == b.evaluation.settings and a.pareto == () and len(b.pareto) >= 1
+
+
+def test_a_delayed_plant_keeps_its_delay_in_the_loop():
+    """The feedforward inverts the rational part; the 3 ms input delay stays in the loop (the
+    exported loop, sampled with the delay, is stable and the lead knob is what answers it)."""
+    from rths_design.plants import Model
+
+    G = Model(G617, input_delay=(0.003,))
+    d = loopshape(G)
+    d2 = two_degree_of_freedom(d, rolloff_hz=400.0, lead_ms=3.0)
+    f = np.array([5.0, 10.0])
+    T = d2.closed_loop(f)[0, 0]                              # sampled, with the delay
+    assert d2.discrete_spectral_radius < 1 and abs(abs(T[0]) - 1) < 0.03            # 1.027 at 5 Hz
+    lag = np.degrees(np.angle(d.closed_loop(f)[0, 0]))
+    # the lead takes back most of the delay's lag (measured 1.5 / 2.8 deg against 4.4 / 9.1 deg)
+    assert np.all(np.abs(np.degrees(np.angle(T))) < 0.5 * np.abs(lag))

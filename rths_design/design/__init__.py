@@ -89,11 +89,11 @@ from .search import PARETO_AXES, RobustDesign, knob_sensitivity, limit_blas_thre
 from .tuning import TuningCurve, tune
 from .verification import TimeCheck, verify_in_time
 
-__all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS", "Knob", "KNOBS",
-           "SEED_SETTINGS", "FEEDFORWARD_KNOBS", "FEEDFORWARD_DEFAULTS", "STRUCTURES", "evaluate", "Evaluation", "scenario_limits", "chirp_tracking_error",
-           "hf_command_gain", "PENALTY", "FAILED_SCORE", "UNSTABLE_SCORE", "optimize_design", "RobustDesign",
-           "knob_sensitivity", "limit_blas_threads", "pareto_front", "PARETO_AXES", "controller_over_set", "SetRobustness",
-           "rths_limits_over_set", "compensator_design", "CompensatorDesign", "COMPENSATOR_METHODS", "tune",
-           "TuningCurve", "default_design", "DefaultDesign", "plant_features", "PlantFeatures", "default_rule",
-           "DefaultRule", "robustness", "Robustness", "loop_margins", "MIN_MARGIN", "FILTER_RATIOS",
-           "verify_in_time", "TimeCheck"]
+__all__ = ["rths_problem", "RobustDesignProblem", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS", "Knob",
+           "KNOBS", "SEED_SETTINGS", "FEEDFORWARD_KNOBS", "FEEDFORWARD_DEFAULTS", "STRUCTURES", "evaluate",
+           "Evaluation", "scenario_limits", "chirp_tracking_error", "hf_command_gain", "PENALTY", "FAILED_SCORE",
+           "UNSTABLE_SCORE", "optimize_design", "RobustDesign", "knob_sensitivity", "limit_blas_threads",
+           "pareto_front", "PARETO_AXES", "controller_over_set", "SetRobustness", "rths_limits_over_set",
+           "compensator_design", "CompensatorDesign", "COMPENSATOR_METHODS", "tune", "TuningCurve", "default_design",
+           "DefaultDesign", "plant_features", "PlantFeatures", "default_rule", "DefaultRule", "robustness",
+           "Robustness", "loop_margins", "MIN_MARGIN", "FILTER_RATIOS", "verify_in_time", "TimeCheck"]

@@ -65,9 +65,8 @@ from ..exceptions import ParameterError
 from ..plants.model import Model, linear_parts
 from ..validation import as_statespace
 
-__all__ = ["Knob", "KNOBS", "FEEDFORWARD_KNOBS", "FEEDFORWARD_DEFAULTS", "STRUCTURES", "SEED_SETTINGS", "Scenario", "DesignConstraints", "HARDWARE_DEFAULTS",
-           "RobustDesignProblem",
-           "rths_problem", "DelayedFamily"]
+__all__ = ["Knob", "KNOBS", "FEEDFORWARD_KNOBS", "FEEDFORWARD_DEFAULTS", "STRUCTURES", "SEED_SETTINGS", "Scenario",
+           "DesignConstraints", "HARDWARE_DEFAULTS", "RobustDesignProblem", "rths_problem", "DelayedFamily"]
 
 #: The seed's hand design (Sec. 6.3) in these knobs: eq. (6.16) is ``target_loop(60.5, 1.01, 99.0)``.
 SEED_SETTINGS = {"bandwidth_hz": 60.51, "low_hz": 1.0101, "high_hz": 98.99, "rolloff_hz": 400.0,

@@ -203,8 +203,10 @@ def pareto_figure(front: list, parameter: str, *, hf_band_hz: float = 100.0):
 
     Examples
     --------
-    >>> rows = [{"worst_limit": 20.0, "noise_gain": 9.0, "ncf_margin": 0.06, "tracking_error_pct": 1.5, "feasible": True},
-    ...         {"worst_limit": 24.0, "noise_gain": 30.0, "ncf_margin": 0.03, "tracking_error_pct": 1.2, "feasible": False}]
+    >>> rows = [{"worst_limit": 20.0, "noise_gain": 9.0, "ncf_margin": 0.06, "tracking_error_pct": 1.5,
+    ...          "feasible": True},
+    ...         {"worst_limit": 24.0, "noise_gain": 30.0, "ncf_margin": 0.03, "tracking_error_pct": 1.2,
+    ...          "feasible": False}]
     >>> fig = pareto_figure(rows, "reference frequency (Hz)")
     >>> [ax.get_xlabel() for ax in fig.axes[:2]]
     ['|x_c/x_m| above 100 Hz', 'chirp E_T (%)']

@@ -208,12 +208,16 @@ def two_degree_of_freedom(design: LoopShapingDesign, *, rolloff_hz: float = 400.
 
 def _check_identity(design: LoopShapingDesign, K2: control.StateSpace, M: control.StateSpace, weight: float,
                     f: np.ndarray) -> None:
-    """The continuous closed loop of ``K2`` equals ``(1 - beta) T_1 + beta M`` on the design plant."""
+    """The continuous closed loop of ``K2`` equals ``(1 - beta) T_1 + beta M`` on the design plant's
+    rational part (an input delay is not inverted, so the identity is the delay-free plant's)."""
     m = design.plant.ninputs
     G = frequency_response(design.plant, f).transpose(2, 0, 1)
-    K = frequency_response(K2, f).transpose(2, 0, 1)
-    T2 = np.linalg.solve(np.eye(m) - G @ K[:, :, m:], G @ K[:, :, :m])
-    T1 = design.closed_loop(f, discrete=False).transpose(2, 0, 1)
+
+    def closed(K):
+        K = frequency_response(K, f).transpose(2, 0, 1)
+        return np.linalg.solve(np.eye(m) - G @ K[:, :, m:], G @ K[:, :, :m])
+
+    T2, T1 = closed(K2), closed(design.controller)
     Mf = frequency_response(M, f).transpose(2, 0, 1)
     want = (1.0 - weight) * T1 + weight * Mf
     err = float(np.max(np.abs(T2 - want)) / max(float(np.max(np.abs(want))), 1e-300))
