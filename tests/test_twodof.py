@@ -131,6 +131,11 @@ def test_time_domain_verdicts_bracket_the_predicted_limit():
     assert all(c.agrees for c in checks), [c.text() for c in checks]
     with pytest.raises(ParameterError, match="below"):
         verify_in_time(p, d.discrete, lims, el_centro(), below=0.0)
+    # a family not swept in Hz: one and two of its sweep steps
+    q = rths_problem(G617, Partition.table_7_1, np.arange(1.0, 31.0, 2.0), parameter="member (index)")
+    lq = scenario_limits(q, d.discrete, tolerance=1 / 16)
+    got = [c.value for c in verify_in_time(q, d.discrete, lq, el_centro(), record_s=2.0, tail_s=2.0)]
+    assert got == [lq[0] - 2.0, lq[0] + 4.0]
 
 
 def test_cli_structure_flag_and_feedforward_bound(tmp_path, examples):

@@ -67,7 +67,7 @@ def add_arguments(d) -> None:
                    help="impose only the constraints given (no default margin floor or command-gain bound)")
     d.add_argument("--no-time-check", action="store_true",
                    help="with --optimize: skip the simulator's check of the nominal and the worst member 1 Hz "
-                        "short of and 2 Hz past their limits, with sensor noise")
+                        "short of and 2 Hz past their limits (one and two sweep steps off Hz), with sensor noise")
     d.add_argument("--pareto", metavar="FIG.png",
                    help="with --optimize: measure every candidate and plot the non-dominated designs over (worst "
                         "limit, noise gain, NCF margin, chirp E_T); the table is printed and in the JSON")
@@ -139,6 +139,9 @@ def run(args, f, G) -> int:
     spec = partition_family(args.partition)
     check_rates(args.fs, spec, "the design (--fs)")
     pset = read_uncertainty(args.uncertainty, G.linear_plant()) if args.uncertainty else None
+    for fig in (args.pareto, args.knob_plot, args.plot):     # before the search, not after it
+        if fig:
+            figure_format(fig)
     structure = args.structure or DEFAULT_STRUCTURE
     fixed = _fixed(args, structure)
     problem = rths_problem(G, spec.member, spec.sweep, plant_set=pset, constraints=_constraints(args, pset),
@@ -152,13 +155,10 @@ def run(args, f, G) -> int:
     sens = figure = None
     front = None
     if args.pareto:
-        figure_format(args.pareto)
         front = pareto_figure(list(r.pareto), spec.parameter, hf_band_hz=problem.constraints.hf_band_hz)
     if args.knob_plot:
-        figure_format(args.knob_plot)
         sens = knob_sensitivity(problem, r.evaluation.settings, points=7)
     if args.plot:
-        figure_format(args.plot)
         figure = design_figure(r.design, title=f"{Path(args.plant).name} (optimized): ")
     out = default_output(args)
     summary = r.summary()

@@ -5,8 +5,9 @@ a design a lab is about to run is also run step by step (:func:`~rths_design.sim
 the record, then free vibration) on both sides of its limit, for the nominal plant and the
 set's worst member, with white noise on the measured displacement and force:
 
-- ``below`` short of the limit (default 1 Hz on the Table 7.1 family) the loop must decay;
-- ``past`` beyond it (default 2 Hz) it must grow or diverge.
+- ``below`` short of the limit (default 1 Hz on the Table 7.1 family, one sweep step on a family
+  not swept in Hz) the loop must decay;
+- ``past`` beyond it (default 2 Hz, or two sweep steps) it must grow or diverge.
 
 **Decisions.** The noise on ``x_m`` is the seed's smaller LVDT level of Fig. 6.3 (0.001 in RMS,
 broadband at the loop rate, :data:`SEED_NOISE_XM_IN`); the seed prints no load-cell level, so the
@@ -98,8 +99,8 @@ def _worst_member(problem: RobustDesignProblem, limits) -> int | None:
     return min(idx, key=lambda i: -np.inf if limits[i] is None else sign * (limits[i] - v0))
 
 
-def verify_in_time(problem: RobustDesignProblem, controller, limits, motion: GroundMotion, *, below: float = 1.0,
-                   past: float = 2.0,
+def verify_in_time(problem: RobustDesignProblem, controller, limits, motion: GroundMotion, *,
+                   below: float | None = None, past: float | None = None,
                    noise_xm: float = SEED_NOISE_XM_IN, noise_fm: float | None = None, scale: float = SCALE,
                    record_s: float = RECORD_S, tail_s: float = TAIL_S, seed: int = 0) -> tuple:
     """Simulate the nominal plant and the worst member on both sides of their predicted limits.
@@ -115,8 +116,10 @@ def verify_in_time(problem: RobustDesignProblem, controller, limits, motion: Gro
     motion : GroundMotion
         The record (in/s^2): its first ``record_s`` are run, times ``scale``
         (:func:`rths_design.io.el_centro` for the seed's).
-    below, past : float
+    below, past : float or None
         Offsets (the family's unit) short of and beyond the limit, in the family's direction.
+        Default: 1 and 2 Hz for a family swept in Hz (the issue's figure), otherwise one and two
+        of the sweep's smallest steps (e.g. 100 and 200 kg on the two-floor family).
     noise_xm : float
         RMS noise on ``x_m`` (in).
     noise_fm : float or None
@@ -156,6 +159,10 @@ def verify_in_time(problem: RobustDesignProblem, controller, limits, motion: Gro
     >>> [c.text() for c in verify_in_time(p, K, lims, el_centro(), record_s=3.0, tail_s=4.0)]
     ['15.41 stable predicted: stable', '18.41 unstable predicted: diverged at t = 0.79 s']
     """
+    step = float(np.min(np.abs(np.diff(problem.values))))
+    hz = "Hz" in problem.parameter
+    below = (1.0 if hz else step) if below is None else below
+    past = (2.0 if hz else 2 * step) if past is None else past
     for name, val in (("below", below), ("past", past)):
         if not (np.isfinite(val) and val > 0):
             raise ParameterError(name, f"must be a positive offset, got {val!r}")
