@@ -18,7 +18,7 @@ from numba import njit
 from .exceptions import InputError
 
 __all__ = ["frequency_response", "equivalent_delay", "ModalSummary", "modal_summary",
-           "tracking_loop", "tracking_response", "balance", "dlsim", "zoh_matrices"]
+           "tracking_loop", "tracking_response", "band_gain", "balance", "dlsim", "zoh_matrices"]
 
 
 def frequency_response(G: control.LTI, f_hz) -> np.ndarray:
@@ -419,6 +419,40 @@ def tracking_response(G: control.LTI, K: control.LTI, f_hz, *, hold: bool = True
     p = Gf.shape[1]
     Kd, Km = Kf[:, :, :p], Kf[:, :, p:]
     return np.linalg.solve(np.eye(p) - Gf @ Km, Gf @ Kd).transpose(1, 2, 0)
+
+
+def band_gain(sys: control.StateSpace, band_lo_hz: float, points: int = 200) -> float:
+    """Largest gain (largest singular value for MIMO) of a discrete system from ``band_lo_hz`` to
+    just below Nyquist, on a linear grid of ``points`` up to ``0.499 fs``.
+
+    What a controller's column passes above the band: from ``x_m`` the sensor's noise
+    (:func:`rths_design.design.hf_command_gain`), from ``x_d`` the command's own content
+    (:func:`rths_design.synthesis.feedforward_gain`).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Discrete (``dt > 0``).
+    band_lo_hz : float
+        Lower end of the band (Hz), clipped to ``0.49 fs``.
+    points : int
+        Frequencies of the grid.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import control
+    >>> round(band_gain(control.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], 1 / 100), 10.0), 4)   # 1/(z - 0.5): at 10 Hz
+    1.5059
+    """
+    S = control.ss(sys)
+    fs = 1.0 / S.dt
+    f = np.linspace(min(band_lo_hz, 0.49 * fs), 0.499 * fs, points)
+    H = np.asarray(S(np.exp(2j * np.pi * f / fs))).reshape(S.noutputs, S.ninputs, f.size)
+    return float(max(np.linalg.svd(H[:, :, k], compute_uv=False)[0] for k in range(f.size)))
 
 
 def dlsim(A, B, C, D, u):

@@ -335,11 +335,11 @@ def _comparison(G, pset, freqs, quick, executor, result, figs, out):
         gm = gm.resample(1024.0, 6.0)
     part = Partition.table_7_1(COMPARE_HZ)
     noise_fm = SEED_NOISE_XM_IN * float(np.max(part.Ke))
-    table = {}
+    table, x_d = {}, chirp()[1]
     for name, K in base.items():
         lims = scenario_limits(prob, K, tolerance=1 / 16)
         worst = min((lims[i] if lims[i] is not None else freqs[0]) for i in set_idx)
-        e_t = chirp_tracking_error(G, K, chirp()[1])
+        e_t = chirp_tracking_error(G, K, x_d)
         gain = hf_command_gain(K, cons.hf_band_hz)
         try:
             run = simulate_rths(part, G, K, gm, noise_xm=SEED_NOISE_XM_IN, noise_fm=noise_fm, backend="tick")

@@ -167,7 +167,8 @@ def _small_search():
 
 def test_robust_design_bit_identical_serial_pool_and_cluster_and_a_killed_worker(pool, cluster):
     """The search serial, on the pool, on the cluster, and on the cluster with a worker killed
-    while the second generation's eight candidates run (0.1 s after the first generation ends)."""
+    while a later generation's eight candidates run (the first moment after the first generation
+    that the scheduler reports tasks processing)."""
     import threading
 
     from rths_design.design import optimize_design
@@ -177,12 +178,19 @@ def test_robust_design_bit_identical_serial_pool_and_cluster_and_a_killed_worker
     killed, timers, busy = [], [], []
 
     def kill():
+        # as soon as a later generation's candidates run (polled: a fast machine finishes a
+        # generation within any fixed delay)
+        import time
+
+        end = time.monotonic() + 10.0
+        while not any(cluster.processing().values()) and time.monotonic() < end:
+            time.sleep(0.002)
         busy.append(any(cluster.processing().values()))
         killed.append(_kill_a_busy_worker(cluster))
 
     def kill_in_generation_two(generation, generations, best):
         if generation == 1:
-            timers.append(threading.Timer(0.1, kill))
+            timers.append(threading.Timer(0.0, kill))
             timers[0].start()
 
     runs.append(optimize_design(problem, budget=32, popsize=8, seed=3, executor=cluster,

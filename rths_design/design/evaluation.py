@@ -13,7 +13,7 @@ import numpy as np
 
 from ..delays import delayed_discrete
 from ..exceptions import InputError, NumericalError, SimulationDiverged
-from ..lti import tracking_loop
+from ..lti import band_gain, tracking_loop
 from ..plants.model import Model, linear_parts
 from ..rths.sweep import stability_limit
 from ..signals import chirp
@@ -199,13 +199,8 @@ def hf_command_gain(controller, band_lo_hz: float, points: int = 200) -> float:
     (3.703, 1.686)
     """
     K = control.ss(controller)
-    fs = 1.0 / K.dt
     m = K.noutputs
-    Km = control.ss(K.A, K.B[:, m:], K.C, K.D[:, m:], K.dt)
-    f = np.linspace(min(band_lo_hz, 0.49 * fs), 0.499 * fs, points)
-    H = Km(np.exp(2j * np.pi * f / fs))
-    H = np.asarray(H).reshape(m, m, f.size) if m > 1 else np.asarray(H).reshape(1, 1, f.size)
-    return float(max(np.linalg.svd(H[:, :, k], compute_uv=False)[0] for k in range(f.size)))
+    return band_gain(control.ss(K.A, K.B[:, m:], K.C, K.D[:, m:], K.dt), band_lo_hz, points)
 
 
 def _score(limit, v0: float, target: float) -> float:

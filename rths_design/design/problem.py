@@ -264,7 +264,7 @@ class DesignConstraints:
         """
         t = dict(table)
         hardware = bool(t.pop("hardware_defaults", True)) and hardware
-        for key in ("min_margin", "max_hf_gain", "max_ff_gain"):
+        for key in ("min_margin", "max_hf_gain"):
             if t.get(key) == 0:
                 t[key] = None
         return cls.hardware(**t) if hardware else cls(**t)

@@ -41,9 +41,10 @@ class _Objective:
         return evaluate(self.problem, self.problem.settings(x), x_d=self.x_d, measure_all=self.measure_all)
 
 
-#: The Pareto front's figures: name, the Evaluation's constraint key, +1 maximized / -1 minimized.
-PARETO_AXES = (("worst limit", None, 1), ("noise gain", "hf_command_gain", -1), ("NCF margin", "ncf_margin", 1),
-               ("chirp E_T %", "tracking_error_pct", -1))
+#: The Pareto front's figures: the row's key, the Evaluation's constraint key (None: the worst
+#: limit, from the limits), +1 maximized / -1 minimized.
+PARETO_AXES = (("worst_limit", None, 1), ("noise_gain", "hf_command_gain", -1), ("ncf_margin", "ncf_margin", 1),
+               ("tracking_error_pct", "tracking_error_pct", -1))
 
 
 def pareto_front(problem: RobustDesignProblem, evaluations) -> list:
@@ -86,10 +87,9 @@ def pareto_front(problem: RobustDesignProblem, evaluations) -> list:
             continue
         lims = [v0 if lim is None else lim for lim in ev.limits]
         worst = min(lims, key=lambda x: sign * (x - v0))
-        row = {"worst_limit": float(worst), "noise_gain": float(c["hf_command_gain"]),
-               "ncf_margin": float(c["ncf_margin"]), "tracking_error_pct": float(c["tracking_error_pct"]),
-               "feasible": ev.feasible, "settings": ev.settings}
-        key = np.array([sign * worst, -row["noise_gain"], row["ncf_margin"], -row["tracking_error_pct"]])
+        row = {name: float(worst if k is None else c[k]) for name, k, _ in PARETO_AXES}
+        key = np.array([(sign if k is None else sense) * row[name] for name, k, sense in PARETO_AXES])
+        row.update(feasible=ev.feasible, settings=ev.settings)
         if np.all(np.isfinite(key)):
             rows.append(row)
             keys.append(key)
@@ -359,17 +359,16 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
 
     def parallel(func, xs):                # chunks: the objective is shipped once per chunk
         xs = list(xs)
-        return map_ordered(func, xs, executor, chunksize=max(1, len(xs) // (2 * width)))
-
-    def keep(func, xs):                  # the same objectives, every Evaluation kept
-        xs = list(xs)
-        evs = map_ordered(objective.evaluation, xs, executor, chunksize=max(1, len(xs) // (2 * width)))
-        measured.extend(evs)
+        chunksize = max(1, len(xs) // (2 * width))
+        if not pareto:
+            return map_ordered(func, xs, executor, chunksize=chunksize)
+        evs = map_ordered(objective.evaluation, xs, executor, chunksize=chunksize)
+        measured.extend(evs)               # the same objectives, every Evaluation kept
         return [-ev.objective for ev in evs]
 
     executor = as_executor(executor)
     width = executor_width(executor)
-    workers = keep if pareto else (1 if executor is None else parallel)
+    workers = 1 if executor is None and not pareto else parallel
     with limit_blas_threads(blas_threads):
         res = scipy.optimize.differential_evolution(
             objective, bounds, maxiter=generations, popsize=1, init=init, seed=seed, polish=False,

@@ -14,8 +14,8 @@ broadband at the loop rate, :data:`SEED_NOISE_XM_IN`); the seed prints no load-c
 noise on ``f_m`` is the force the same displacement noise gives through the specimen's largest
 stiffness (``noise_xm * max K_e``). The tick loop is used (noise forces it). The record is the
 first ``record_s`` of the given one (the command line: El Centro, 1940 NS, x 0.1) so that a check
-takes seconds; a stable loop
-near its limit decays slowly, so the verdict is only as sharp as ``tail_s`` is long (the
+takes seconds; a stable loop near its limit decays slowly, so the verdict is only as sharp as
+``tail_s`` is long (the
 :func:`~rths_design.simulate.ring_down` docstring); with noise it settles on the noise floor rather
 than decaying, so there a loop is stable when it does not diverge and the RMS of ``x_d`` over the
 tail's last window is below :data:`NOISE_GROWTH` times its first (a loop 2 Hz past its limit
@@ -185,11 +185,11 @@ def verify_in_time(problem: RobustDesignProblem, controller, limits, motion: Gro
             except (InputError, ValueError):
                 continue
             fm = noise_fm if noise_fm is not None else noise_xm * float(np.max(np.abs(np.atleast_2d(part.Ke))))
+            noisy = noise_xm > 0 or fm > 0    # a stable loop settles on the noise, it does not decay
             stable, growth, at = ring_down(part, sc.plant, controller, gm, tail_s=tail_s, backend="tick",
                                            delay_samples=sc.delay_samples, noise_xm=noise_xm, noise_fm=fm,
-                                           seed=seed, integrator=problem.integrator)
-            if noise_xm > 0 or fm > 0:        # a stable loop settles on the noise, it does not decay
-                stable = at is None and growth < NOISE_GROWTH
+                                           seed=seed, integrator=problem.integrator,
+                                           max_growth=NOISE_GROWTH if noisy else 1.0)
             checks.append(TimeCheck(sc.label, float(value), predicted, bool(stable), float(growth), at))
     return tuple(checks)
 

@@ -392,7 +392,7 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
 
 
 def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, tail_s: float = 20.0,
-              window_s: float = 2.0, **kwargs) -> tuple[bool, float, float | None]:
+              window_s: float = 2.0, max_growth: float = 1.0, **kwargs) -> tuple[bool, float, float | None]:
     """Time-domain stability verdict: the record, then ``tail_s`` of free vibration.
 
     Returns ``(stable, growth, diverged_at)``: ``growth`` is the RMS of ``x_d``
@@ -411,6 +411,10 @@ def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, 
         Free vibration after the record (s).
     window_s : float
         Length of the two RMS windows (s) at the start and the end of the tail.
+    max_growth : float
+        The loop is stable when ``growth`` is below this: 1 (it decays) without noise; with
+        measurement noise a stable loop settles on the noise floor instead of decaying, so the
+        caller allows more (:data:`rths_design.design.verification.NOISE_GROWTH`).
     **kwargs
         Passed to :func:`simulate_rths`.
 
@@ -452,4 +456,4 @@ def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, 
     first = np.sqrt(np.mean(x[start:start + w] ** 2))
     last = np.sqrt(np.mean(x[-w:] ** 2))
     growth = float(last / first) if first > 0 else float("inf")
-    return growth < 1.0, growth, None
+    return growth < max_growth, growth, None

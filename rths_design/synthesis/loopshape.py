@@ -152,21 +152,15 @@ class LoopShapingDesign:
                 raise ParameterError("feedback_filter", "the exported controller always has Fs")
             plant = delayed_discrete(self.plant, self.delays, self.fs) if np.any(self.delays) else self.plant
             return tracking_response(plant, self.discrete, f_hz)
+        if feedback_filter:            # the continuous controller as it is (one or two degrees of freedom)
+            return tracking_response(self.plant, self.controller, f_hz, delays=self.delays)
+        if self.settings.get("structure") == "2dof":
+            raise ParameterError("feedback_filter", "a two-degree-of-freedom controller always has Fs")
         G = (frequency_response(self.plant, f_hz) * delay_response(f_hz, self.delays)[None]).transpose(2, 0, 1)
         m = G.shape[1]
-        if self.settings.get("structure") == "2dof":      # x_c = Kd x_d + Km x_m (synthesis.twodof)
-            if not feedback_filter:
-                raise ParameterError("feedback_filter", "a two-degree-of-freedom controller always has Fs")
-            K = frequency_response(self.controller, f_hz).transpose(2, 0, 1)
-            return np.linalg.solve(np.eye(m) - G @ K[:, :, m:], G @ K[:, :, :m]).transpose(1, 2, 0)
-        H = frequency_response(self.H, f_hz).transpose(2, 0, 1)
-        if feedback_filter and self.Fs is not None:
-            F = frequency_response(self.Fs, f_hz).transpose(2, 0, 1)
-        else:
-            F = np.broadcast_to(np.eye(m), G.shape)
-        GH = G @ H
+        GH = G @ frequency_response(self.H, f_hz).transpose(2, 0, 1)
         S = np.asarray(self.settings.get("reference_scaling", np.eye(m)), dtype=float)
-        return np.linalg.solve(np.eye(m) + GH @ F, GH @ S).transpose(1, 2, 0)
+        return np.linalg.solve(np.eye(m) + GH, GH @ S).transpose(1, 2, 0)
 
     @property
     def delays(self) -> np.ndarray:

@@ -48,7 +48,7 @@ import numpy as np
 
 from ..delays import delayed_discrete
 from ..exceptions import NumericalError, ParameterError
-from ..lti import balance, frequency_response, tracking_loop
+from ..lti import balance, band_gain, frequency_response, tracking_loop, tracking_response
 from .discretize import tustin, zoh
 from .loopshape import LoopShapingDesign, _tustin_error
 from .precompensator import inverse_precompensator
@@ -210,16 +210,8 @@ def _check_identity(design: LoopShapingDesign, K2: control.StateSpace, M: contro
                     f: np.ndarray) -> None:
     """The continuous closed loop of ``K2`` equals ``(1 - beta) T_1 + beta M`` on the design plant's
     rational part (an input delay is not inverted, so the identity is the delay-free plant's)."""
-    m = design.plant.ninputs
-    G = frequency_response(design.plant, f).transpose(2, 0, 1)
-
-    def closed(K):
-        K = frequency_response(K, f).transpose(2, 0, 1)
-        return np.linalg.solve(np.eye(m) - G @ K[:, :, m:], G @ K[:, :, :m])
-
-    T2, T1 = closed(K2), closed(design.controller)
-    Mf = frequency_response(M, f).transpose(2, 0, 1)
-    want = (1.0 - weight) * T1 + weight * Mf
+    T2, T1 = (tracking_response(design.plant, K, f) for K in (K2, design.controller))
+    want = (1.0 - weight) * T1 + weight * frequency_response(M, f)
     err = float(np.max(np.abs(T2 - want)) / max(float(np.max(np.abs(want))), 1e-300))
     if err > _IDENTITY_TOLERANCE:
         raise NumericalError(f"the two-degree-of-freedom loop misses (1 - beta) T_1 + beta M by {err:.1e} "
@@ -257,8 +249,5 @@ def feedforward_gain(controller: control.StateSpace, band_lo_hz: float, points: 
     80000.0
     """
     K = control.ss(controller)
-    fs = 1.0 / K.dt
     m = K.noutputs
-    f = np.linspace(min(band_lo_hz, 0.49 * fs), 0.499 * fs, points)
-    H = frequency_response(control.ss(K.A, K.B[:, :m], K.C, K.D[:, :m], K.dt), f)
-    return float(max(np.linalg.svd(H[:, :, k], compute_uv=False)[0] for k in range(f.size)))
+    return band_gain(control.ss(K.A, K.B[:, :m], K.C, K.D[:, :m], K.dt), band_lo_hz, points)
