@@ -5,7 +5,10 @@ numerical stiffness K_n = 0.01 K_s of eq. 8.9's condensed frame stiffness and th
 structure's damping less the frame's. It is written here from the seed's numbers with its own
 arithmetic, so that the toolbox's built-in two-floor partition can be checked against it:
 ``rths-design simulate ... --partition examples/partition_opensees_two_floor.toml
---trust-model-code`` runs it through OpenSees.
+--trust-model-code`` runs it through OpenSees. The loop's x_d and x_m are the built-in partition's
+to round-off; x_ref is not, by decision: an OpenSees model's reference structure is the CR step at
+the loop's step (declared linear or not), the built-in partition's the exact ZOH solution
+(rths_design.simulate.indices; 0.42% of peak apart at 1024 Hz, mostly the held a_g's half-step lag).
 
 Units: lb-s^2/in, lb-s/in, lb/in. The stiffness is three elastic springs between the ground and
 the two floor nodes, which reproduce the 2x2 matrix exactly (one of them negative: eq. 8.9 is a

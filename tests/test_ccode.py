@@ -31,6 +31,7 @@ import numpy as np
 import pytest
 import scipy.io
 from cli_in_process import run_main
+from needs import needs
 
 from rths_design.compensators import AdaptiveInverseCompensator, LinearController
 from rths_design.exceptions import FileFormatError, InputError, ParameterError
@@ -40,7 +41,7 @@ from rths_design.synthesis import realize, rounding_error
 
 STEPS = 100_000
 CC = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
-needs_cc = pytest.mark.skipif(CC is None, reason="no system C compiler (cc, gcc or clang; or $CC) on this machine")
+needs_cc = needs("a C compiler (cc, gcc or clang; or $CC)", CC is not None, "apt-get install gcc")
 CFLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror"]
 
 
@@ -278,13 +279,194 @@ def test_a_tampered_c_pair_is_refused_not_compiled(tmp_path):
 
 
 def test_names_from_files_cannot_reach_the_code(tmp_path):
-    """A controller file's name or kind with a line break or ``*/`` stays inside the comment."""
+    """A controller file's name or kind with ``*/``, ``/*``, ``??/`` (a trigraph under ``-std=c99``),
+    a quote or a backslash, and a source name with a line break, stay inside the comment and the
+    string: the pair compiles with ``-Werror`` (``-Wcomment`` included) and reads back the kind."""
     K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
-    out = write_c(K, tmp_path, "k", kind='evil"\n#error kind */', source="x.json\n#error injected */ int y;")
+    kind = 'evil" #error kind */ x /* ??/ \\'
+    out = write_c(K, tmp_path, "k", kind=kind, source="x.json\n#error injected */ int y; /* ??/")
     for f in (out.header, out.source):
         lines = f.read_text().splitlines()
         assert not any(line.startswith("#error") or line.startswith(" int y") for line in lines), f
-    assert read_c(out.header).kind == "evil__#error kind */"
+    assert read_c(out.header).kind == 'evil_ #error kind */ x /* ??/ _'
     if CC is not None:
         r = subprocess.run([CC, *CFLAGS, "-fsyntax-only", "k.c"], cwd=tmp_path, capture_output=True, text=True)
         assert r.returncode == 0, r.stderr
+
+
+# --- the hostile-input campaign: the reader is a strict tokenizer, the writer safe by construction ----
+
+def compiled_matrices(directory, name: str, parts: str = "ABCD", must_compile: bool = True) -> dict | None:
+    """The matrices ``<name>_<part>`` as the C compiler builds them from ``<name>.c`` (a probe that
+    includes the source and prints every element with 17 digits): the reference of the reader.
+    None when the probe does not compile and ``must_compile`` is false (shared with the fuzz
+    campaign of tests/test_fuzz.py)."""
+    prints = []
+    for part in parts:
+        m = f"{name}_{part}"
+        prints += [f'    printf("%u %u\\n", (unsigned)(sizeof {m} / sizeof {m}[0]), '
+                   f'(unsigned)(sizeof {m}[0] / sizeof {m}[0][0]));',
+                   f'    for (i = 0; i < sizeof {m} / sizeof {m}[0][0]; i++) printf("%.17g\\n", '
+                   f'(double)((const {name}_real *){m})[i]);']
+    (directory / "probe.c").write_text("\n".join([f'#include <stdio.h>\n#include "{name}.c"', "int main(void)", "{",
+                                                  "    size_t i;", *prints, "    return 0;", "}", ""]))
+    r = subprocess.run([CC, "-std=c99", "-w", "probe.c", "-o", "probe"], cwd=directory, capture_output=True, text=True,
+                       timeout=120)
+    if r.returncode != 0 and not must_compile:
+        return None
+    assert r.returncode == 0, r.stderr
+    out = iter(subprocess.run([str(directory / "probe")], capture_output=True, text=True, timeout=60).stdout.split())
+    found = {}
+    for part in parts:
+        rows, cols = int(next(out)), int(next(out))
+        found[part] = np.array([float(next(out)) for _ in range(rows * cols)]).reshape(rows, cols)
+    return found
+
+
+def _gain_pair(tmp_path, name="kh"):
+    K = control.ss([], [], [], [[85.697, -1.4506]], 1 / 1024)
+    out = write_c(K, tmp_path, name)
+    return out, out.source.read_text(), out.header.read_text()
+
+
+ROW = "{85.697, -1.4506}"
+
+
+@pytest.mark.parametrize("where, edit, words", [
+    ("c", lambda s: s.replace("{\n    " + ROW + "\n}", "{ 1.0, " + ROW + " }"), "'1.0' where '{' belongs"),
+    ("c", lambda s: s.replace(ROW + "\n}", ROW + ", 7.0\n}"), "'7.0' where '{' belongs"),
+    ("c", lambda s: s.replace(ROW, "{85.697, garbage + -1.4506}"), "'garbage' where a number belongs"),
+    ("c", lambda s: s.replace(ROW, "{85.697 /* }, { */ -1.4506}"), "'-' where ',' belongs"),
+    ("c", lambda s: s.replace(ROW, "{85.697, 1_0.5}"), "'1_0.5', which is not a floating constant"),
+    ("c", lambda s: s.replace(ROW, "{85, -1.4506}"), "'85', which is not a floating constant"),   # an int
+    ("c", lambda s: s.replace(ROW, "{85.697f, -1.4506}"), "a float constant in a double file"),
+    ("c", lambda s: s.replace(ROW, "{1e-320, -1.4506}"), "below the smallest normal number"),
+    ("c", lambda s: s.replace(ROW, "{1e999, -1.4506}"), "must be a finite number"),
+    ("c", lambda s: s.replace('#include "kh.h"', '#include "kh.h"\n#define kh_D kh_E'), "directive"),
+    ("c", lambda s: s.replace(ROW, ROW + " /* never closed"), "[kh_D]"),
+    ("h", lambda s: s.replace("KH_NSTATES 0", "KH_NSTATES 600"), "is 600 (at most 512)"),
+    ("h", lambda s: s.replace("KH_NSTATES 0", "KH_NSTATES 1_0"), "must be a whole number in decimal digits"),
+    ("h", lambda s: s.replace("KH_FS 1024.0", "KH_FS 1e300"), "outside 1e-06 - 1e+09 Hz"),
+    ("h", lambda s: s.replace("typedef double", "typedef float"), "KH_PRECISION says double"),
+    ("h", lambda s: s.replace('KH_KIND "linear"', 'KH_KIND "hinf.v2"'), "[KH_KIND] must be a name"),
+    ("h", lambda s: s.replace("#define KH_NACT 1", "#define KH_NACT 1\n#define KH_NACT 2"), "defined twice"),
+    ("h", lambda s: s.replace('KH_KIND "linear"', 'KH_KIND "??/"'), "trigraph"),
+])
+def test_hand_edited_c_pairs_are_refused_in_one_line(tmp_path, where, edit, words):
+    """The campaign's cases: text outside the row braces, a number the compiler reads otherwise
+    (an int, an ``f`` suffix, ``1_0``), a subnormal, 600 states, a rate of 1e300 Hz, a retyped
+    matrix, a dotted kind, a redefinition, a trigraph: one line naming the file, nothing written."""
+    out, src, hdr = _gain_pair(tmp_path)
+    f, text = (out.source, src) if where == "c" else (out.header, hdr)
+    edited = edit(text)
+    assert edited != text
+    f.write_text(edited)
+    rc, _, err = run_main(["export", "kh.h", "--simulink", "s.mat"], tmp_path)
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert words in err and f"kh.{where}" in err and "Traceback" not in err
+    assert not (tmp_path / "s.mat").exists()
+
+
+@needs_cc
+@pytest.mark.parametrize("edit", [
+    lambda s: s.replace(ROW, "{85.697 /* }, { */, -1.4506}"),       # a comment is one space
+    lambda s: s.replace(ROW, "{85.697, // }, {\n -1.4506,}"),         # a line comment, a trailing comma
+    lambda s: s.replace(ROW, "{ 0085.6970e0 , -.14506E+1 }"),         # other spellings of the numbers
+])
+def test_the_c_reader_reads_what_the_compiler_builds(tmp_path, edit):
+    """What the reader accepts it reads as the compiler does: D from a probe compiled against the
+    edited source equals the reader's, digit for digit."""
+    out, src, _ = _gain_pair(tmp_path)
+    out.source.write_text(edit(src))
+    D = read_c(out.header).system.D
+    assert np.array_equal(D, [[85.697, -1.4506]])
+    assert np.array_equal(compiled_matrices(tmp_path, "kh", "D")["D"], D)
+
+
+@pytest.mark.parametrize("blocker", ["directory", "fifo"])
+def test_a_blocked_c_output_writes_neither_file(tmp_path, blocker):
+    """``out/k.c`` a directory or a FIFO: exit 2 in one line, and ``out/k.h`` is neither made nor
+    changed (both outputs are checked before either is written)."""
+    save_controller(tmp_path / "k.json", control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024),
+                    kind="inverse", fs=1024)
+    for earlier in (None, "/* the earlier header */\n"):
+        out = tmp_path / f"out_{earlier is None}"
+        out.mkdir()
+        if earlier is not None:
+            (out / "k.h").write_text(earlier)
+        (out / "k.c").mkdir() if blocker == "directory" else os.mkfifo(out / "k.c")
+        rc, _, err = run_main(["export", "k.json", "--c", out.name, "--name", "k"], tmp_path)
+        assert rc == 2 and len(err.strip().splitlines()) == 1 and f"{out.name}/k.c" in err, err
+        assert (not (out / "k.h").exists()) if earlier is None else (out / "k.h").read_text() == earlier
+        assert sorted(os.listdir(out)) == (["k.c"] if earlier is None else ["k.c", "k.h"])
+
+
+def test_a_failed_second_write_restores_the_first(tmp_path, monkeypatch):
+    """The pair is written file by file, atomically each; when the source cannot be written the
+    header gets its earlier content back (or is removed): a failure leaves the earlier pair."""
+    import rths_design.io.ccode as ccode
+
+    K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    real_write = ccode.atomic_write
+
+    def failing(path, data):
+        if str(path).endswith(".c"):
+            raise InputError(f"{path}: cannot be written: No space left on device")
+        real_write(path, data)
+    monkeypatch.setattr(ccode, "atomic_write", failing)
+    with pytest.raises(InputError, match="No space left"):
+        write_c(K, tmp_path / "new", "k")
+    assert not list((tmp_path / "new").iterdir())
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "k.h").write_text("earlier")
+    with pytest.raises(InputError, match="No space left"):
+        write_c(K, tmp_path / "old", "k")
+    assert (tmp_path / "old" / "k.h").read_text() == "earlier" and not (tmp_path / "old" / "k.c").exists()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--name", "_"], "must be a C identifier"),            # the type would be __real, a GCC keyword
+    (["--name", "_K"], "must be a C identifier"),           # _K_NSTATES: reserved
+    (["--name", "__k"], "must be a C identifier"),
+    (["--name", "memo"], "str, mem or wcs"),                 # memo_init: reserved for <string.h>
+])
+def test_reserved_c_names_are_refused(tmp_path, argv, words):
+    save_controller(tmp_path / "k.json", control.ss([], [], [], [[1.0, -1.0]], 1 / 1024), kind="none", fs=1024)
+    rc, _, err = run_main(["export", "k.json", "--c", "out", *argv], tmp_path)
+    assert rc == 2 and words in err and "name must be" in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "out").exists()
+
+
+@needs_cc
+@pytest.mark.parametrize("stem, kind, name", [
+    ("\u00e9", "none", None),                  # no ASCII letter or digit: refused, give --name
+    ("_x", "*/ x /*", "x"),                   # a kind that would close the comment
+    ("9lives", "??/", "k_9lives"),            # a trigraph under -std=c99
+    ("strain", 'a "quoted" ??= kind \\', "k_strain"),
+])
+def test_c_identifiers_and_comments_are_safe_by_construction(tmp_path, stem, kind, name):
+    """The default name is the file stem made an identifier (or refused); hostile kinds compile
+    with -std=c99 -Wall -Wextra -pedantic -Werror and the compiled step is the controller's."""
+    K = control.ss([[0.5]], [[1.0, -1.0]], [[0.2]], [[1.0, -1.0]], 1 / 1024)
+    save_controller(tmp_path / f"{stem}.json", K, kind=kind, fs=1024)
+    rc, out, err = run_main(["export", f"{stem}.json", "--c", "out"], tmp_path)
+    if name is None:
+        assert rc == 2 and "give --name" in err and len(err.strip().splitlines()) == 1, err
+        return
+    assert rc == 0, err
+    exe = _compile(tmp_path / "out", name)
+    u = np.random.default_rng(2).standard_normal((2, 64))
+    assert np.allclose(_run(exe, u), dlsim(K.A, K.B, K.C, K.D, u), rtol=0, atol=1e-12)
+    back = read_c(tmp_path / "out" / f"{name}.h")
+    assert back.kind == kind.replace('"', "_").replace("\\", "_")
+
+
+@pytest.mark.parametrize("directory, words", [
+    ("x" * 300, "cannot be the output directory (File name too long)"),      # found by the fuzz campaign
+    ("k.json/sub", "cannot be the output directory (Not a directory)"),
+    ("k.json", "is not a directory"),
+])
+def test_an_unusable_c_directory_is_one_line(tmp_path, directory, words):
+    save_controller(tmp_path / "k.json", control.ss([], [], [], [[1.0, -1.0]], 1 / 1024), kind="none", fs=1024)
+    rc, _, err = run_main(["export", "k.json", "--c", directory, "--name", "k"], tmp_path)
+    assert rc == 2 and words in err and len(err.strip().splitlines()) == 1, err

@@ -1,13 +1,16 @@
 """The command line (docs/interfaces.md section 4): exit codes and one-line messages."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from cli_in_process import run_main
 
 from rths_design import __version__
 from rths_design.cli import main
@@ -172,3 +175,129 @@ def test_identify_missing_file_exits_2(capsys):
     assert main(["identify", "does-not-exist.csv", "--poles", "4"]) == 2
     err = capsys.readouterr().err
     assert "does-not-exist.csv" in err and err.count("\n") == 1
+
+
+# -- the hostile-input campaign's findings: one rule each, checked where the input enters ------------
+
+#: A one-actuator controller with no state (x_c = x_d), written by hand: enough for analyze to start.
+PASS_THROUGH = {"format": "rths-design.controller", "version": 1, "kind": "none", "fs": 1024.0,
+                "inputs": ["x_d", "x_m"], "outputs": ["x_c"], "A": [], "B": [], "C": [], "D": [[1.0, 0.0]]}
+
+
+def _refused(result, *needles) -> str:
+    """Exit 2, one line on standard error naming each of ``needles``, nothing on standard output."""
+    rc, out, err = result
+    assert rc == 2, err
+    assert out == "" and err.count("\n") == 1 and "\r" not in err, err
+    assert "Traceback" not in err and "internal error" not in err
+    for needle in needles:
+        assert needle in err, err
+    return err
+
+
+def test_analyze_refuses_a_delay_past_the_limit_before_any_work(examples, tmp_path):
+    """``--delay 1000000`` on a partition with only a shown member printed "sampled: n/a
+    (delay_samples: must be an integer 0-1000 ...)" and exited 0."""
+    (tmp_path / "shown.toml").write_text('[partition]\nfamily = "table_7_1"\nshow = [5.0]\n')
+    (tmp_path / "k.json").write_text(json.dumps(PASS_THROUGH))
+    argv = ["analyze", str(examples / "frame_eq6_17.toml"), "--controller", "k.json", "--partition", "shown.toml",
+            "--json", "out.json"]
+    for bad in ("1000000", "1001", "-1"):
+        _refused(run_main(argv + ["--delay", bad], tmp_path), "--delay", "0-1000", repr(bad))
+    _refused(run_main(argv + ["--delay", "\u0663"], tmp_path), "--delay", "ASCII")
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_the_library_analysis_refuses_a_bad_delay_instead_of_reporting_n_a():
+    import control
+
+    from rths_design.exceptions import ParameterError
+    from rths_design.rths import Partition, PartitionFamily, PartitionSpec, analyze
+
+    G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])           # seed eq. (6.17)
+    K = control.ss(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), [[1.0, 0.0]], 1 / 1024)
+    spec = PartitionSpec(path="", family="table_7_1", parameter="reference frequency (Hz)",
+                         member=PartitionFamily("table_7_1"), sweep=np.zeros(0),
+                         shown=(("Table 7.1 at 5 Hz", Partition.table_7_1(5.0)),))
+    for kw, name in (({"delay_samples": 10**6}, "delay_samples"), ({"delay_samples": 1.5}, "delay_samples"),
+                     ({"integrator": "euler"}, "integrator")):
+        with pytest.raises(ParameterError, match=name):
+            analyze(G, K, spec, methods=("sampled",), **kw)
+
+
+ACTUATOR = (Path(__file__).resolve().parents[1] / "examples" / "actuator_table4_1.toml").read_text()
+
+
+@pytest.mark.parametrize("extra, needles", [
+    ("[nonlinear]\ninput_delay = 5.0\n", ["[nonlinear.input_delay]", "between 0 and 1 s", "got 5"]),
+    ("[nonlinear]\ninput_delay = 1.0\n[effects]\ntime_delay = {tau_s = 0.01}\n", ["add up to 1.01 s", "at most 1 s"]),
+])
+def test_a_physical_model_with_a_delay_past_the_limit_is_refused_by_the_reader(tmp_path, extra, needles):
+    """A 5 s ``[nonlinear] input_delay`` was shown by info, analysed as n/a and run by excite; the
+    limit is that of every input delay (rths_design.delays.MAX_DELAY_S), the delays of a model summed."""
+    (tmp_path / "slow.toml").write_text(ACTUATOR + "\n" + extra)
+    _refused(run_main(["info", "slow.toml"], tmp_path), "slow.toml", *needles)
+    _refused(run_main(["excite", "slow.toml", "--out", "rec.csv"], tmp_path), "slow.toml", *needles)
+    assert not (tmp_path / "rec.csv").exists()
+    (tmp_path / "ok.toml").write_text(ACTUATOR + "\n[nonlinear]\ninput_delay = 1.0\n")       # the limit itself
+    rc, out, err = run_main(["info", "ok.toml"], tmp_path)
+    assert rc == 0 and "1000 ms" in out, err
+
+
+def test_two_outputs_naming_one_file_are_refused_before_any_work(examples, tmp_path):
+    """``design --out same.json --json same.json`` printed "wrote same.json" twice, one file over the
+    other (tests/test_fuzz_paths.py varies the spelling, the command and the flags)."""
+    plant = str(examples / "frame_eq6_17.toml")
+    for second in ("same.json", "./same.json", str(tmp_path / "same.json")):
+        _refused(run_main(["design", plant, "--method", "none", "--out", "same.json", "--json", second], tmp_path),
+                 "is named by both --out and --json")
+    _refused(run_main(["design", plant, "--method", "none", "--json", "frame_eq6_17_controller.json"], tmp_path),
+             "frame_eq6_17_controller.json", "--out (default)")
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_an_output_naming_an_input_is_refused(examples, tmp_path):
+    plant = tmp_path / "plant.toml"
+    plant.write_text((examples / "frame_eq6_17.toml").read_text())
+    before = plant.read_bytes()
+    _refused(run_main(["convert", "plant.toml", "./plant.toml"], tmp_path), "is both the input IN and the output OUT")
+    _refused(run_main(["design", "plant.toml", "--method", "none", "--out", "plant.toml"], tmp_path),
+             "is both the input PLANT and the output --out")
+    assert plant.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["plant.toml"]
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux /proc")
+def test_an_output_the_write_would_fail_on_is_refused_up_front(examples, tmp_path):
+    """``/proc`` passed the up-front check (its directory looks writable to root): ``design`` wrote
+    the controller before failing on ``--json /proc/x.json``, ``diagnose`` drew its progress bar first.
+    The check now creates (and removes) a file in the target's directory, as the write does first."""
+    from rths_design.io import check_writable
+
+    result = run_main(["design", str(examples / "frame_eq6_17.toml"), "--method", "none", "--out", "k.json",
+                       "--json", "/proc/x.json"], tmp_path)
+    assert not (tmp_path / "k.json").exists(), result
+    _refused(result, "/proc/x.json", "no file can be created in /proc")
+    (tmp_path / "r.csv").write_text("t,x_c,x_m\n")
+    _refused(run_main(["diagnose", "--model", str(examples / "actuator_table4_1.toml"), "--data", "r.csv",
+                       "--json", "/proc/x.json"], tmp_path), "/proc/x.json")
+    _refused(run_main(["info", str(examples / "frame_eq6_17.toml"), "--json", "x" * 250 + ".json"], tmp_path),
+             "File name too long")                   # 254 characters, but not with the temporary suffix
+    check_writable(tmp_path / "fine.json")           # the probe leaves nothing behind
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv"]
+
+
+def test_non_ascii_worker_counts_are_refused(examples, tmp_path):
+    argv = ["pdc", str(examples / "actuator_table4_1.toml"), "--param", "Kp", "--steps", "2", "--samples", "10"]
+    _refused(run_main(argv + ["--workers", "\u0663"], tmp_path), "--workers", "ASCII")
+
+
+def test_a_non_ascii_local_scheduler_is_refused(examples, tmp_path, monkeypatch):
+    """``--scheduler local:\u0663`` (Arabic-Indic three) started a LocalCluster of 3 workers."""
+    import rths_design.parallel
+
+    def no_cluster():
+        raise AssertionError("a cluster was started for a non-ASCII worker count")
+
+    monkeypatch.setattr(rths_design.parallel, "_dask", no_cluster)
+    argv = ["pdc", str(examples / "actuator_table4_1.toml"), "--param", "Kp", "--steps", "2", "--samples", "10"]
+    _refused(run_main(argv + ["--scheduler", "local:\u0663"], tmp_path), "--scheduler", "local:")

@@ -86,3 +86,30 @@ def test_missing_key(tmp_path):
     (tmp_path / "k.json").write_text(json.dumps(doc))
     with pytest.raises(FileFormatError, match=r"\[fs\] is missing"):
         load_controller(tmp_path / "k.json")
+
+
+@pytest.mark.parametrize("kind", ["hinf.v2", "a\nb", "", "x" * 201])
+def test_a_kind_that_cannot_name_a_system_is_refused_when_written_too(tmp_path, kind):
+    """The kind names the python-control system (no '.', no control characters, 1-200 characters:
+    the signal names' rule): save_controller refuses what read_controller would refuse."""
+    K = control.ss([], [], [], [[1.0, -1.0]], 1 / 1024)
+    with pytest.raises(InputError, match="kind must be a name"):
+        save_controller(tmp_path / "k.json", K, kind=kind, fs=1024)
+    assert not list(tmp_path.iterdir())
+
+
+def test_mat_and_json_refuse_the_same_inconsistent_static_controller(tmp_path):
+    """A ``.mat`` with ``A = []`` and a full B (here 3x2) was read as the D-only controller; it
+    and its JSON twin now give the same error, naming both shapes."""
+    import scipy.io
+    doc = dict(GOOD, B=[[1.0, 2.0]] * 3, C=[[1.0, 1.0, 1.0]])
+    (tmp_path / "k.json").write_text(json.dumps(doc))
+    scipy.io.savemat(tmp_path / "k.mat", {"A": np.zeros((0, 0)), "B": np.array(doc["B"]), "C": np.array(doc["C"]),
+                                          "D": np.array(doc["D"]), "Ts": 1 / 1024})
+    messages = set()
+    for name in ("k.json", "k.mat"):
+        with pytest.raises(FileFormatError) as info:
+            read_controller(tmp_path / name)
+        assert info.value.key == "B"
+        messages.add(str(info.value).split(": ", 1)[1])
+    assert messages == {"[B] A is empty (no states), so B and C must be empty too; got B 3x2 and C 1x3"}

@@ -9,12 +9,20 @@ Categories, each fuzzed with hypothesis under the deterministic ``rths`` profile
 2. expressions in s (``rths_design.io.expression.parse_delayed``), checked against a reference
    value at a test point when they parse;
 3. records (CSV/TSV/whitespace text: separators, headers, duplicate columns, short and all-zero
-   records, broken time stamps) read by ``rths_design.io.read_record``, and a few diagnoses;
+   records, broken time stamps, cells that are no number, 100 KiB header and comment lines)
+   read by ``rths_design.io.read_record``, and a few diagnoses; Simulink "Structure With Time"
+   ``.mat`` files (scipy.io.savemat: odd field types and shapes) and LabVIEW ``.tdms`` files
+   (nptdms.TdmsWriter: odd ``wf_increment``, channel types and lengths, damaged bytes; npTDMS
+   must print nothing);
 4. controller files: a valid ``rths-design design`` output, mutated, read by
-   ``rths_design.io.read_controller`` and by ``rths-design simulate``;
+   ``rths_design.io.read_controller`` and by ``rths-design simulate``; ``.mat`` controllers
+   (ours and a lab's: odd shapes, MATLAB classes, numbers, kinds; every numeric matrix must be
+   read as the file holds it); the C pair of ``rths-design export`` with brace, comma, comment,
+   number and define edits, read by ``rths_design.io.read_c`` and, when it reads, compared with
+   the matrices the C compiler builds from the same files;
 5. partition and uncertainty files (``read_partition``, ``read_uncertainty``);
 6. command-line arguments of ``rths_design.cli.main.main`` (option values such as 1e308, -0,
-   nan, huge integers, non-ASCII digits, odd output paths).
+   nan, huge integers, non-ASCII digits, odd output paths, record maps with a key given twice).
 
 Every case must end in a correct load (finite numbers, the values that were written) or a
 project error (``InputError`` and its subclasses; ``NumericalError`` for numerical failures),
@@ -55,12 +63,15 @@ import pytest
 from cli_in_process import run_main
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
+from test_ccode import CC, compiled_matrices
 
 from rths_design.cli.main import main
 from rths_design.exceptions import InputError, NumericalError
 from rths_design.io import (
     MAX_SWEEP_POINTS,
     MIN_ROWS,
+    RecordMap,
+    read_c,
     read_controller,
     read_partition,
     read_record,
@@ -70,6 +81,7 @@ from rths_design.io import (
 from rths_design.io.expression import parse_delayed
 from rths_design.plants.actuator import ACTUATOR_KEYS, NONLINEAR_KEYS, SPECIMEN_KEYS
 from rths_design.plants.effects import EFFECTS, effect_spec
+from rths_design.signals import controller_signal_names
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -172,6 +184,11 @@ def run_cli(argv: list[str], workdir: Path, numeric=()) -> Outcome:
         bad = [v for v in numeric if has_foreign_digit(v)]
         if bad:
             return Outcome("wrong", f"exit 0 with the non-ASCII number {bad[0]!r}", f"cli {argv[0]}", o.elapsed)
+        for name, value in _map_arguments(argv):
+            keys = [item.partition("=")[0].strip() for item in value.split(",") if item.strip()]
+            if len(set(keys)) != len(keys) or has_foreign_digit(value):
+                return Outcome("wrong", f"exit 0 with {name} {value!r} (a key given twice or a non-ASCII "
+                                        "number)", f"cli {argv[0]}", o.elapsed)
         return Outcome("ok", elapsed=o.elapsed, value=rc)
     if rc == 1 and "numerical failure" in text and len(lines) == 1:
         return Outcome("numerical", first, elapsed=o.elapsed, value=rc)
@@ -179,6 +196,19 @@ def run_cli(argv: list[str], workdir: Path, numeric=()) -> Outcome:
         return Outcome("input", first, elapsed=o.elapsed, value=rc)
     return Outcome("wrong", f"exit {rc} with {len(lines)} stderr line(s): {text[:200]!r}", f"cli {argv[0]}",
                    o.elapsed)
+
+
+def _map_arguments(argv):
+    """``(option, value)`` of the record-map options (``--columns``, ``--units``, ``--scale``) in
+    ``argv``, in both spellings; each must refuse a repeated key and a non-ASCII number."""
+    out = []
+    for i, a in enumerate(argv):
+        for name in ("--columns", "--units", "--scale"):
+            if a == name and i + 1 < len(argv):
+                out.append((name, argv[i + 1]))
+            elif a.startswith(name + "="):
+                out.append((name, a.split("=", 1)[1]))
+    return out
 
 
 def assert_fine(o: Outcome, case) -> None:
@@ -695,22 +725,37 @@ HEADERS = [["t", "x_c", "x_m"], ["t", "x_c", "x_m"], ["time", "x_c", "x_m"], ["T
            ["t", "x_c", "x_m", "f_m"], ["t", "x_m"], None, ["t", "x_c", "x_m", ""], ["t", "x_ç", "x_m"],
            ["T", "X_C", "X_M"], ["t", "x_c", "x_m", "x_m"], ["x_c", "x_m"], ["t", "x_c1", "x_m1"], ["t", "x_c", "٣"]]
 CELLS = ["nan", "inf", "", "١", "１", "1e309", "-0", "0x1", "1_0", "+", "1,5", "True", "1e-320", "5e-324", "NA",
-         "9" * 4301, "\x00", "1e308", "-1e308", "é"]
+         "9" * 4301, "\x00", "1e308", "-1e308", "é", " ", "\t", "\u00a0", "1#2", "1 #2", "2.5"]
+#: Cells that are no number: a record holding one must be refused (``1#2`` is not 1), and, where
+#: nothing else is wrong with the record, refused naming the row.
+NOT_NUMBERS = {"nan", "inf", "", "١", "１", "1e309", "0x1", "1_0", "+", "1,5", "True", "NA", "9" * 4301, "\x00", "é",
+               " ", "\t", "\u00a0", "1#2", "1 #2"}
+#: A line of 100 KiB before the data (a header or comment line that long must not hide the data).
+LONG = "y" * (100 * 1024)
 
 
 @st.composite
 def record_texts(draw):
-    """``(suffix, content, expected, foreign)``: ``expected`` holds the written x_c, x_m of a plain
-    record; ``foreign`` says that a data cell holds non-ASCII digits."""
+    """``(suffix, content, expected, foreign, bad_cell, twin)``: ``expected`` holds the written x_c,
+    x_m of a plain record; ``foreign`` says that a data cell holds non-ASCII digits; ``bad_cell``
+    is "any" when a data cell is no number, "only, COLUMN]" when that is all that is wrong (the
+    error must name the row and that column); ``twin`` is the same record without its 100 KiB
+    header or comment line (both must read alike)."""
     if draw(st.integers(0, 15)) == 0:
-        return ".csv", draw(st.one_of(st.binary(max_size=100), st.just(b""), st.just(b"\xef\xbb\xbf"))), None, False
-    n = draw(st.one_of(st.integers(0, 40), st.sampled_from([15, 16, 17]), st.integers(16, 200)))
-    fs = draw(st.sampled_from([1024.0, 1000.0, 512.0, 1e-3, 1e6, 2048.0, 1e300, 3.0]))
-    header = draw(st.sampled_from(HEADERS))
+        return (".csv", draw(st.one_of(st.binary(max_size=100), st.just(b""), st.just(b"\xef\xbb\xbf"))), None, False,
+                None, None)
+    clean = draw(st.integers(0, 2)) == 0           # a good record but for one cell (or a long line)
+
+    def pick(strategy, good):
+        return good if clean else draw(strategy)
+    n = draw(st.integers(16, 200)) if clean else draw(st.one_of(st.integers(0, 40), st.sampled_from([15, 16, 17]),
+                                                                st.integers(16, 200)))
+    fs = pick(st.sampled_from([1024.0, 1000.0, 512.0, 1e-3, 1e6, 2048.0, 1e300, 3.0]), 1024.0)
+    header = pick(st.sampled_from(HEADERS), ["t", "x_c", "x_m"])
     k = len(header) if header else 3
-    sep = draw(st.sampled_from([",", "\t", ";", " ", "  ", ", ", "\t "]))
-    tmode = draw(st.sampled_from(["uniform", "uniform", "uniform", "jitter", "drop", "repeat", "back", "coarse",
-                                  "same", "offset", "ms"]))
+    sep = pick(st.sampled_from([",", "\t", ";", " ", "  ", ", ", "\t "]), draw(st.sampled_from([",", ";", "\t"])))
+    tmode = pick(st.sampled_from(["uniform", "uniform", "uniform", "jitter", "drop", "repeat", "back", "coarse",
+                                  "same", "offset", "ms"]), "uniform")
     t = np.arange(n) / fs
     if tmode == "jitter" and n:
         t = t + np.asarray(draw(st.lists(st.floats(-0.3, 0.3), min_size=n, max_size=n))) / fs
@@ -726,21 +771,37 @@ def record_texts(draw):
         t = np.zeros(n)
     elif tmode == "offset":
         t = t + 1e9
-    cols = [t]
+    cols, modes = [t], []
     for _ in range(k - 1):
-        mode = draw(st.sampled_from(["sine", "sine", "zeros", "const", "huge", "tiny", "random"]))
+        mode = pick(st.sampled_from(["sine", "sine", "zeros", "const", "huge", "tiny", "random"]), "sine")
+        modes.append(mode)
         i = np.arange(n)
         col = {"sine": np.sin(i / 7.0), "zeros": np.zeros(n), "const": np.full(n, 3.5), "huge": np.full(n, 1e308),
                "tiny": np.full(n, 1e-320), "random": np.cos(i * 1.7) * 1e3}[mode]
         cols.append(col)
-    fmt = draw(st.sampled_from([repr, lambda x: f"{x:.6g}", lambda x: f"{x:.17g}"]))
+    fmt = pick(st.sampled_from([repr, lambda x: f"{x:.6g}", lambda x: f"{x:.17g}"]), repr)
     rows = [[fmt(float(v)) for v in row] for row in zip(*cols)]
-    overrides = draw(st.lists(st.tuples(st.floats(0, 1), st.integers(0, k - 1), st.sampled_from(CELLS)), max_size=3))
+    # where each bad cell goes, from a seeded generator (hypothesis' small numbers would put it at row 1 and t)
+    spots = np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1)))
+    overrides = [(float(spots.random()), int(spots.integers(k)), cell) for cell in
+                 draw(st.lists(st.sampled_from(CELLS), max_size=1 if clean else 3))]
     for frac, j, cell in overrides:
         if rows:
             rows[min(int(frac * len(rows)), len(rows) - 1)][j] = cell
     lines = ([sep.join(header)] if header else []) + [sep.join(r) for r in rows]
-    extra = draw(st.sampled_from(["", "", "comment", "blank", "bom", "crlf", "trailing", "ragged"]))
+    extra = draw(st.sampled_from(["", "comment", "longcomment", "longheader"] if clean else
+                                 ["", "", "comment", "blank", "bom", "crlf", "trailing", "ragged", "longcomment",
+                                  "longheader"]))
+    twin = None
+    if extra in ("longcomment", "longheader") and lines:
+        short = [ln for ln in lines]
+        if extra == "longcomment" or header is None:
+            lines.insert(0, "#" + LONG)
+            short.insert(0, "#" + LONG[:10])
+        else:
+            lines = [lines[0] + sep + LONG] + [ln + sep + "0.5" for ln in lines[1:]]
+            short = [short[0] + sep + "y"] + [ln + sep + "0.5" for ln in short[1:]]
+        twin = "\n".join(short) + "\n"
     if extra == "comment":
         lines.insert(0, "# a comment")
         lines.insert(len(lines) // 2, "# in the middle")
@@ -755,15 +816,26 @@ def record_texts(draw):
     plain = header in (["t", "x_c", "x_m"], ["time", "x_c", "x_m"]) and not overrides and extra in ("", "comment",
                                                                                                     "bom", "crlf")
     expected = {"x_c": [float(r[1]) for r in rows], "x_m": [float(r[2]) for r in rows]} if plain else None
-    suffix = draw(st.sampled_from([".csv", ".csv", ".tsv", ".txt", ".dat", "", ".CSV", ".xyz"]))
+    suffix = pick(st.sampled_from([".csv", ".csv", ".tsv", ".txt", ".dat", "", ".CSV", ".xyz"]), ".csv")
     # from the cells as written: a later override can replace a non-ASCII one in the same cell
-    return suffix, text, expected, any(has_foreign_digit(cell) for row in rows for cell in row)
+    written = {cell for row in rows for cell in row}
+    bad = None
+    if written & NOT_NUMBERS:
+        only = (len(overrides) == 1 and header in (["t", "x_c", "x_m"], ["time", "x_c", "x_m"])
+                and tmode == "uniform" and n >= MIN_ROWS and fs in (1024.0, 1000.0, 512.0, 2048.0)
+                and extra in ("", "comment", "bom", "crlf") and suffix != ".xyz"
+                and overrides[0][2] not in ("\x00", "1,5", sep.strip() or sep) and sep in (",", ";", "\t", ", ")
+                and not {"huge"} & set(modes))
+        bad = f"only, {header[overrides[0][1]]}]" if only else "any"     # the error must name its column
+    return suffix, text, expected, any(has_foreign_digit(cell) for row in rows for cell in row), bad, twin
 
 
-def check_record(expected, foreign):
+def check_record(expected, foreign, bad_cell=None):
     def check(r):
         if foreign:
             return "a cell with non-ASCII digits was read as a number"
+        if bad_cell:
+            return "a cell that is no number was read as one"
         if r.t.size < MIN_ROWS or not np.all(np.isfinite(r.t)) or not (math.isfinite(r.fs) and r.fs > 0):
             return f"rows {r.t.size}, fs {r.fs}, t finite {np.all(np.isfinite(r.t))}"
         if r.t.size > 1 and not np.all(np.diff(r.t) > 0):
@@ -780,9 +852,24 @@ def check_record(expected, foreign):
 
 
 def record_case(case, workdir: Path) -> Outcome:
-    suffix, content, expected, foreign = case
+    suffix, content, expected, foreign, bad_cell, twin = case
     path = write(workdir / f"record{suffix}", content)
-    return run_case(lambda: read_record(path), check_record(expected, foreign))
+    o = run_case(lambda: read_record(path), check_record(expected, foreign, bad_cell))
+    if o.kind == "input" and (bad_cell or "").startswith("only") and not ("[row " in o.detail and
+                                                                          bad_cell[4:] in o.detail):
+        return Outcome("wrong", f"a bad cell refused without its row and column ({bad_cell[6:-1]}): "
+                                f"{o.detail[:200]}", "check", o.elapsed)
+    if twin is not None and o.kind in ("ok", "input"):
+        t = run_case(lambda: read_record(write(workdir / f"twin{suffix}", twin)))
+
+        def reason(outcome):              # the message without the file, row numbers and the long name
+            return re.sub(r"[0-9]+", "N", outcome.detail.replace(LONG, "y").split(": ", 2)[-1])
+        if t.kind != o.kind or (o.kind == "input" and reason(o) != reason(t)) or (
+                o.kind == "ok" and any(not np.array_equal(v, t.value.columns.get(k, np.zeros(0)))
+                                       for k, v in o.value.columns.items() if k != LONG)):
+            return Outcome("wrong", f"a 100 KiB line before the data changed the read: {o.kind}: {o.detail[:150]} "
+                                    f"against {t.kind}: {t.detail[:150]}", "check", o.elapsed)
+    return o
 
 
 def diagnosis_case(columns: dict, workdir: Path) -> Outcome:
@@ -792,6 +879,191 @@ def diagnosis_case(columns: dict, workdir: Path) -> Outcome:
     lines = ["t,x_c,x_m"] + [f"{i / 1024!r},{xc[i]!r},{xm[i]!r}" for i in range(n)]
     path = write(workdir / "diag.csv", "\n".join(lines) + "\n")
     return run_cli(["diagnose", "--model", str(SPRING), "--data", str(path)], workdir)
+
+
+# -- 3b. records as Simulink structs (.mat) and LabVIEW files (.tdms) ------------------------------
+
+SIM_VALUES = ["vector", "vector", "vector", "column", "matrix", "3d", "scalar", "empty", "text", "struct", "cell",
+              "complex", "logical", "int", "nan"]
+
+
+SIM_FAULTS = ["values", "values", "label", "label", "fields", "signals", "time", "extra", "count"]
+
+
+@st.composite
+def simulink_structs(draw):
+    """``(variables, expected)``: a Simulink "Structure With Time" for scipy.io.savemat, valid
+    (two labelled vector signals), then with up to three faults as MATLAB saves them: values of
+    another shape or type (column, matrix, 3-D, scalar, empty, text, struct, cell, complex,
+    logical, integer, NaN), a label empty, numeric, a cell, repeated, non-ASCII or a variable's
+    name, fields missing or added, ``signals`` or ``time`` not what they should be; and
+    ``{label: values}`` of the signals that must read as written when the file reads."""
+    n = draw(st.sampled_from([64, 64, 64, 16, 3]))
+    rows = [{"values": np.sin(np.arange(n) / (3.0 + i)), "label": f"sig{i}", "vk": "vector"} for i in range(2)]
+    fields, signals, t = ["values", "label"], "struct", np.arange(n) / 1024.0
+    time_, extra = t, False
+    for fault in draw(st.lists(st.sampled_from(SIM_FAULTS), max_size=3)):
+        if fault == "count":
+            rows = rows[:draw(st.integers(0, 1))] + ([{"values": np.cos(np.arange(n)), "label": "sig2", "vk": "vector"}]
+                                                      if draw(st.booleans()) else [])
+        if not rows:
+            continue
+        r = rows[draw(st.integers(0, len(rows) - 1))]
+        if fault == "values":
+            vk = draw(st.sampled_from(SIM_VALUES))
+            base = np.asarray(r["values"], dtype=float).ravel() if r["vk"] == "vector" else np.sin(np.arange(n) / 3.0)
+            r["vk"] = vk
+            r["values"] = {"vector": base, "column": base[:, None], "matrix": np.column_stack([base, -base]),
+                           "3d": np.ones((n, 2, 2)), "scalar": 1.5, "empty": np.zeros((0, 0)), "text": "abc",
+                           "struct": {"q": 1.0}, "cell": np.array([1.0, "a"], dtype=object), "complex": base + 1j,
+                           "logical": base > 0, "int": np.arange(n, dtype=np.int32),
+                           "nan": np.full(n, math.nan)}[vk]
+        elif fault == "label":
+            r["label"] = {"empty": "", "number": 3.0, "cell": np.array(["a"], dtype=object), "dup": rows[0]["label"],
+                          "nonascii": "Kraft\u00e9", "varname": "extra"}[draw(st.sampled_from(
+                              ["empty", "empty", "number", "cell", "dup", "nonascii", "varname"]))]
+        elif fault == "fields":
+            fields = draw(st.sampled_from([["label"], ["values"], ["values", "label", "blockName"],
+                                           ["values", "label", "dimensions"]]))
+        elif fault == "signals":
+            signals = draw(st.sampled_from(["text", "number", "empty", "cell"]))
+        elif fault == "time":
+            time_ = {"empty": np.zeros((0, 0)), "text": "abc", "short": t[:-1], "struct": {"s": 1.0},
+                     "column": t[:, None]}[draw(st.sampled_from(["empty", "text", "short", "struct", "column"]))]
+        elif fault == "extra":
+            extra = True
+    sig = np.empty(len(rows), dtype=[(f, object) for f in fields])
+    expected = {}
+    for i, r in enumerate(rows):
+        r = {**r, "blockName": f"blk{i}", "dimensions": 1.0}
+        for f in fields:
+            sig[f][i] = r[f]
+        if "values" in fields and r["vk"] in ("vector", "column", "int", "logical") and isinstance(r["label"], str):
+            name = (r["label"] if "label" in fields else "") or (f"blk{i}" if "blockName" in fields else
+                                                                  f"signal{i + 1}")
+            expected[name] = np.asarray(r["values"], dtype=float).ravel()
+    signals = {"struct": sig, "text": "abc", "number": 3.0, "empty": np.zeros((0, 0)),
+               "cell": np.array([1.0, "x"], dtype=object)}[signals]
+    variables = {"rec": {"time": time_, "signals": signals}}
+    if extra:
+        variables["extra"] = np.cos(np.arange(n) / 5.0)          # a variable beside the struct
+    return variables, expected
+
+
+def check_simulink(expected: dict):
+    def check(r):
+        if (problem := check_record(None, False)(r)):
+            return problem
+        if len({v.size for v in expected.values()}) == 1:
+            for label, v in expected.items():
+                col = next((c for k, c in r.columns.items() if k == label), None)
+                if col is None:
+                    chans = r.meta.get("channels", {})
+                    key = next((k for k, src in chans.items() if src.split(" (")[0] == label), None)
+                    col = r.columns.get(key)
+                if col is None or not np.array_equal(col, v):
+                    return f"signal {label!r} was not read as written"
+        return None
+    return check
+
+
+def simulink_case(case, workdir: Path) -> Outcome:
+    import scipy.io
+
+    variables, expected = case
+    path = workdir / "simulink.mat"
+    scipy.io.savemat(path, variables)
+    labels = list(expected)[:2] if len(expected) >= 2 else ["sig0", "sig1"]
+    mapping = RecordMap.parse(columns=f"x_c={labels[0]},x_m={labels[1]}", fs="1024")
+    return run_case(lambda: read_record(path, mapping), check_simulink(expected))
+
+
+TDMS_INCREMENTS = [None, 1 / 1024, 1 / 1024, 1 / 1024, "abc", "0.001", -1.0, 0.0, math.nan, math.inf, 1, True,
+                   1e-300, 1e300, 1 / 512]
+
+
+TDMS_FAULTS = ["increment", "increment", "type", "length", "channel", "no rate", "edit", "edit"]
+
+
+@st.composite
+def tdms_files(draw):
+    """``(channels, edit, where)``: channels ``(group, name, dtype, length, wf_increment)`` for
+    nptdms.TdmsWriter, valid (x_c and x_m, 64 samples at 1/1024 s), then with up to three faults:
+    an odd increment (text, negative, zero, NaN, boolean, another rate), a channel of another type
+    (integer, string, boolean) or length, a channel more (``t``, another group's ``x_m``), no
+    increment; and a byte edit of the file written (cut short, a byte flipped, junk)."""
+    chans = [["run", "x_c", "float", 64, 1 / 1024], ["run", "x_m", "float", 64, 1 / 1024]]
+    edit = None
+    for fault in draw(st.lists(st.sampled_from(TDMS_FAULTS), max_size=3)):
+        c = chans[draw(st.integers(0, len(chans) - 1))]
+        if fault == "increment":
+            c[4] = draw(st.sampled_from(TDMS_INCREMENTS))
+        elif fault == "type":
+            c[2] = draw(st.sampled_from(["int", "string", "bool"]))
+        elif fault == "length":
+            c[3] = draw(st.sampled_from([16, 3, 0, 65]))
+        elif fault == "channel":
+            chans.append(draw(st.sampled_from([["run", "t", "float", 64, None], ["other", "x_m", "float", 64, 1 / 1024],
+                                               ["run", "Command", "int", 64, None]])))
+        elif fault == "no rate":
+            for c in chans:
+                c[4] = None
+        else:
+            edit = draw(st.sampled_from(["cut", "flip", "junk", "append", "head"]))
+    return [tuple(c) for c in chans], edit, draw(st.floats(0, 1))
+
+
+def tdms_case(case, workdir: Path) -> Outcome:
+    """``read_record`` of a TDMS file; when it reads, each numeric channel is the data written and
+    a written positive increment is the rate; npTDMS never prints (its console handler watched)."""
+    import nptdms
+    from nptdms.log import log_manager
+
+    chans, edit, where = case
+    data = {}
+    objs = []
+    for g, name, dtype, n, inc in chans:
+        x = {"float": np.sin(np.arange(n) / 7.0), "int": np.arange(n, dtype=np.int32),
+             "string": np.array([f"s{i}" for i in range(n)]), "bool": np.arange(n) % 2 == 0}[dtype]
+        objs.append(nptdms.ChannelObject(g, name, x, properties={} if inc is None else {"wf_increment": inc}))
+        data[(g, name)] = (x, dtype, inc)
+    path = workdir / "record.tdms"
+    try:
+        with nptdms.TdmsWriter(path) as w:
+            w.write_segment(objs)
+    except Exception as exc:  # noqa: BLE001 - a channel npTDMS cannot write is not the reader's case
+        return Outcome("ok", f"unwritable: {type(exc).__name__}")
+    raw = path.read_bytes()
+    i = int(where * len(raw))
+    raw = {None: raw, "cut": raw[:i], "flip": raw[:i] + bytes([raw[i] ^ 0xFF]) + raw[i + 1:] if i < len(raw) else raw,
+           "junk": bytes(range(256)) * 2, "append": raw + bytes(range(64)), "head": b"TDSm" + raw[4:i]}[edit]
+    path.write_bytes(raw)
+
+    def check(r):
+        if (problem := check_record(None, False)(r)):
+            return problem
+        if edit is not None:
+            return None                     # a damaged file that still reads: only finite, uniform
+        numeric = {k: v for k, v in data.items() if v[1] in ("float", "int")}
+        names = [k[1] for k in numeric]
+        for (g, name), (x, _, _) in numeric.items():
+            key = name if names.count(name) == 1 else f"{g}/{name}"
+            if key != "t" and not np.array_equal(r.columns.get(key, np.zeros(0)), np.asarray(x, dtype=float)):
+                return f"channel {key} was not read as written"       # (t is the time, not a column)
+        incs = {v[2] for v in numeric.values()} - {None}
+        if len(incs) == 1 and not r.meta["rate"].startswith("time") and r.fs != 1.0 / float(incs.pop()):
+            return f"rate {r.fs} Hz, the file's increment says otherwise"
+        return None
+
+    stream = io.StringIO()
+    old = log_manager.console_handler.setStream(stream)
+    try:
+        o = run_case(lambda: read_record(path), check)
+    finally:
+        log_manager.console_handler.setStream(old)
+    if stream.getvalue():
+        return Outcome("wrong", f"npTDMS printed {stream.getvalue()[:200]!r}", "tdms", o.elapsed)
+    return o
 
 
 # -- 4. controller files -------------------------------------------------------------------------
@@ -884,6 +1156,206 @@ def controller_case(base: dict, mutation, workdir: Path, cli: bool = False) -> O
         return run_cli(["simulate", str(SPRING), "--controller", str(path), "--partition", str(PARTITION),
                         "--shown", "1"], workdir)
     return run_case(lambda: read_controller(path), check_controller)
+
+
+# -- 4b. controller files as MATLAB variables and as the C pair of export --------------------------
+
+#: Whole-variable values of odd MATLAB classes (scipy.io.savemat writes each).
+ODD_MAT = {"text": "abc", "empty": np.zeros((0, 0)), "3d": np.ones((2, 2, 2)), "complex": np.array([[1 + 2j]]),
+           "logical": np.array([[True, False]]), "cell": np.array(["a", "b"], dtype=object)[None, :],
+           "struct": {"f": 1.0}, "int": np.array([[1, 2]], dtype=np.int32), "scalar": 3.0, "row": np.ones((1, 5))}
+MAT_SPECIALS = [0.0, 1e-320, 5e-324, math.nan, math.inf, -math.inf, 1e308, -0.0]
+MAT_RATES = [1 / 1024, 1 / 1024, 1 / 1024, 0.0, -1.0, math.nan, math.inf, 1e-300, 5e-324, 1e300, "abc",
+             np.array([[1.0, 2.0]]), np.zeros((0, 0))]
+MAT_KINDS = ["hinf", "hinf", "hinf.v2", "", 3.0, "x\ny", np.array(["a"], dtype=object)[None, :], "k" * 201, "é"]
+MAT_NAMES = [["x_d", "x_m"], ["x_d", "x_m"], ["x_m", "x_d"], ["x_d"], ["u[0]", "u[1]"], ["x.d", "x_m"], [],
+             ["x_d1", "x_d2", "x_m1", "x_m2"]]
+
+
+MAT_FAULTS = ["missing", "class", "shape", "empty A", "number", "rate", "kind", "names", "x0", "format"]
+
+
+@st.composite
+def mat_controllers(draw):
+    """``variables`` of a ``.mat`` controller for scipy.io.savemat: this toolbox's (with
+    ``format``) or a lab's (``A, B, C, D, Ts``), valid, then with up to three faults: a matrix
+    missing, of an odd MATLAB class (text, cell, struct, complex, logical, 3-D) or shape (an
+    empty A with a full B and C), a special number (subnormal, NaN, infinity) in an entry, an odd
+    rate, kind (dotted, numeric, a cell), names, ``x0`` or format tag."""
+    ours = draw(st.booleans())
+    n, p = draw(st.sampled_from([0, 0, 1, 2, 3])), draw(st.sampled_from([1, 1, 2]))
+    rng = np.random.default_rng(draw(st.integers(0, 2 ** 32 - 1)))
+    shapes = {"A": (n, n), "B": (n, 2 * p), "C": (p, n), "D": (p, 2 * p)}
+    v = {k: 0.3 * rng.standard_normal(rc) for k, rc in shapes.items()}
+    ins, outs = controller_signal_names(p)
+    if ours:
+        v.update({"format": "rths-design.controller", "version": 1.0, "kind": "hinf", "fs": 1024.0,
+                  "inputs": np.array(ins, dtype=object)[None, :], "outputs": np.array(outs, dtype=object)[None, :]})
+    else:
+        v["Ts"] = 1 / 1024
+    for fault in draw(st.lists(st.sampled_from(MAT_FAULTS), max_size=3)):
+        k = draw(st.sampled_from("ABCD"))
+        if fault == "missing":
+            v.pop(k, None)
+        elif fault == "class":
+            v[k] = ODD_MAT[draw(st.sampled_from(sorted(ODD_MAT)))]
+        elif fault == "shape":
+            v[k] = 0.3 * rng.standard_normal((draw(st.integers(0, 3)), draw(st.integers(0, 4))))
+        elif fault == "empty A":                  # the campaign's lab file: A = [] with full B and C
+            v.update(A=np.zeros((0, 0)), B=np.ones((3, 2 * p)), C=np.ones((p, 3)))
+        elif fault == "number" and isinstance(v.get(k), np.ndarray) and v[k].size and v[k].dtype.kind == "f":
+            v[k] = v[k].copy()
+            v[k].flat[draw(st.integers(0, v[k].size - 1))] = draw(st.sampled_from(MAT_SPECIALS))
+        elif fault == "rate":
+            v["fs" if ours else "Ts"] = draw(st.sampled_from(MAT_RATES))
+        elif fault == "kind":
+            v["kind"] = draw(st.sampled_from(MAT_KINDS))
+        elif fault == "names":
+            key = draw(st.sampled_from(["inputs", "outputs"]))
+            names = draw(st.sampled_from(MAT_NAMES if key == "inputs" else [["x_c"], ["x_c1", "x_c2"], [], ["x.c"]]))
+            v[key] = np.array(names, dtype=object)[None, :] if names else np.zeros((0, 0))
+        elif fault == "x0":
+            v["x0"] = draw(st.sampled_from([np.zeros((n, 1)), np.ones((n, 1)), "abc", np.zeros((0, 0))]))
+        elif fault == "format" and ours:
+            v[draw(st.sampled_from(["format", "version"]))] = draw(st.sampled_from(["other", 3.0, 2.0, "1", True]))
+    return v
+
+
+def check_mat_controller(variables: dict):
+    """A loaded ``.mat`` controller holds every numeric matrix of the file as the file holds it: a
+    file matrix with entries is never dropped (``A = []`` with a full B), none is reshaped."""
+    def check(cf):
+        if (problem := check_controller(cf)):
+            return problem
+        for part in "ABCD":
+            raw = variables.get(part)
+            if not isinstance(raw, np.ndarray) or raw.dtype.kind not in "iuf":
+                continue
+            got = np.asarray(getattr(cf.system, part), dtype=float)
+            if raw.size != got.size or (raw.size and raw.shape != got.shape):
+                return f"{part}: the file holds {raw.shape}, the controller {got.shape}"
+            if raw.size and not np.array_equal(raw.astype(float), got):
+                return f"{part}: the values differ from the file's"
+        return None
+    return check
+
+
+def mat_controller_case(variables: dict, workdir: Path) -> Outcome:
+    import scipy.io
+
+    path = workdir / "kmat.mat"
+    scipy.io.savemat(path, variables)
+    return run_case(lambda: read_controller(path), check_mat_controller(variables))
+
+
+#: What an edit of the C pair puts in: at a number, other spellings the compiler reads otherwise
+#: (or not at all); at a brace or comma of a matrix initializer, structure (text outside the rows,
+#: a number too many, a comment hiding a brace); at a define's value, sizes and rates out of range;
+#: anywhere, any of these and directives, trigraphs, splices, identifiers.
+C_NUMBERS = ["1.0", "1.0f", "-", "+", "- -", "1_0", "1e300", "1e-320", "0x1p3", "010", "010.0", "85", "1e999", "nan",
+             "inf", "1_0.5", ".5", "5.", "1e5", "1E+05f", "1.0L", "2.5", "-0.0", "1e-40f", "3.5e38f", "garbage"]
+C_STRUCTURE = ["{", "}", ",", "1.0, ", "1.0, ", ", 7.0", ", 7.0", " 2.5,", "{ 1.0, ", "}, {", "/* }, { */",
+               "/* }, { */", "/* ", " */", "// }\n", "garbage +", "{1.0, 2.0}", ",}", "{}", ";"]
+C_DEFINES = ["600", "513", "512", "0", "1_0", "010", "1e300", "0.0", "-1", "abc", '"a.b"', '"??/"', '""', "1024",
+             "2048.0", "2", "3", '"float"', '"double"']
+C_ANY = C_NUMBERS + C_STRUCTURE + C_DEFINES + ["\n", " ", "\u00e9", "#define kf_D kf_A\n", "??/", "\\\n", '"', "'",
+                                               "kf_D", "static const kf_real kf_D[1][2] = {{1.0, 2.0}};\n"]
+_BRACE_EDIT = st.tuples(st.just("c"), st.just("brace"), st.floats(0, 1),
+                        st.sampled_from(["insert", "insert", "replace", "delete"]), st.sampled_from(C_STRUCTURE))
+C_EDIT = st.one_of(
+    st.tuples(st.just("c"), st.just("number"), st.floats(0, 1), st.sampled_from(["replace", "replace", "insert"]),
+              st.sampled_from(C_NUMBERS)),
+    _BRACE_EDIT, _BRACE_EDIT,
+    st.tuples(st.just("c"), st.just("outside"), st.floats(0, 1), st.just("insert"),
+              st.sampled_from(["1.0, ", "-2.5, ", ", 7.0", ", -0.5"])),
+    st.tuples(st.just("h"), st.just("define"), st.floats(0, 1), st.just("replace"), st.sampled_from(C_DEFINES)),
+    st.tuples(st.sampled_from(["h", "c"]), st.just("char"), st.floats(0, 1),
+              st.sampled_from(["insert", "replace", "delete"]), st.sampled_from(C_ANY)))
+C_EDITS = st.lists(C_EDIT, min_size=1, max_size=2)
+#: The valid exports the C mutations start from (static and dynamic, double and float, 1 and 2 actuators).
+C_BASES = ("gain", "dynamic", "float", "two")
+
+
+def c_base_pairs(directory: Path) -> dict:
+    """``{base: (header text, source text)}`` of ``write_c`` exports named ``kf``."""
+    from rths_design.io import write_c
+
+    rng = np.random.default_rng(5)
+    systems = {"gain": (control.ss([], [], [], [[85.697, -1.4506]], 1 / 1024), "double"),
+               "dynamic": (control.ss(np.diag([0.5, -0.25]), rng.standard_normal((2, 2)), rng.standard_normal((1, 2)),
+                                      rng.standard_normal((1, 2)), 1 / 1024), "double"),
+               "float": (control.ss(np.diag([0.5, 0.9]), rng.standard_normal((2, 2)), rng.standard_normal((1, 2)),
+                                    rng.standard_normal((1, 2)), 1 / 2048), "float"),
+               "two": (control.ss([[0.5]], rng.standard_normal((1, 4)), rng.standard_normal((2, 1)),
+                                  rng.standard_normal((2, 4)), 1 / 512), "double")}
+    out = {}
+    for base, (K, precision) in systems.items():
+        w = write_c(K, directory / base, "kf", precision=precision, form="as-designed")
+        out[base] = (w.header.read_text(), w.source.read_text())
+    return out
+
+
+def mutate_c(text: str, how: str, frac: float, op: str, payload: str) -> str:
+    """``text`` with one edit at a number, a brace or comma (of a matrix initializer), a define's
+    value, or any character."""
+    inits = [m.span(1) for m in re.finditer(r"\] = (\{.*?\};)", text, re.S)]     # the matrices' initializers
+
+    def inside(i):
+        return any(a <= i < b for a, b in inits)
+    if how == "number":
+        spots = [m.span() for m in re.finditer(r"(?<![A-Za-z_])[0-9.][0-9.eE+\-]*f?", text) if inside(m.start())]
+    elif how == "brace":
+        spots = [m.span() for m in re.finditer(r"[{},]", text) if inside(m.start())]
+    elif how == "outside":            # text beside the rows: "{ 1.0, {..}, {..} }", "{ {..}, {..}, 7.0 }"
+        spots = [(a + 1, a + 1) if payload.endswith(", ") else (b - 2, b - 2) for a, b in inits]
+    elif how == "define":
+        spots = [m.span(1) for m in re.finditer(r"^#define \w+ (.+)$", text, re.M)]
+    else:
+        spots = [(int(frac * len(text)), int(frac * len(text)) + 1)]
+    if not spots:
+        return text
+    a, b = spots[min(int(frac * len(spots)), len(spots) - 1)]
+    return text[:a] + payload + text[a:] if op == "insert" else text[:a] + text[b:] if op == "delete" \
+        else text[:a] + payload + text[b:]
+
+
+@st.composite
+def c_pair_mutations(draw):
+    return draw(st.sampled_from(C_BASES)), draw(C_EDITS)
+
+
+def c_pair_case(bases: dict, case, workdir: Path, compiler: bool = True) -> Outcome:
+    """``read_c`` of a mutated export; when it reads, the matrices must be the ones the C compiler
+    builds from the same files (a probe compiled against the source; a pair the compiler refuses
+    is no silent result and is not compared)."""
+    base, edits = case
+    h_text, c_text = bases[base]
+    for f, how, frac, op, payload in edits:
+        if f == "h":
+            h_text = mutate_c(h_text, how, frac, op, payload)
+        else:
+            c_text = mutate_c(c_text, how, frac, op, payload)
+    d = workdir / "cpair"
+    d.mkdir(exist_ok=True)
+    write(d / "kf.h", h_text)
+    write(d / "kf.c", c_text)
+    o = run_case(lambda: read_c(d / "kf.h"), check_controller)
+    if o.kind != "ok" or not compiler or CC is None:
+        return o
+    K, precision = o.value.system, o.value.design["precision"]
+    parts = "ABCD" if K.nstates else "D"
+    t0 = time.perf_counter()
+    built = compiled_matrices(d, "kf", parts, must_compile=False)
+    if built is None:
+        return o
+    for part in parts:
+        M = np.asarray(getattr(K, part), dtype=float)
+        if precision == "float":
+            M = M.astype(np.float32).astype(float)
+        if built[part].shape != M.shape or not np.array_equal(built[part], M):
+            return Outcome("wrong", f"{part}: read {M.tolist()}, the compiler builds {built[part].tolist()}",
+                           "read_c", o.elapsed + time.perf_counter() - t0)
+    return o
 
 
 # -- 5. partitions and uncertainty sets ----------------------------------------------------------
@@ -1092,8 +1564,9 @@ def cli_argvs(draw, workdir: Path):
         opt("--nperseg", ints)
         opt("--fs", num)
         opt("--scale", st.sampled_from(["x_m=2", "x_m=٣", "x_m=nan", "x_m=0", "x_m=1e308", "q=1"]))
-        opt("--columns", st.sampled_from(["x_c=x_c", "x_c=2", "x_c=٢", "x_c=99", "x_c=x_m", "t=1"]))
-        opt("--units", st.sampled_from(["x_c=mm", "x_c=furlong", "t=ms", "x_c=ｍｍ"]))
+        opt("--columns", st.sampled_from(["x_c=x_c", "x_c=2", "x_c=٢", "x_c=99", "x_c=x_m", "t=1", "x_c=x_c,x_c=x_m",
+                                          "x_m=x_m,x_c=x_c,x_m=x_c", "x_c=x_c,x_m=٣"]))
+        opt("--units", st.sampled_from(["x_c=mm", "x_c=furlong", "t=ms", "x_c=ｍｍ", "x_c=mm,x_c=m", "x_m=in,x_m=in"]))
     if draw(st.integers(0, 9)) == 0:
         argv.insert(draw(st.integers(1, len(argv))), draw(st.sampled_from(["--", "-x", "--no-such", "--fs", "-"])))
     # keep the in-process runs small: a finite duration x rate beyond 1e7 samples is the limit probe's job
@@ -1169,7 +1642,7 @@ def test_expressions_in_files(case, workdir):
 @settings(max_examples=150, suppress_health_check=HEALTH)
 @given(case=record_texts())
 def test_records(case, workdir):
-    assert_fine(record_case(case, workdir), case[:2])
+    assert_fine(record_case(case, workdir), (case[0], str(case[1])[:3000]))
 
 
 @pytest.mark.parametrize("name, columns", [
@@ -1191,6 +1664,35 @@ def test_controller_files(mutation, workdir, controller_doc):
 @given(mutation=controller_mutations())
 def test_controller_files_simulate(mutation, workdir, controller_doc):
     assert_fine(controller_case(controller_doc, mutation, workdir, cli=True), mutation)
+
+
+@pytest.fixture(scope="module")
+def c_bases(workdir) -> dict:
+    return c_base_pairs(workdir / "cbases")
+
+
+@settings(max_examples=40, suppress_health_check=HEALTH)
+@given(variables=mat_controllers())
+def test_mat_controller_files(variables, workdir):
+    assert_fine(mat_controller_case(variables, workdir), variables)
+
+
+@settings(max_examples=40, suppress_health_check=HEALTH)
+@given(case=c_pair_mutations())
+def test_c_pair_files(case, workdir, c_bases):
+    assert_fine(c_pair_case(c_bases, case, workdir), case)
+
+
+@settings(max_examples=30, suppress_health_check=HEALTH)
+@given(case=simulink_structs())
+def test_simulink_records(case, workdir):
+    assert_fine(simulink_case(case, workdir), case)
+
+
+@settings(max_examples=30, suppress_health_check=HEALTH)
+@given(case=tdms_files())
+def test_tdms_records(case, workdir):
+    assert_fine(tdms_case(case, workdir), case)
 
 
 @settings(max_examples=120, suppress_health_check=HEALTH)
@@ -1353,7 +1855,8 @@ class Tally:
 
 CAMPAIGN_SHARES = {"system": 0.25, "system_info": 0.05, "expression": 0.25, "expression_file": 0.03,
                    "record": 0.15, "controller": 0.09, "controller_simulate": 0.005, "partition": 0.08,
-                   "uncertainty": 0.04, "cli": 0.055, "diagnose": 0.0001}
+                   "uncertainty": 0.04, "cli": 0.055, "diagnose": 0.0001, "controller_mat": 0.02, "controller_c": 0.02,
+                   "record_simulink": 0.015, "record_tdms": 0.015}
 
 
 def _campaign_of(strategy, runner, tally: Tally, n: int):
@@ -1366,7 +1869,7 @@ def _campaign_of(strategy, runner, tally: Tally, n: int):
 
 
 @pytest.mark.slow
-def test_campaign(workdir, controller_doc, tmp_path):
+def test_campaign(workdir, controller_doc, c_bases, tmp_path):
     total = int(os.environ.get("FUZZ_CASES", 10 ** 5))
     tallies = {k: Tally() for k in CAMPAIGN_SHARES}
     runners = {
@@ -1380,6 +1883,10 @@ def test_campaign(workdir, controller_doc, tmp_path):
         "partition": (files_of(partition_documents()), lambda c: partition_case(c, workdir)),
         "uncertainty": (files_of(uncertainty_documents()), lambda c: uncertainty_case(c, workdir)),
         "cli": (cli_argvs(workdir), lambda c: run_cli(c[0], workdir, c[1])),
+        "controller_mat": (mat_controllers(), lambda c: mat_controller_case(c, workdir)),
+        "controller_c": (c_pair_mutations(), lambda c: c_pair_case(c_bases, c, workdir)),
+        "record_simulink": (simulink_structs(), lambda c: simulink_case(c, workdir)),
+        "record_tdms": (tdms_files(), lambda c: tdms_case(c, workdir)),
         "diagnose": (st.sampled_from([{"x_c": [0.0] * 128, "x_m": [0.0] * 128},
                                       {"x_c": [1e300] * 128, "x_m": [1e300] * 128},
                                       {"x_c": list(np.sin(np.arange(128.0))), "x_m": [-0.0] * 128}]),

@@ -119,6 +119,127 @@ def test_bad_constraint_flags_exit_2_in_one_line(tmp_path, examples, capsys, fla
     assert not (tmp_path / "k.json").exists()
 
 
+#: Seed eq. (6.17), the frame's identified actuator (num, den in s).
+EQ6_17 = ([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])
+
+
+def _response(A, B, C, D, s):
+    """``C (s I - A)^-1 B + D`` at each complex ``s``, numpy only: shape ``(len(s), p, m)``."""
+    n = A.shape[0]
+    X = np.linalg.solve(np.asarray(s)[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (len(s), *B.shape)))
+    return C @ X + D
+
+
+def _ncf_margin_numpy(num, den, K, points=20000):
+    """``b(G, K) = 1 / sup_w || [I; K] (I - G K)^-1 [I, G] ||`` of a SISO ``G = num / den`` and the
+    feedback column ``K`` (x_m -> x_c) of a continuous two-input controller, on a dense grid with the
+    peak refined, and whether the continuous loop is internally stable: numpy only.
+
+    **Convention** (rths_design.synthesis.ncf, "Feedback convention"): the toolbox's ``H Fs`` is for
+    negative feedback, and its controller realizes ``x_c = H x_d - H Fs x_m``, so the x_m column *is*
+    the positive-feedback controller ``C = -H Fs`` of Vinnicombe's ``b(P, C)`` as written above. For
+    a SISO loop the four-block matrix is rank one: its norm is
+    ``sqrt(1 + |G|^2) sqrt(1 + |K|^2) / |1 - G K|``.
+
+    The grid gives an upper bound on ``b`` (the sampled sup is at most the sup); the peak is refined
+    on a 1e-5-relative local grid, so the bound is tight to about 1e-8 relative.
+    """
+    Ak, Bk, Ck, Dk = (np.asarray(M, dtype=float) for M in (K.A, K.B, K.C, K.D))
+    n = len(den) - 1
+    A = np.zeros((n, n))                              # controllable canonical form of num / den
+    A[0, :] = -np.asarray(den[1:], dtype=float) / den[0]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    B[0, 0] = 1.0
+    c = np.zeros(n)
+    c[n - len(num):] = np.asarray(num, dtype=float) / den[0]
+    C = c[None, :]
+    # x' = A x + B u, u = Ck xk + Dk y, xk' = Ak xk + Bk y, y = C x (positive feedback, x_m -> x_c)
+    Acl = np.block([[A + B @ Dk @ C, B @ Ck], [Bk @ C, Ak]])
+    stable = bool(np.max(np.linalg.eigvals(Acl).real) < 0)
+
+    def four_block(w):
+        g = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)
+        k = _response(Ak, Bk, Ck, Dk, 1j * w)[:, 0, 0]
+        return np.sqrt(1 + abs(g) ** 2) * np.sqrt(1 + abs(k) ** 2) / abs(1 - g * k)
+
+    w = 2 * np.pi * np.geomspace(1e-3, 1e5, points)
+    f = four_block(w)
+    i = int(np.argmax(f))
+    fine = np.linspace(w[max(i - 1, 0)], w[min(i + 1, w.size - 1)], 2001)
+    return 1.0 / max(float(f[i]), float(np.max(four_block(fine)))), stable
+
+
+def _search_pair(problem, lifted, budget=10, popsize=5):
+    from rths_design.design import optimize_design
+
+    return (optimize_design(problem, budget=budget, popsize=popsize, seed=0),
+            optimize_design(lifted, budget=budget, popsize=popsize, seed=0))
+
+
+def test_the_margin_floor_binds_and_the_returned_design_meets_it():
+    """A small search (tests/test_parallel.py ``_small_search``: eq. (6.17), two knobs) under the
+    hardware defaults with the floor raised to 0.1: with the floor lifted the best is the seed-like
+    f_b 57 Hz at b = 0.086, so the floor binds; held to it, the design returned has b >= 0.1 by the
+    numpy four-block computation (and that computation agrees with the toolbox's to 1e-4)."""
+    import control
+
+    from rths_design.design import KNOBS
+
+    G = control.tf(*EQ6_17)
+    floor = 0.1
+
+    def problem(**given):
+        return rths_problem(G, Partition.table_7_1, [1.0, 10.0, 20.0], requirements={"nominal": 20.0},
+                            constraints=DesignConstraints.hardware(chirp_s=2.0, **given),
+                            knobs={k: KNOBS[k] for k in ("bandwidth_hz", "gamma_factor")})
+
+    held, free = _search_pair(problem(min_margin=floor), problem(min_margin=None))
+    b_free, stable_free = _ncf_margin_numpy(*EQ6_17, free.design.controller[:, 1:])
+    assert stable_free and b_free < floor, "the floor must bind: the unconstrained best violates it"
+    b, stable = _ncf_margin_numpy(*EQ6_17, held.design.controller[:, 1:])
+    assert stable and b >= floor
+    assert abs(b - held.evaluation.constraints["ncf_margin"]) < 1e-4 * b
+    assert held.evaluation.limits[0] < free.evaluation.limits[0]         # what the floor costs
+
+
+def test_the_stable_controller_requirement_binds_and_the_returned_controller_is_stable():
+    """The only structure whose controller can be unstable is the feedforward-LQG's (a
+    loop-shaping controller's poles are its stable pre-compensator's, K_inf's and the filter's):
+    eq. (6.17) behind a lightly damped 164.7 Hz mode (damping 0.0114), at 4096 Hz, with a slow
+    plant (Kp x 0.7) that rewards an aggressive feedback. Without the requirement the best LQG
+    (q ~ 5e4, r ~ 1e-5) is unstable by itself; held to the hardware defaults' stable controller
+    (their margin floor and noise bound lifted: no candidate of this range meets them) the
+    exported discrete controller's spectral radius, from numpy's eigenvalues, is below 1. A range
+    where every candidate's controller is unstable is refused, not exported."""
+    import control
+
+    from rths_design.design import Knob, RobustDesignProblem, Scenario
+    from rths_design.plants import KpFamily
+
+    w = 2 * np.pi * 164.7
+    G = control.tf(*EQ6_17) * control.tf([1.0], [1 / w ** 2, 2 * 0.0114 / w, 1.0])
+
+    def problem(r_range=(1e-5, 1e-2), **given):
+        return RobustDesignProblem(
+            plant=G, family=Partition.table_7_1, values=np.arange(1.0, 20.0, 3.0),
+            scenarios=(Scenario("nominal", G), Scenario("Kp x 0.7", KpFamily(G)(0.7))),
+            constraints=DesignConstraints.hardware(min_margin=None, max_hf_gain=None, chirp_s=2.0, **given),
+            knobs={"lqg_q": Knob(1e3, 1e5, True), "lqg_r": Knob(*r_range, True)},
+            fixed={"ff_rolloff_hz": 340.0, "ff_lead_ms": 3.65}, structure="ff-lqg", fs=4096.0)
+
+    held, free = _search_pair(problem(), problem(stable_controller=False))
+    rho = lambda d: float(np.max(np.abs(np.linalg.eigvals(np.asarray(d.discrete.A)))))  # noqa: E731
+    assert rho(free.design) > 1.0, "the requirement must bind: the unconstrained best is unstable"
+    assert rho(held.design) < 1.0
+    assert held.evaluation.score < free.evaluation.score                 # what the requirement costs
+    from rths_design.design import optimize_design
+    from rths_design.exceptions import NumericalError
+
+    with pytest.raises(NumericalError, match="the best of 10 candidates has an unstable controller"):
+        optimize_design(problem(r_range=(3e-5, 3e-4)), budget=10, popsize=5, seed=0)   # all unstable here
+
+
 def _default_optimize(examples, requirements=None):
     """The problem and the design of ``design --optimize`` on eq. 6.17 with the Table 7.2 set: the
     two-degree-of-freedom structure, the hardware defaults under the file's [constraints]."""

@@ -378,3 +378,191 @@ def test_optimize_workers_hide_warnings_like_the_main_process(debug, expected):
     with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"),
                              initializer=_worker_setup, initargs=(debug,)) as pool:
         assert pool.submit(_warn_and_report).result() == expected
+
+
+# --- the independent hostile-input campaign: one reader rule each, through the command line ----
+
+def _sine_rows(n=600):
+    k = np.arange(n)
+    return k / 1024.0, np.sin(k / 7.0), 0.9 * np.sin((k - 2) / 7.0)
+
+
+def _lab_controller(tmp_path, name, **variables):
+    import scipy.io
+    p = tmp_path / name
+    scipy.io.savemat(p, variables)
+    return str(p)
+
+
+def _controller_json(tmp_path, name, **change):
+    doc = {"format": "rths-design.controller", "version": 1, "kind": "none", "fs": 1024.0,
+           "inputs": ["x_d", "x_m"], "outputs": ["x_c"], "A": [], "B": [], "C": [], "D": [[1.0, -1.0]], **change}
+    return _write(tmp_path, name, json.dumps(doc))
+
+
+def test_an_empty_a_with_full_b_and_c_is_refused_in_mat_and_json_alike(tmp_path, capsys, examples):
+    """Campaign item 1: a lab .mat with A = [] but full B and C was read as a D-only controller
+    (spectral radius 1.191 instead of 1.016, exit 0). Both forms now give the same line, naming
+    the shapes; a static gain as MATLAB saves it (B 0x2, C 1x0) still reads."""
+    B, C = np.ones((3, 2)), np.ones((1, 3))
+    mat = _lab_controller(tmp_path, "lab.mat", A=np.zeros((0, 0)), B=B, C=C, D=[[1.0, -1.0]], Ts=1 / 1024)
+    js = _controller_json(tmp_path, "k.json", B=B.tolist(), C=C.tolist())
+    lines = []
+    for ctrl in (mat, js):
+        for argv in (["export", ctrl, "--simulink", str(tmp_path / "s.mat")],
+                     ["analyze", str(examples / "spring_eq6_14.toml"), "--controller", ctrl, "--partition",
+                      str(examples / "partition_table7_1.toml"), "--method", "sampled"]):
+            line = _one_error_line(capsys, 2, argv)
+            assert "[B] A is empty (no states), so B and C must be empty too; got B 3x2 and C 1x3" in line
+            lines.append(line.split(": ", 2)[-1].split(" ", 1)[1])
+    assert len(set(lines)) == 1 and not (tmp_path / "s.mat").exists()
+    static = _lab_controller(tmp_path, "gain.mat", A=np.zeros((0, 0)), B=np.zeros((0, 2)), C=np.zeros((1, 0)),
+                             D=[[1.0, -1.0]], Ts=1 / 1024)
+    assert main(["export", static, "--simulink", str(tmp_path / "s.mat")]) == 0
+    assert "0 states" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("make, key", [
+    (lambda p: _controller_json(p, "dot.json", kind="hinf.v2"), "[kind] must be a name"),
+    (lambda p: _controller_json(p, "nl.json", kind="hinf\n"), "[kind] must be a name"),
+    (lambda p: _lab_controller(p, "num.mat", format="rths-design.controller", version=1.0, kind=3.0, fs=1024.0,
+                               inputs=np.array(["x_d", "x_m"], dtype=object)[None, :],
+                               outputs=np.array(["x_c"], dtype=object)[None, :], A=np.zeros((0, 0)),
+                               B=np.zeros((0, 2)), C=np.zeros((1, 0)), D=[[1.0, -1.0]]), "[kind] must be text"),
+    (lambda p: _lab_controller(p, "labnum.mat", A=np.zeros((0, 0)), B=np.zeros((0, 2)), C=np.zeros((1, 0)),
+                               D=[[1.0, -1.0]], Ts=1 / 1024, kind=7.0), "[kind] must be text"),
+])
+def test_a_controller_kind_that_cannot_name_a_system_is_refused_at_the_reader(examples, tmp_path, capsys, make,
+                                                                              key):
+    """Campaign item 3: python-control rejects '.' in system names, so a kind "hinf.v2" (or a
+    numeric kind in a .mat, read as "3.0") ended in "internal error: invalid system name" in
+    analyze and export. Decision: the kind follows the signal names' rule and is refused where it
+    is read (and written: save_controller refuses it too)."""
+    ctrl = make(tmp_path)
+    for argv in (["export", ctrl, "--simulink", str(tmp_path / "s.mat")],
+                 ["analyze", str(examples / "spring_eq6_14.toml"), "--controller", ctrl, "--partition",
+                  str(examples / "partition_table7_1.toml"), "--method", "sampled"]):
+        assert key in _one_error_line(capsys, 2, argv)
+
+
+def _simulink(tmp_path, name, signals, time=None):
+    import scipy.io
+    t, x_c, x_m = _sine_rows()
+    rec = {"time": t if time is None else time, "signals": signals(x_c, x_m)}
+    scipy.io.savemat(tmp_path / name, {"rec": rec})
+    return str(tmp_path / name)
+
+
+def _signals(*fields):
+    """A struct array of two signals whose fields are given as functions of (x_c, x_m, i)."""
+    def make(x_c, x_m):
+        dtype = [(f, object) for f, _ in fields]
+        return np.array([tuple(fn(x, i) for _, fn in fields) for i, x in enumerate((x_c, x_m))], dtype=dtype)
+    return make
+
+
+@pytest.mark.parametrize("signals, time, key", [
+    (_signals(("label", lambda x, i: f"s{i}")), None, "[rec.signals(1)] has no field values"),
+    (_signals(("values", lambda x, i: "abc"), ("label", lambda x, i: f"s{i}")), None,
+     "[rec.signals(1).values] must be real numbers, not text"),
+    (_signals(("values", lambda x, i: {"q": 1.0}), ("label", lambda x, i: f"s{i}")), None,
+     "[rec.signals(1).values] must be real numbers, not a struct"),
+    (_signals(("values", lambda x, i: np.array([1.0, "a"], dtype=object)), ("label", lambda x, i: "s")), None,
+     "must be real numbers, not a cell array"),
+    (_signals(("values", lambda x, i: np.ones((600, 2, 2))), ("label", lambda x, i: f"s{i}")), None,
+     "is a 600x2x2 array"),
+    (_signals(("values", lambda x, i: x), ("label", lambda x, i: 3.0)), None,
+     "[rec.signals(1).label] must be text (a MATLAB char array), not a number"),
+    (_signals(("values", lambda x, i: x), ("label", lambda x, i: np.array(["a", "b"], dtype=object))), None,
+     "[rec.signals(1).label] must be text (a MATLAB char array), not a cell array"),
+    (_signals(("values", lambda x, i: x), ("label", lambda x, i: "same")), None, "[same] is the name of two columns"),
+    (lambda x_c, x_m: "abc", None, "[rec.signals] must be a struct array with fields values and label, not text"),
+    (lambda x_c, x_m: 3.0, None, "[rec.signals] must be a struct array with fields values and label, not a number"),
+    (_signals(("values", lambda x, i: x), ("label", lambda x, i: f"s{i}")), "abc",
+     "[rec.time] must be real numbers, not text"),
+])
+def test_malformed_simulink_records_get_one_line(tmp_path, capsys, signals, time, key):
+    """Campaign item 3: ten variants of a Simulink "Structure With Time" crashed the reader."""
+    path = _simulink(tmp_path, "sim.mat", signals, time)
+    line = _one_error_line(capsys, 2, ["identify", path, "--poles", "2", "--columns", "x_c=s0,x_m=s1"])
+    assert key in line and "sim.mat" in line
+
+
+def test_a_simulink_signal_with_an_empty_label_is_read_by_its_number(tmp_path):
+    """``label = ''`` (MATLAB's default) raised "truth value of an empty array"; such a signal
+    is named ``signal<i>`` (or its blockName) and its values are read as written."""
+    from rths_design.io import RecordMap, read_record
+    t, x_c, x_m = _sine_rows()
+    path = _simulink(tmp_path, "sim.mat", _signals(("values", lambda x, i: x), ("label", lambda x, i: "" if i == 0
+                                                                                 else "LVDT")))
+    rec = read_record(path, RecordMap.parse(columns="t=rec.time,x_c=signal1,x_m=LVDT"))
+    assert np.array_equal(rec.columns["x_c"], x_c) and np.array_equal(rec.columns["x_m"], x_m)
+    assert rec.fs == 1024.0
+
+
+def _tdms(tmp_path, name, props):
+    from needs import import_or_fail
+    nptdms = import_or_fail("nptdms", "pip install '.[test]'")
+    _, x_c, x_m = _sine_rows()
+    chans = [nptdms.ChannelObject("run", k, v, properties=props) for k, v in (("x_c", x_c), ("x_m", x_m))]
+    with nptdms.TdmsWriter(tmp_path / name) as w:
+        w.write_segment(chans)
+    return tmp_path / name
+
+
+@pytest.mark.parametrize("props, key", [
+    ({"wf_increment": "abc"}, "[x_c.wf_increment] must be a positive number of seconds, got 'abc'"),
+    ({"wf_increment": -1.0}, "[x_c.wf_increment] must be a positive number of seconds"),
+    ({"wf_increment": 0.0}, "[x_c.wf_increment] must be a positive number of seconds"),
+])
+def test_a_tdms_rate_that_is_not_a_rate_is_refused(tmp_path, capsys, props, key):
+    path = _tdms(tmp_path, "r.tdms", props)
+    assert key in _one_error_line(capsys, 2, ["identify", str(path), "--poles", "1"])
+
+
+def test_damaged_tdms_files_give_one_line_not_nptdms_warnings(tmp_path):
+    """Campaign item 3: junk or truncated TDMS files printed npTDMS's WARNING lines (its loggers
+    have their own console handler): now they are kept off standard error and the file is refused
+    in one line (a file npTDMS reads only in part would lose data). A real process: the handler
+    writes to the standard error the process started with."""
+    good = _tdms(tmp_path, "good.tdms", {"wf_increment": 1 / 1024}).read_bytes()
+    (tmp_path / "cut.tdms").write_bytes(good[:len(good) - 1000])
+    (tmp_path / "junk.tdms").write_bytes(b"TDSm" + bytes(range(256)) * 3)
+    for name in ("cut.tdms", "junk.tdms"):
+        r = subprocess.run([sys.executable, "-m", "rths_design", "identify", str(tmp_path / name), "--poles", "1"],
+                           capture_output=True, text=True, timeout=120)
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 1, r.stderr
+        assert name in lines[0] and "WARNING" not in r.stderr and "TDMS" in lines[0]
+
+
+@pytest.mark.parametrize("cell, key", [
+    (" ", "[row 12, x_m] is empty"),
+    ("\t", "[row 12, x_m] is empty"),
+    ("\u00a0", "[row 12, x_m] is not a number: '\\xa0'"),
+    ("1_0", "[row 12, x_m] is not a number: '1_0'"),
+    ("1#2", "[row 12, x_m] holds '#' inside the row"),
+    ("0x1", "[row 12, x_m] is not a number: '0x1'"),
+])
+def test_a_bad_cell_is_named_by_its_row_and_column(tmp_path, capsys, cell, key):
+    """Campaign item 5: a cell of a space, a tab, a non-breaking space or 1_0 was refused without
+    its row; 1#2 was read as 1 (pandas' comment character): each now names row and column."""
+    t, x_c, x_m = _sine_rows()
+    rows = [[repr(float(a)), repr(float(b)), repr(float(c))] for a, b, c in zip(t, x_c, x_m)]
+    rows[10][2] = cell
+    path = _write(tmp_path, "r.csv", "t,x_c,x_m\n" + "\n".join(",".join(r) for r in rows) + "\n")
+    assert key in _one_error_line(capsys, 2, ["identify", path, "--poles", "2"])
+
+
+@pytest.mark.parametrize("argv, key", [
+    (["--columns", "x_c=\u0662,x_m=3", "--fs", "1024"], "x_c=\u0662: a column number is written in ASCII digits"),
+    (["--columns", "x_c=2,x_m=3,x_c=3", "--fs", "1024"], "--columns: x_c is given twice ('2' and '3')"),
+    (["--columns", "x_c=2,x_m=3", "--units", "x_c=mm,x_c=m", "--fs", "1024"],
+     "--units: x_c is given twice ('mm' and 'm')"),
+])
+def test_channel_maps_with_foreign_digits_or_repeated_keys_are_refused(tmp_path, capsys, argv, key):
+    """Campaign item 5: ``--columns x_c=٢`` was read as column 2 and a repeated key silently took
+    the last value (RecordMap.parse, behind every command that reads records)."""
+    t, x_c, x_m = _sine_rows()
+    path = _write(tmp_path, "r.csv", "\n".join(f"{a!r},{b!r},{c!r}" for a, b, c in zip(t, x_c, x_m)) + "\n")
+    assert key in _one_error_line(capsys, 2, ["identify", path, "--poles", "2", *argv])

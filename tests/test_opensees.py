@@ -3,8 +3,10 @@
 Checked against what the module did not compute: the built-in two-floor partition (the toolbox's
 own matrices and loop, which the OpenSees model file rebuilds from the seed's numbers with its own
 arithmetic), textbook stiffness (a cantilever's 3 E I / L^3 after OpenSees condenses its
-rotation), and the toolbox's own bilinear spring (a separate implementation of kinematic
-hardening) against OpenSees' Steel01.
+rotation), the toolbox's own bilinear spring (a separate implementation of kinematic
+hardening) against OpenSees' Steel01, the CR step and Steel01's return map written in the tests
+(the yielding frame in the loop, the reference structure) and scipy's exact first-order-hold
+response (the reference's stated accuracy).
 """
 
 from __future__ import annotations
@@ -74,21 +76,105 @@ def test_two_floor_model_is_the_built_in_partition(two_floor):
         assert np.max(np.abs(A - B)) <= 1e-12 * np.max(np.abs(B)), name
 
 
+def _cr_total(p, a_g, T):
+    """The reference structure ``M_t a + C_t v + K_t x = -M_t 1 a_g`` by the CR step written here
+    (eq. (2.7): ``alpha = 4 (4 M + 2 T C + T^2 K)^-1 M``; ``x_{k+1} = x_k + T v_k + T^2 alpha a_k``,
+    ``v_{k+1} = v_k + T alpha a_k``), not the toolbox's."""
+    M, C, K = p.Mt, p.Ct, p.Kt
+    alpha = 4.0 * np.linalg.solve(4.0 * M + 2.0 * T * C + T * T * K, M)
+    Mi = np.linalg.inv(M)
+    x, v = np.zeros(p.dofs), np.zeros(p.dofs)
+    out = np.empty((p.dofs, a_g.size))
+    for k, ag in enumerate(a_g):
+        a = Mi @ (-M @ np.ones(p.dofs) * ag - C @ v - K @ x)
+        out[:, k] = x
+        x, v = x + T * v + T * T * alpha @ a, v + T * alpha @ a
+    return out
+
+
+def _foh_total(p, gm):
+    """The exact response of the reference structure to ``a_g`` linear between its samples
+    (scipy's first-order-hold ``lsim``): what the CR reference's step-halving estimate measures
+    against."""
+    import scipy.signal
+
+    n = p.dofs
+    Mi = np.linalg.inv(p.Mt)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ p.Kt, -Mi @ p.Ct]])
+    B = np.vstack([np.zeros((n, 1)), -np.ones((n, 1))])
+    return scipy.signal.lsim((A, B, np.eye(2 * n), np.zeros((2 * n, 1))), gm.a_g, gm.t, interp=True)[1].T[:n]
+
+
 def test_two_floor_in_the_loop_reproduces_the_built_in_partition(two_floor):
-    """Issue 22's figure: the same x_d, x_m and E_RTHS as the built-in two-floor partition to 1e-6
-    NRMS, same integrator (CR) and controller, with OpenSees stepping the numerical substructure
-    (tick back end), and with the linear back end on the model's matrices."""
+    """Issue 22's figure: the same x_d and x_m as the built-in two-floor partition to 1e-6 NRMS,
+    same integrator (CR) and controller, with OpenSees stepping the numerical substructure (tick
+    back end), and with the linear back end on the model's matrices.
+
+    The reference is not the built-in one, by decision (``rths_design.simulate.indices``): the
+    built-in partition's is the exact ZOH solution, an OpenSees model's the CR step at the loop's
+    step. So x_ref is checked against the CR of the built-in matrices written in this test (1e-9
+    of peak, round-off), and its stated accuracy against the exact first-order-hold solution
+    (scipy): the step-halving estimate within 10% of the true error (measured 0.0185% / 0.0164% of
+    peak both). E_RTHS is the built-in run's x_d against that reference (1e-6). The built-in
+    partition's E_RTHS differs by the two references' difference (measured 29.05% / 29.31%)."""
+    from rths_design.simulate import metrics
+
     spec, G2, K = two_floor
     gm = el_centro().scaled(0.07).resample(1024.0, 12.0)
-    built_in = simulate_rths(Partition.table_8_3(1), G2, K, gm, backend="tick")
+    b = Partition.table_8_3(1)
+    built_in = simulate_rths(b, G2, K, gm, backend="tick")
     stepped = simulate_rths(spec.shown[0][1], G2, K, gm, backend="tick")
     linear = simulate_rths(spec.shown[0][1], G2, K, gm)
     assert linear.backend == "linear" and stepped.backend == "tick+opensees"
+    assert built_in.reference.method == "zoh-exact"
+    cr, foh = _cr_total(b, gm.a_g, gm.dt), _foh_total(b, gm)
+    true = np.max(np.abs(cr - foh), axis=1) / np.max(np.abs(foh), axis=1)
     for r in (stepped, linear):
+        assert r.reference.method == "cr"
         for col in ("x_d1", "x_d2", "x_m1", "x_m2"):
             assert _nrms(r.frame[col].to_numpy(), built_in.frame[col].to_numpy()) < 1e-6, col
-        for dof in ("dof1", "dof2"):
-            assert r.metrics[dof]["E_RTHS"] == pytest.approx(built_in.metrics[dof]["E_RTHS"], rel=1e-6)
+        for i, dof in enumerate(("dof1", "dof2")):
+            x_ref = r.frame[f"x_ref{i + 1}"].to_numpy()
+            assert np.max(np.abs(x_ref - cr[i])) < 1e-9 * np.max(np.abs(cr[i])), dof
+            assert abs(r.reference.error_peak[i] - true[i]) < 0.1 * true[i], dof
+            xd = built_in.frame[f"x_d{i + 1}"].to_numpy()
+            want = metrics(xd, xd, cr[i], xd, xd, gm.dt)["E_RTHS"]
+            assert r.metrics[dof]["E_RTHS"] == pytest.approx(want, rel=1e-6)
+
+
+def _two_floor_declared(examples, linear: bool):
+    """The linear two-floor model of examples/opensees_two_floor.py, declared linear or not (a
+    builder variant), with Table 8.3 configuration 1's specimen."""
+    build = load_builder(examples / "opensees_two_floor.py")
+
+    def variant(ops):
+        info = build(ops)
+        info["linear"] = linear
+        return info
+    e = Partition.table_8_3(1)
+    return opensees_partition(OpenSeesModel(variant, f"two floors, linear {linear}"), e.Me, e.Ce, e.Ke)
+
+
+def test_declared_and_undeclared_linear_model_give_one_reference(two_floor, examples):
+    """Problem: the same linear model gave x_ref 0.4% of peak apart and E_RTHS a quarter point
+    apart depending on its ``linear`` flag (the exact ZOH reference or CR in OpenSees). Now the
+    flag is a speed path only: the declared model runs the linear back end and its reference on
+    its matrices, the undeclared one steps OpenSees in the loop and in the reference, and x_ref,
+    x_d, E_RTHS and the reference's error estimate agree to 1e-9 (measured 4e-14: round-off)."""
+    _, G2, K = two_floor
+    gm = el_centro().scaled(0.07).resample(1024.0, 6.0)
+    runs = {}
+    for linear in (True, False):
+        runs[linear] = simulate_rths(_two_floor_declared(examples, linear), G2, K, gm)
+    a, b = runs[True], runs[False]
+    assert a.backend == "linear" and b.backend == "tick+opensees"
+    assert a.reference.method == b.reference.method == "cr"
+    for col in ("x_ref1", "x_ref2", "x_d1", "x_d2", "x_m1", "x_m2"):
+        ref = a.frame[col].to_numpy()
+        assert np.max(np.abs(b.frame[col].to_numpy() - ref)) < 1e-9 * np.max(np.abs(ref)), col
+    for i, dof in enumerate(("dof1", "dof2")):
+        assert b.metrics[dof]["E_RTHS"] == pytest.approx(a.metrics[dof]["E_RTHS"], rel=1e-9, abs=0)
+        assert b.reference.error_peak[i] == pytest.approx(a.reference.error_peak[i], rel=1e-6)
 
 
 def test_condensation_of_a_massless_rotation(tmp_path):
@@ -132,9 +218,11 @@ def test_nonlinear_substructure_in_the_loop(tmp_path):
     p = opensees_partition(m, 0.0855, 5.42, 50.0)
     gm = GroundMotion(*(lambda t: (t, 400.0 * np.sin(2 * np.pi * 2.0 * t) * (t < 2.0)))(np.arange(0, 4, 1 / 1024)),
                       "2 Hz pulse")
-    from rths_design.simulate.loop import _opensees_reference
+    from rths_design.simulate.indices import reference_structure
 
-    xr, _, _ = _opensees_reference(p, gm)
+    ref = reference_structure(p, gm, error_estimate=False)
+    xr = ref.x
+    assert ref.method == "cr" and ref.error_peak is None
     s = HystereticSpring.bilinear(k0=100.0, fy=10.0, ratio=0.1)
     Mt, Ct, Ke = p.Mt[0, 0], p.Ct[0, 0], p.Ke[0, 0]
     alpha = cr_parameters(p.Mt, p.Ct, p.Kt, gm.dt)[0, 0]
@@ -155,6 +243,83 @@ def test_nonlinear_substructure_in_the_loop(tmp_path):
         simulate_rths(p, G, K, gm, integrator="newmark")
     with pytest.raises(ParameterError, match="linear"):
         simulate_rths(p, G, K, gm, backend="linear")
+
+
+#: A two-storey shear frame on Steel01 springs (bilinear kinematic hardening, isotropic hardening
+#: off: Steel01's defaults a1 = a3 = 0): node 0 the ground, floors 1 and 2 the mass DOFs.
+FRAME_MASS, FRAME_C = (0.5, 0.4), [[1.2, -0.4], [-0.4, 0.6]]                # lb-s^2/in, lb-s/in
+FRAME_STEEL = ((40.0, 400.0, 0.05), (25.0, 250.0, 0.1))                     # (fy lbf, E0 lb/in, b) per storey
+FRAME = f'''
+def build(ops):
+    ops.model("basic", "-ndm", 1, "-ndf", 1)
+    for tag in (0, 1, 2):
+        ops.node(tag, 0.0)
+    ops.fix(0, 1)
+    ops.mass(1, {FRAME_MASS[0]!r}); ops.mass(2, {FRAME_MASS[1]!r})
+    ops.uniaxialMaterial("Steel01", 1, *{FRAME_STEEL[0]!r})
+    ops.uniaxialMaterial("Steel01", 2, *{FRAME_STEEL[1]!r})
+    ops.element("zeroLength", 1, 0, 1, "-mat", 1, "-dir", 1)
+    ops.element("zeroLength", 2, 1, 2, "-mat", 2, "-dir", 1)
+    return {{"dofs": [[1, 1], [2, 1]], "interface": [[1, 1]], "damping": {{"matrix": {FRAME_C!r}}}}}
+'''
+
+
+def _steel01(eps, committed, fy, E0, b):
+    """Steel01 without isotropic hardening, written here: the elastic predictor from the committed
+    state, returned onto the bounding lines ``b E0 eps +- (1 - b) fy`` (bilinear kinematic
+    hardening). ``committed`` is ``(strain, stress)``; returns the stress."""
+    eps_c, sig_c = committed
+    trial = sig_c + E0 * (eps - eps_c)
+    return min(max(trial, b * E0 * eps - (1 - b) * fy), b * E0 * eps + (1 - b) * fy)
+
+
+def test_yielding_frame_in_the_loop_is_the_discrete_cr_step(tmp_path):
+    """The yielding OpenSees frame in the RTHS loop (the SISO frame eq. (6.17) and its H-inf design
+    driving floor 1, the specimen M, C, K = 0.0855, 5.42, 50) against the same discrete equations
+    written here: the storeys' Steel01 by its return map, the loop's CR step (the toolbox's
+    ``cr_parameters`` docstring: ``alpha = 4 (4 M_n + 2 T C_n + T^2 K_0)^-1 M_n``; the step
+    ``M_n a_k = -M_t 1 a_g[k] - f_m[k] - C_n v_k - R(x_k)``, ``R`` committed at ``x_k``, then
+    ``x_{k+1} = x_k + T v_k + T^2 alpha a_k``, ``v_{k+1} = v_k + T alpha a_k``; ``x_d[k] = x_k``),
+    driven by the run's own f_m and a_g. Both evaluate the same discrete equations, so x_d agrees
+    to round-off (measured: bit for bit, 0, over 3072 ticks; OpenSees' zeroLength strain and
+    Steel01 may order their operations otherwise elsewhere): the bound, 1e-9 of peak, allows
+    round-off (1e-16) grown ten-million-fold by the stable loop and is far under what a stale force, an
+    uncommitted state or a wrong alpha moves (1e-3 of peak and up). Both storeys yield: peak
+    drifts 6.8 and 11.9 times the yield drift."""
+    import control
+
+    m = OpenSeesModel(load_builder(_write(tmp_path, "frame.py", FRAME)), "frame.py")
+    p = opensees_partition(m, 0.0855, 5.42, 50.0)
+    T = 1 / 1024
+    t = np.arange(0, 3.0, T)
+    gm = GroundMotion(t, 120.0 * np.sin(2 * np.pi * 2.0 * t) * (t < 1.5), "2 Hz pulse")
+    G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])          # seed eq. (6.17)
+    r = simulate_rths(p, G, loopshape(G).discrete, gm, reference_error=False)
+    assert r.backend == "tick+opensees"
+    xd = r.frame[["x_d1", "x_d2"]].to_numpy().T
+    f_m, a_g = r.frame["f_m1"].to_numpy(), r.frame["a_g"].to_numpy()
+    assert np.isnan(r.frame["f_m2"]).all() and np.array_equal(a_g, gm.a_g)
+
+    Mn, Cn = np.diag(FRAME_MASS), np.array(FRAME_C)
+    (fy1, k1, b1), (fy2, k2, b2) = FRAME_STEEL
+    K0 = np.array([[k1 + k2, -k2], [-k2, k2]])
+    Mt1 = (Mn + np.diag([0.0855, 0.0])) @ np.ones(2)
+    alpha = 4.0 * np.linalg.solve(4.0 * Mn + 2.0 * T * Cn + T * T * K0, Mn)
+    Mi = np.linalg.inv(Mn)
+    x, v = np.zeros(2), np.zeros(2)
+    state = [(0.0, 0.0), (0.0, 0.0)]                                     # committed (strain, stress)
+    want, drift = np.empty((2, t.size)), np.empty((2, t.size))
+    for k in range(t.size):
+        eps = (x[0], x[1] - x[0])
+        sig = [_steel01(e, c, *mat) for e, c, mat in zip(eps, state, FRAME_STEEL)]
+        state = list(zip(eps, sig))                                      # committed: the hysteresis advances
+        R = np.array([sig[0] - sig[1], sig[1]])
+        a = Mi @ (-Mt1 * a_g[k] - np.array([f_m[k], 0.0]) - Cn @ v - R)
+        want[:, k], drift[:, k] = x, eps
+        x, v = x + T * v + T * T * alpha @ a, v + T * alpha @ a
+    yield_drift = np.array([fy1 / k1, fy2 / k2])
+    assert np.all(np.max(np.abs(drift), axis=1) > 5 * yield_drift)        # both storeys yield
+    assert np.max(np.abs(xd - want)) < 1e-9 * np.max(np.abs(want))
 
 
 @pytest.mark.parametrize("source, message", [
@@ -203,10 +368,17 @@ def test_cli_trust_interface_count_and_experimental_size(tmp_path, examples):
     base = ["simulate", str(two), "--controller", "k2.json", "--partition", str(part), "--scale", "0.07"]
     rc, out, err = run_main(base, tmp_path)
     assert rc == 2 and "--trust-model-code" in err and len(err.strip().splitlines()) == 1
-    rc, out, err = run_main([*base, "--trust-model-code", "--json", "r.json"], tmp_path)
+    rc, out, err = run_main([*base, "--trust-model-code", "--json", "r.json", "--csv", "r.csv"], tmp_path)
     assert rc == 0, err
     r = json.loads((tmp_path / "r.json").read_text())
     assert not r["diverged"] and "OpenSees model opensees_two_floor.py" in out
+    assert "(initial tangent)" not in out and "(initial tangent)" not in r["partition"]    # it is not what ran
+    ref = r["reference"]                                    # the method, in the JSON and the CSV's first line
+    assert ref["method"] == "cr" and ref["error_estimate"]["by"] == "step halving"
+    assert 0 < ref["error_estimate"]["peak_pct"]["dof1"] < 0.1
+    first = (tmp_path / "r.csv").read_text().splitlines()[0]
+    assert first.startswith("# reference: cr, CR step at T = 0.000976562 s") and "step halving" in first
+    assert f"reference: cr, {ref['description']}" in out and "E_RTHS moves with it by at most about" in out
     rc, out, err = run_main(["analyze", str(two), "--controller", "k2.json", "--partition", str(part),
                              "--trust-model-code"], tmp_path)
     assert rc == 0, err

@@ -2,7 +2,17 @@
 LocalCluster, a killed worker that changes nothing, and the command line's ``--scheduler``.
 
 The cluster is a 2-worker ``LocalCluster`` of single-threaded processes, started once for the
-module (about 3 s); the comparisons are exact (``==`` on every float), not approximate.
+module (about 3 s); the comparisons are exact (``==`` on every float), not approximate. Every
+parallel run also records, by :func:`~rths_design.parallel.task_trace`, the process that ran
+each task: none is this one (a function that ignored its executor would give the same numbers).
+
+A test that kills a worker has a cluster of its own (a kill cannot reach another test), and the
+kill is an event, not a timing: a worker plugin SIGKILLs its own process when one of its tasks
+enters "executing" after the test armed it (a marker file), once across the cluster (the first
+worker to create the claim file, ``O_CREAT | O_EXCL``, writes its pid there and dies). The test
+then asserts only what the scheduler guarantees: the kill happened while a task was executing,
+the numbers are the serial ones, and the killed process is no longer a worker. That the nanny
+has started a replacement by some time is not guaranteed under load, and is not asserted.
 """
 
 from __future__ import annotations
@@ -17,7 +27,7 @@ import pytest
 from cli_in_process import run_main
 
 from rths_design.exceptions import ExecutionError, InputError, ParameterError
-from rths_design.parallel import SCHEDULER_ENV, map_ordered, open_executor, worker_setup
+from rths_design.parallel import SCHEDULER_ENV, map_ordered, open_executor, task_trace, worker_setup
 from rths_design.plants import TABLE_4_1
 from rths_design.uncertainty import default_grid, performance_degradation_curve
 
@@ -31,7 +41,7 @@ def cluster():
 
     from rths_design._dask_setup import WorkerSetup
 
-    lc = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    lc = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                                   silence_logs=logging.CRITICAL)
     client = distributed.Client(lc)
     client.register_plugin(WorkerSetup(), name="rths-design-setup")
@@ -44,6 +54,96 @@ def cluster():
 def pool():
     with ProcessPoolExecutor(2, initializer=worker_setup) as ex:
         yield ex
+
+
+def _pool_pids(pool) -> set:
+    """The pids of the pool's worker processes (all started at its first task: fork)."""
+    pool.submit(int).result()
+    return set(pool._processes)
+
+
+def _worker_pids(client) -> set:
+    return set(client.run(os.getpid).values())
+
+
+def _ran_on(pids, workers: set, tasks: int) -> bool:
+    """One pid per task, each a worker's, none this process's."""
+    return len(pids) == tasks and set(pids) <= workers and os.getpid() not in pids
+
+
+def _ran_here(pids, tasks: int) -> bool:
+    return pids == [os.getpid()] * tasks
+
+
+class KillWhenArmed(distributed.WorkerPlugin):
+    """SIGKILL this worker's process when one of its tasks enters "executing" while the file
+    ``armed`` exists; once across the cluster: the worker that creates ``claim`` (atomically,
+    ``O_CREAT | O_EXCL``) writes its pid and the task's key there, then kills itself."""
+
+    def __init__(self, armed: str, claim: str):
+        self.armed, self.claim = armed, claim
+
+    def transition(self, key, start, finish, **kwargs):
+        if finish != "executing" or not os.path.exists(self.armed):
+            return
+        try:
+            fd = os.open(self.claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return                                          # another worker was killed already
+        os.write(fd, f"{os.getpid()} {key}".encode())
+        os.fsync(fd)
+        os.close(fd)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
+class DoomedCluster:
+    """A 2-worker LocalCluster of its own with :class:`KillWhenArmed` on every worker."""
+
+    def __init__(self, directory: Path):
+        import logging
+
+        from rths_design._dask_setup import WorkerSetup
+
+        self.armed, self.claim = directory / "armed", directory / "claim"
+        self.cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                                dashboard_address=":0", silence_logs=logging.CRITICAL)
+        self.client = distributed.Client(self.cluster)
+        self.client.wait_for_workers(2, timeout=600)          # a deadlock guard, not a timing
+        self.client.register_plugin(WorkerSetup(), name="rths-design-setup")
+        self.client.register_plugin(KillWhenArmed(str(self.armed), str(self.claim)), name="kill-when-armed")
+        self.workers_before = _worker_pids(self.client)
+
+    def arm(self) -> None:
+        """The next task to enter "executing" on any worker kills that worker."""
+        self.armed.touch()
+
+    def killed(self) -> int | None:
+        """The pid of the killed worker (None: no task entered "executing" once armed)."""
+        return int(self.claim.read_text().split()[0]) if self.claim.exists() else None
+
+    def close(self) -> None:
+        """Close the cluster, without waiting for the nanny's replacement of a killed worker (under
+        load it has been seen to join only once the cluster closed)."""
+        self.client.close()
+        self.cluster.close()
+
+
+@pytest.fixture()
+def doomed(tmp_path):
+    """A cluster for one test that kills one of its workers (function scope: nothing leaks)."""
+    d = DoomedCluster(tmp_path)
+    yield d
+    d.close()
+
+
+def _check_the_kill(d: DoomedCluster, pids) -> None:
+    """What the scheduler guarantees once a job has returned after a kill (module docstring)."""
+    killed = d.killed()
+    assert killed is not None, "no task entered 'executing' after the test armed the kill"
+    assert killed in d.workers_before
+    after = _worker_pids(d.client)            # the lost worker is removed before its tasks re-run
+    assert killed not in after
+    assert pids and set(pids) <= d.workers_before | after and os.getpid() not in pids
 
 
 def _pdc(executor=None, progress=False, grid=2000):
@@ -68,6 +168,23 @@ def test_map_ordered_keeps_the_order_and_chunks():
         map_ordered(abs, jobs, None, chunksize=0)
     with pytest.raises(ParameterError, match="executor"):
         map_ordered(abs, jobs, "tcp://host:1")
+
+
+def test_task_trace_records_the_process_of_each_task(pool):
+    """One pid per task (a task is ``chunksize`` items), in the tasks' order, for each call in the
+    block; the pool's when it ran them, this process's when nothing was shipped."""
+    workers = _pool_pids(pool)
+    with task_trace() as outer:
+        with task_trace() as inner:
+            assert map_ordered(abs, range(-5, 5), pool, chunksize=3) == [abs(j) for j in range(-5, 5)]
+        assert map_ordered(abs, range(4), None, chunksize=3) == [0, 1, 2, 3]
+        with ThreadPoolExecutor(2) as ex:
+            map_ordered(abs, range(4), ex)
+        map_ordered(abs, range(3), pool, chunksize=3)          # one task: run here
+    assert _ran_on(inner, workers, tasks=4)
+    assert outer[:4] == inner and _ran_here(outer[4:], tasks=2 + 4 + 1)
+    assert map_ordered(abs, [-1], pool) == [1]                # outside a block: nothing recorded
+    assert len(outer) == 11
 
 
 def _fails_at_three(x):
@@ -100,57 +217,74 @@ def test_a_workers_own_error_arrives_as_itself(pool):
         map_ordered(_bad_parameter_at, range(12), pool, window=12)
 
 
+def _unpicklable_job() -> str:
+    try:
+        with open_executor(2) as ex:
+            map_ordered(abs, [lambda: None] * 12, ex)
+    except Exception as exc:  # noqa: BLE001 - which error is the caller's; here: that it returns
+        return type(exc).__name__
+    return "no error"
+
+
+def test_a_task_that_cannot_be_pickled_fails_and_does_not_hang():
+    """The pool of ``--workers N`` shut down after a task that could not be pickled: on CPython
+    3.11, ``shutdown(cancel_futures=True)`` waited forever in about 4 runs of 10 (cpython issue
+    116685: its manager thread keeps the task in a new dict of pending work, while the queue's
+    pickling-error handler removes it from the old one). Ten runs: each must return its error
+    (the join is only a deadlock guard, far above the second a run takes)."""
+    import threading
+
+    for _ in range(10):
+        got = []
+        t = threading.Thread(target=lambda: got.append(_unpicklable_job()), daemon=True)
+        t.start()
+        t.join(300)
+        assert not t.is_alive(), "the pool's shutdown hung after a pickling error"
+        assert got and got[0] in ("PicklingError", "AttributeError"), got
+
+
 def test_a_dead_pool_worker_is_an_execution_error_not_a_wrong_result():
     with ProcessPoolExecutor(2) as ex, pytest.raises(ExecutionError, match="worker process died"):
         map_ordered(_die_at_two, range(6), ex)
 
 
+#: Tasks of ``_pdc``: 3 bounds x 12 chunks of 500, two chunks a task on a 2-wide executor
+#: (about eight tasks a worker); serially, four chunks a task.
+PDC_TASKS, PDC_TASKS_SERIAL = 18, 9
+
+
 def test_pdc_bit_identical_serial_pool_and_cluster(pool, cluster):
-    serial = _pdc()
-    assert _same_pdc(serial, _pdc(pool))
-    assert _same_pdc(serial, _pdc(cluster))                       # the Client itself
-    assert _same_pdc(serial, _pdc(cluster.get_executor()))        # or its executor
+    with task_trace() as here:
+        serial = _pdc()
+    assert _ran_here(here, PDC_TASKS_SERIAL)
+    for ex, workers in ((pool, _pool_pids(pool)), (cluster, _worker_pids(cluster)),
+                        (cluster.get_executor(), _worker_pids(cluster))):      # the Client, or its executor
+        with task_trace() as pids:
+            got = _pdc(ex)
+        assert _same_pdc(serial, got)
+        assert _ran_on(pids, workers, PDC_TASKS)
 
 
-def _kill_a_busy_worker(client) -> int:
-    """SIGKILL the worker process that is running tasks (any, if none is); its pid."""
-    busy = [addr for addr, keys in client.processing().items() if keys] or list(client.scheduler_info()["workers"])
-    pid = client.run(os.getpid, workers=busy[:1])[busy[0]]
-    os.kill(pid, signal.SIGKILL)
-    return pid
+@pytest.fixture(scope="module")
+def serial_pdc_fine():
+    return _pdc(grid=20000)
 
 
-def _replaced(client, pid, timeout=60.0) -> bool:
-    """Whether two workers run again and neither is the killed process (polled: the scheduler may
-    still list the dead worker for a moment)."""
-    import time
+def test_a_killed_cluster_worker_changes_nothing_in_the_pdc(doomed, serial_pdc_fine):
+    """A worker killed (SIGKILL) when a task starts after the PDC's second task is done: the
+    scheduler re-runs its tasks, and the curve is the serial one bit for bit."""
+    seen = []
 
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        try:
-            pids = set(client.run(os.getpid).values())
-        except Exception:  # noqa: BLE001 - a worker listed but gone: ask again
-            pids = set()
-        if len(pids) == 2 and pid not in pids:
-            return True
-        time.sleep(0.2)
-    return False
+    def arm_after_two(done, total):
+        seen.append((done, total))
+        if done == 2:
+            doomed.arm()
 
-
-def test_a_killed_cluster_worker_changes_nothing_in_the_pdc(cluster):
-    """A worker killed (SIGKILL) while the PDC runs: the nanny restarts it, the scheduler re-runs
-    its tasks, and the curve is the serial one bit for bit."""
-    serial = _pdc(grid=20000)
-    killed = []
-
-    def kill_one(done, total):
-        if done == 2 and not killed:
-            killed.append((done, total, _kill_a_busy_worker(cluster)))
-
-    got = _pdc(cluster, progress=kill_one, grid=20000)
-    assert killed and killed[0][0] < killed[0][1]                  # killed mid-job
-    assert _same_pdc(serial, got)
-    assert _replaced(cluster, killed[0][2])                        # a new process took its place
+    with task_trace() as pids:
+        got = _pdc(doomed.client, progress=arm_after_two, grid=20000)
+    assert seen[-1] == (PDC_TASKS, PDC_TASKS)
+    assert _same_pdc(serial_pdc_fine, got)
+    _check_the_kill(doomed, pids)
 
 
 def _small_search():
@@ -165,80 +299,97 @@ def _small_search():
                         knobs={k: KNOBS[k] for k in ("bandwidth_hz", "gamma_factor")})
 
 
-def test_robust_design_bit_identical_serial_pool_and_cluster_and_a_killed_worker(pool, cluster):
-    """The search serial, on the pool, on the cluster, and on the cluster with a worker killed
-    while a later generation's eight candidates run (the first moment after the first generation
-    that the scheduler reports tasks processing)."""
-    import threading
+#: Tasks of ``_search``: the first population and 3 generations (budget 32 // 8 - 1), each of
+#: eight candidates in four tasks of two on a 2-wide executor.
+SEARCH_TASKS = 4 * 4
 
+
+def _search(executor=None, progress=None):
     from rths_design.design import optimize_design
 
-    problem = _small_search()
-    runs = [optimize_design(problem, budget=32, popsize=8, seed=3, executor=ex) for ex in (None, pool, cluster)]
-    killed, timers, busy = [], [], []
+    return optimize_design(_small_search(), budget=32, popsize=8, seed=3, executor=executor, progress=progress)
 
-    def kill():
-        # as soon as a later generation's candidates run (polled: a fast machine finishes a
-        # generation within any fixed delay)
-        import time
 
-        end = time.monotonic() + 10.0
-        while not any(cluster.processing().values()) and time.monotonic() < end:
-            time.sleep(0.002)
-        busy.append(any(cluster.processing().values()))
-        killed.append(_kill_a_busy_worker(cluster))
+def _same_search(a, b) -> bool:
+    return (a.evaluation.settings == b.evaluation.settings and a.evaluation.limits == b.evaluation.limits
+            and a.history == b.history)
 
-    def kill_in_generation_two(generation, generations, best):
+
+@pytest.fixture(scope="module")
+def serial_search():
+    with task_trace() as pids:
+        r = _search()
+    return r, pids
+
+
+def test_robust_design_bit_identical_serial_pool_and_cluster(pool, cluster, serial_search):
+    serial, here = serial_search
+    assert set(here) <= {os.getpid()}          # serially the search evaluates its candidates itself
+    for ex, workers in ((pool, _pool_pids(pool)), (cluster, _worker_pids(cluster))):
+        with task_trace() as pids:
+            got = _search(ex)
+        assert _same_search(serial, got)
+        assert _ran_on(pids, workers, SEARCH_TASKS)
+
+
+def test_a_killed_cluster_worker_changes_nothing_in_the_search(doomed, serial_search):
+    """The search on a cluster whose worker is killed when the first of the second generation's
+    candidates starts: the same designs, the same history."""
+    generations = []
+
+    def arm_after_the_first(generation, total, best):
+        generations.append(generation)
         if generation == 1:
-            timers.append(threading.Timer(0.0, kill))
-            timers[0].start()
+            doomed.arm()
 
-    runs.append(optimize_design(problem, budget=32, popsize=8, seed=3, executor=cluster,
-                                progress=kill_in_generation_two))
-    timers[0].join()
-    assert killed and busy == [True], "the kill must land while candidates run"
-    assert _replaced(cluster, killed[0])
-    for r in runs[1:]:
-        assert r.evaluation.settings == runs[0].evaluation.settings
-        assert r.evaluation.limits == runs[0].evaluation.limits and r.history == runs[0].history
+    with task_trace() as pids:
+        got = _search(doomed.client, progress=arm_after_the_first)
+    assert generations == [1, 2, 3]
+    assert _same_search(serial_search[0], got)
+    _check_the_kill(doomed, pids)
+    assert len(pids) == SEARCH_TASKS
 
 
 @pytest.mark.slow          # 25 s; the PDC and search tests above run the same machinery by default
-def test_diagnosis_rows_bit_identical_serial_pool_and_cluster(pool, cluster):
-    """The campaign's rows serial, on the pool, and on the cluster with the worker that runs the
-    second case killed when the first is done."""
+def test_diagnosis_rows_bit_identical_serial_pool_and_cluster(pool, doomed):
+    """The campaign's rows serial, on the pool, and on a cluster whose worker is killed when the
+    first case starts (armed before the run: the three cases start at once on two workers)."""
     from rths_design.diagnose.campaign import campaign_cases, run_campaign
 
     cases = campaign_cases(kinds=["coulomb_friction"], magnitudes=(2,), seeds=(0,), pairs=(), clean=2,
                            outside=False)
-    killed, busy = [], []
-
-    def kill_after_the_first(done, total):
-        if done == 1 and not killed:
-            busy.append(any(cluster.processing().values()))
-            killed.append(_kill_a_busy_worker(cluster))
-
-    rows = [run_campaign(cases, executor=ex, progress=False) for ex in (None, pool)]
-    rows.append(run_campaign(cases, executor=cluster, progress=kill_after_the_first))
-    assert killed and busy == [True], "the kill must land while a case runs"
-    assert _replaced(cluster, killed[0])
+    with task_trace() as here:
+        rows = [run_campaign(cases, executor=None, progress=False)]
+    assert here and set(here) == {os.getpid()}         # the cases, and each diagnosis's own fits
+    with task_trace() as pids:
+        rows.append(run_campaign(cases, executor=pool, progress=False))
+    assert _ran_on(pids, _pool_pids(pool), len(cases))
+    doomed.arm()
+    with task_trace() as pids:
+        rows.append(run_campaign(cases, executor=doomed.client, progress=False))
+    _check_the_kill(doomed, pids)
     assert rows[0] == rows[1] == rows[2]
     assert [r["right"] for r in rows[0]] == [True, True, True]
 
 
-def test_analyze_sweep_identical_on_a_cluster(cluster):
+def test_analyze_sweep_identical_on_a_pool_and_a_cluster(pool, cluster):
     import control
 
     from rths_design.rths import Partition, stability_sweep
     from rths_design.synthesis import loopshape
 
     G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])
-    K = loopshape(G).discrete
-    values = np.arange(1.0, 31.0, 2.0)
+    K = loopshape(G).discrete                  # a StateSpace: python-control's holds lambdas
+    values = np.arange(1.0, 31.0, 2.0)         # 15 values, one a task on a 2-wide executor
     for method in ("sampled", "continuous"):
-        a = stability_sweep(G, K, values, Partition.table_7_1, method=method)
-        b = stability_sweep(G, K, values, Partition.table_7_1, method=method, executor=cluster)
-        assert a.limit == b.limit and np.array_equal(a.measure, b.measure)
+        with task_trace() as here:
+            a = stability_sweep(G, K, values, Partition.table_7_1, method=method)
+        assert _ran_here(here, 5)              # serially: three values a task
+        for ex, workers in ((pool, _pool_pids(pool)), (cluster, _worker_pids(cluster))):
+            with task_trace() as pids:
+                b = stability_sweep(G, K, values, Partition.table_7_1, method=method, executor=ex)
+            assert a.limit == b.limit and np.array_equal(a.measure, b.measure)
+            assert _ran_on(pids, workers, len(values))
 
 
 @pytest.fixture()

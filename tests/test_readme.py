@@ -120,6 +120,6 @@ def test_readme_python_examples(tour_dir, monkeypatch):
 def test_readme_opens_with_the_two_commands():
     blocks = re.findall(r"```bash\n(.*?)```", README.read_text(), flags=re.S)
     assert "pip install . && rths-design design examples/" in blocks[0]
-    assert 'pip install ".[test]" && python -m pytest -q' in blocks[1]
+    assert 'pip install ".[test]" && python -m pytest -q -n 2' in blocks[1]
     ci = (ROOT / ".ci" / "run").read_text()
     assert blocks[1].strip() in ci, ".ci/run must run exactly the README's test command"

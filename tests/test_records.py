@@ -14,6 +14,7 @@ import pytest
 import scipy.io
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from needs import import_or_fail
 
 from rths_design.cli import main
 from rths_design.exceptions import FileFormatError, InputError
@@ -148,8 +149,8 @@ def test_mat_and_tdms_twins_read_identically(tmp_path, base):
     """Issue figure: .mat v5 (scipy), .mat v7.3 (h5py, the layout MATLAB writes: column-major)
     and TDMS (npTDMS, rate from wf_increment) records read identically to their CSV twin; a
     Simulink "Structure With Time" and one data matrix with --columns by number too."""
-    h5py = pytest.importorskip("h5py")
-    nptdms = pytest.importorskip("nptdms")
+    h5py = import_or_fail("h5py", "a dependency: pip install .")
+    nptdms = import_or_fail("nptdms", "pip install '.[test]'")
     t, x_c, x_m, f = base
     n = 8192
     t, x_c, x_m = t[:n], x_c[:n], x_m[:n]
@@ -289,3 +290,34 @@ def test_diagnosis_is_the_same_from_the_labs_files(tmp_path, capsys):
             assert r["parameters"][k] == pytest.approx(v, rel=1e-9)
         assert r["gap_before"] == pytest.approx(ref["gap_before"], rel=1e-9)
         assert r["gap_after"] == pytest.approx(ref["gap_after"], rel=1e-9)
+
+
+@pytest.mark.parametrize("where", ["comment", "header"])
+def test_a_line_of_64_kib_or_more_before_the_data_is_read(tmp_path, base, where):
+    """The hostile-input campaign: a header or comment line of 64 KiB or more made the record
+    "empty" (the first 64 KiB were all the reader looked at). The reader now reads on until it
+    has the first data rows; the data are the numbers written."""
+    t, x_c, x_m, _ = base
+    n = 2048
+    long = "y" * (100 * 1024)
+    head = (f"#{long}\n" if where == "comment" else "") + "t,x_c,x_m" + (f",{long}" if where == "header" else "")
+    rows = [f"{float(t[i])!r},{float(x_c[i])!r},{float(x_m[i])!r}" + (",0.0" if where == "header" else "")
+            for i in range(n)]
+    p = tmp_path / "long.csv"
+    p.write_text(head + "\n" + "\n".join(rows) + "\n")
+    rec = read_record(p)
+    assert rec.t.size == n and rec.fs == FS
+    assert np.array_equal(rec.columns["x_c"], x_c[:n]) and np.array_equal(rec.columns["x_m"], x_m[:n])
+
+
+def test_a_hash_in_a_column_name_is_kept_and_comment_lines_still_read(tmp_path, base):
+    """A ``#`` inside a data row is refused (pandas would drop the rest of the row), but a header
+    name may hold one (``LVDT #1``) and whole-line comments stay comments, also mid-file."""
+    t, x_c, x_m, _ = base
+    n = 256
+    rows = [f"{float(t[i])!r},{float(x_c[i])!r},{float(x_m[i])!r}" for i in range(n)]
+    rows.insert(100, "# operator note: valve #2 swapped")
+    p = tmp_path / "hash.csv"
+    p.write_text("# run #7\nt,Command #1,LVDT #1\n" + "\n".join(rows) + "\n")
+    rec = read_record(p, RecordMap.parse(columns="x_c=Command #1,x_m=LVDT #1"))
+    assert np.array_equal(rec.columns["x_m"], x_m[:n])

@@ -6,6 +6,8 @@ import json
 import control
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from rths_design.cli import main
 from rths_design.compensators import InverseCompensator
@@ -125,11 +127,55 @@ def test_simulate_command_writes_json_csv_and_plot(examples, tmp_path, capsys):
                  "--json", str(out), "--csv", str(csv), "--plot", str(tmp_path / "s.png")]) == 0
     rec = json.loads(out.read_text())
     assert rec["diverged"] is False and set(rec["metrics"]["dof1"]) >= {"E_T", "E_RTHS", "J1", "J9"}
-    head = csv.read_text().splitlines()[0]
-    assert head == "t,a_g,x_d,x_c,x_m,f_m,x_ref"
+    assert rec["reference"]["method"] == "zoh-exact" and rec["reference"]["error_estimate"]["by"] == "exact"
+    comment, head = csv.read_text().splitlines()[:2]
+    assert comment.startswith("# reference: zoh-exact, exact ZOH solution") and head == "t,a_g,x_d,x_c,x_m,f_m,x_ref"
+    # the CSV reads back bit for bit: the toolbox's reader (and pandas') against the same run in this process
+    from rths_design.io import read_controller, read_ground_motion, read_partition, read_plant_file
+    from rths_design.io._tables import load_table
+    res = simulate_rths(read_partition(examples / "partition_table7_1.toml").member(5.0),
+                        read_plant_file(examples / "frame_eq6_17.toml").model, read_controller(ctrl).system,
+                        read_ground_motion("el-centro").scaled(0.1))
+    names, data, _, _ = load_table(str(csv), 1 << 30)
+    assert names == list(res.frame.columns) and data.shape == res.frame.shape
+    for j, name in enumerate(names):
+        want = res.frame[name].to_numpy()
+        assert np.array_equal(data[:, j].view(np.int64), want.view(np.int64)), name
+    import pandas as pd
+    back = pd.read_csv(csv, comment="#")
+    assert all(np.array_equal(back[c].to_numpy().view(np.int64), res.frame[c].to_numpy().view(np.int64))
+               for c in names)
     assert main(["simulate", str(examples / "frame_eq6_17.toml"), "--controller", str(ctrl), "--partition",
                  str(examples / "partition_table7_1.toml"), "--member", "20", "--json", str(out)]) == 0
-    assert "unstable at t =" in capsys.readouterr().out and json.loads(out.read_text())["diverged"] is True
+    diverged = json.loads(out.read_text())
+    assert "unstable at t =" in capsys.readouterr().out and diverged["diverged"] is True
+    assert diverged["reference"]["method"] == "zoh-exact"
+
+
+@given(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=32, max_size=64))
+def test_written_csvs_read_back_bit_for_bit(values):
+    """Every CSV the CLI writes (``simulate --csv``: ``write_frame``; ``excite --out``:
+    ``write_record``) holds each double exactly: the record reader returns the same bits, signed
+    zeros, subnormals and 17-digit values included."""
+    import os
+    import tempfile
+
+    import pandas as pd
+
+    from rths_design.io import write_frame, write_record
+    from rths_design.io._tables import load_table
+
+    v = np.array(values)
+    with tempfile.TemporaryDirectory() as d:
+        for path in (os.path.join(d, "f.csv"), os.path.join(d, "r.csv")):
+            if path.endswith("f.csv"):
+                write_frame(path, pd.DataFrame({"t": np.arange(v.size) / 1024.0, "x_d": v, "x_m": v[::-1]}),
+                            ["a comment line"])
+            else:
+                write_record(path, np.arange(v.size) / 1024.0, {"x_c": v, "x_m": v[::-1]})
+            _, data, _, _ = load_table(path, 1 << 20)
+            assert np.array_equal(data[:, 1].view(np.int64), v.view(np.int64))
+            assert np.array_equal(data[:, 2].view(np.int64), v[::-1].view(np.int64))
 
 
 def test_physical_actuator_in_the_loop():

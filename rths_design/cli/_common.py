@@ -11,8 +11,8 @@ from ..io import RecordMap, describe, read_record, read_record_map, write_json
 from ..plotting import save_figure
 from ._parser import Parser, ascii_float, ascii_int
 
-__all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "fmt", "finite", "default_output", "finish",
-           "add_record_arguments", "read_records", "add_operating_point", "linear_model", "check_rates",
+__all__ = ["Parser", "ascii_float", "ascii_int", "band", "cutoff", "delay_samples", "fmt", "finite", "default_output",
+           "finish", "add_record_arguments", "read_records", "add_operating_point", "linear_model", "check_rates",
            "add_vars_argument", "controller_variables"]
 
 
@@ -37,6 +37,17 @@ def cutoff(text: str):
         return ascii_float(text)
     except argparse.ArgumentTypeError:
         raise argparse.ArgumentTypeError(f"expected a frequency in Hz or 'none', got {text!r}") from None
+
+
+def delay_samples(text: str) -> int:
+    """``--delay N``: an extra loop delay, a whole number of samples 0-1000
+    (:data:`rths_design.rths.sampled.MAX_DELAY_SAMPLES`), refused while the arguments are parsed."""
+    from ..rths.sampled import MAX_DELAY_SAMPLES
+
+    n = ascii_int(text)
+    if not 0 <= n <= MAX_DELAY_SAMPLES:
+        raise argparse.ArgumentTypeError(f"must be a whole number of samples 0-{MAX_DELAY_SAMPLES}, got {text!r}")
+    return n
 
 
 def fmt(x: float) -> str:

@@ -1,4 +1,5 @@
-"""The command line's parser: one-line usage errors, ASCII numbers (no numerical imports).
+"""The command line's parser: one-line usage errors, ASCII numbers, the files a command names
+(no numerical imports).
 
 :mod:`rths_design.cli.main` builds ``rths-design --help`` with it before any command module is
 imported, so the top-level help does not wait for numpy, scipy, python-control or matplotlib.
@@ -8,9 +9,10 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 
-__all__ = ["Parser", "ascii_float", "ascii_int"]
+__all__ = ["Parser", "ascii_float", "ascii_int", "labels", "output_files", "input_files", "FILE_OUTPUT_ARGS"]
 
 
 class Parser(argparse.ArgumentParser):
@@ -51,3 +53,43 @@ def ascii_int(text: str) -> int:
     if not (body.isascii() and body.isdigit()) or len(body) > 18:
         raise argparse.ArgumentTypeError(f"expected a whole number of at most 18 ASCII digits, got {text!r}")
     return int(t)
+
+
+#: Every argument that names an output file (``-`` is standard output for the first five).
+FILE_OUTPUT_ARGS = ("out", "json", "plot", "csv", "dest", "knob_plot", "pareto", "simulink")
+
+
+def labels(parser) -> dict:
+    """``dest -> how the user names it`` (``--json``, ``PLANT``) for the arguments of ``parser``."""
+    return {a.dest: a.option_strings[-1] if a.option_strings else (a.metavar or a.dest.upper())
+            for a in parser._actions}
+
+
+def output_files(args, names: dict) -> list:
+    """``(label, path)`` of every file the command will write: the output arguments, and the
+    files written without one (``design``'s default controller file, ``export --c``'s pair)."""
+    out = [(names.get(k, "--" + k.replace("_", "-")), v) for k in FILE_OUTPUT_ARGS
+           if isinstance(v := getattr(args, k, None), str)]
+    if args.command == "design" and not args.out:
+        from ._common import default_output
+        out.append(("--out (default)", str(default_output(args))))
+    if args.command == "export" and isinstance(getattr(args, "c", None), str):
+        from ..io.ccode import c_outputs
+        from .export import _default_name
+        pair = c_outputs(args.c, args.name if args.name is not None else _default_name(args.controller))
+        if os.path.isdir(args.c):       # a missing directory is made by the write
+            out += [("--c", str(p)) for p in pair]
+    return out
+
+
+def input_files(args, names: dict) -> list:
+    """``(label, path)`` of every other argument that names an existing file (what the command
+    reads: PLANT, --controller, --data .., --target, --map ..)."""
+    out = []
+    for k, v in vars(args).items():
+        if k in FILE_OUTPUT_ARGS or k == "command":
+            continue
+        for x in (v if isinstance(v, (list, tuple)) else [v]):
+            if isinstance(x, str) and x != "-" and os.path.isfile(x):
+                out.append((names.get(k, k), x))
+    return out

@@ -6,9 +6,12 @@ from pathlib import Path
 
 from ..exceptions import InputError
 from ..io import read_controller, read_partition, read_plant_file
+from ..plants.model import linear_parts
+from ..validation import check_plant_rate
 from ..plotting import analysis_figure, figure_format
 from ..rths import analyze
-from ._common import add_operating_point, add_vars_argument, check_rates, controller_variables, finish, linear_model
+from ._common import (add_operating_point, add_vars_argument, check_rates, controller_variables, delay_samples, finish,
+                      linear_model)
 from ._workers import add_parallel_arguments, command_executor
 
 
@@ -23,7 +26,8 @@ def add_arguments(p) -> None:
     p.add_argument("--method", choices=["both", "sampled", "continuous"], default="both")
     p.add_argument("--integrator", choices=["cr", "newmark"], default="cr",
                    help="numerical integrator of the sampled loop (default cr)")
-    p.add_argument("--delay", type=int, default=0, metavar="N", help="extra loop delay in samples (sampled analysis)")
+    p.add_argument("--delay", type=delay_samples, default=0, metavar="N",
+                   help="extra loop delay in samples, 0-1000 (sampled analysis)")
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="FIG.png", help="draw seed Figs. 7.3-7.5 (8.10-8.11 for two floors)")
     add_operating_point(p)
@@ -38,6 +42,7 @@ def run(args) -> int:
     if K.ninputs != 2 * G.ninputs:
         raise InputError(f"{args.controller}: has {K.ninputs // 2} actuator(s), the plant "
                          f"{args.plant} has {G.ninputs}")
+    check_plant_rate(ctrl.fs, linear_parts(G)[0], f"{args.controller}: the controller's rate")
     spec = read_partition(args.partition, trust_code=args.trust_model_code)
     check_rates(ctrl.fs, spec, args.controller)
     dofs = spec.shown[0][1].dofs if spec.shown else spec.member(float(spec.sweep[0])).dofs

@@ -14,6 +14,7 @@ from ..design import COMPENSATOR_METHODS, MIN_MARGIN, compensator_design, defaul
 from ..exceptions import InputError
 from ..io import load_system, read_plant_file, read_uncertainty, save_controller
 from ..plotting import design_figure, figure_format
+from ..validation import check_plant_rate
 from . import optimize
 from ._common import add_operating_point, check_rates, cutoff, default_output, finish, finite, linear_model
 
@@ -89,6 +90,7 @@ def run(args) -> int:
     if args.unit_dc_gain and (args.method != "hinf" or args.optimize):
         raise InputError("--unit-dc-gain goes with --method hinf, without --optimize")
     finite(args, "fs", "rolloff", "bandwidth", "prewarp", "gamma", "gamma_factor")
+    check_plant_rate(args.fs, G.linear_plant(), "--fs")      # every method, --optimize too: a rate in kHz
     if args.method != "hinf":
         return _compensator(args, G)
     if args.optimize:

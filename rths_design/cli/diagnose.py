@@ -9,6 +9,7 @@ from ..exceptions import InputError
 from ..io import read_plant_file, save_system
 from ..plants import Model
 from ..plotting import diagnosis_figure, figure_format
+from ..validation import check_plant_rate
 from ._common import add_record_arguments, finish, read_records
 from ._workers import add_parallel_arguments, command_executor
 
@@ -43,7 +44,10 @@ def run(args) -> int:
         noise = effects["sensor_noise"][0]
     effects.pop("sensor_noise", None)
     model = Model(G, f.actuator, effects, noise)
-    records = [Measured.from_record(r) for r in read_records(args, args.data, MIN_ROWS)]
+    read = read_records(args, args.data, MIN_ROWS)
+    for r in read:                  # a rate in the wrong unit (module validation: "far")
+        check_plant_rate(r.fs, model.linear_plant(), _rate_name(r), record=True, source="the model")
+    records = [Measured.from_record(r) for r in read]
     if len({round(r.fs, 6) for r in records}) != 1:
         raise InputError("the records must share one sample rate")
     with command_executor(args) as pool:
@@ -61,3 +65,30 @@ def run(args) -> int:
         lines.append(f"  wrote {args.out}")
     record = {"model": str(args.model), "data": list(args.data), **d.as_dict()}
     return finish(lines, [(figure, args.plot)], args.json, record)
+
+
+def _rate_name(record) -> str:
+    """How a record's rate is named in a message: the record, and ``--fs`` or the column it came from.
+
+    Parameters
+    ----------
+    record : Record
+        As :func:`~rths_design.io.read_record` returns it (its ``meta["rate"]`` says where the rate came from).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rths_design.records import Record
+    >>> t = np.arange(4) / 1024
+    >>> _rate_name(Record("r.csv", t, {"x_c": t, "x_m": t}, meta={"rate": "declared (--fs)"}))
+    'r.csv: --fs'
+    >>> _rate_name(Record("r.csv", t, {"x_c": t, "x_m": t}, meta={"rate": "time column (least squares)"}))
+    'r.csv: its time column'
+    """
+    how = (record.meta or {}).get("rate", "")
+    where = "--fs" if how.startswith("declared") else "its time column" if how.startswith("time") else how
+    return f"{record.path}: {where}" if where else str(record.path)

@@ -20,7 +20,7 @@ from ..identify import band_limited_noise
 from ..io import read_plant_file, write_record
 from ..signals import controller_signal_names
 from ..simulate import simulate_tracking
-from ..validation import check_rate
+from ..validation import check_plant_rate
 from ._common import band
 
 #: Most samples of one excitation record (about 13.6 hours at 1024 Hz).
@@ -49,7 +49,7 @@ def run(args) -> int:
             raise InputError(f"--{name} must be a positive number, got {v}")
     if not (np.isfinite(args.noise) and args.noise >= 0) or args.seed < 0:
         raise InputError("--noise and --seed must be >= 0")
-    check_rate(args.fs, "--fs")
+    check_plant_rate(args.fs, model.linear_plant(), "--fs")       # a rate in kHz: no record of the plant
     if args.duration * args.fs > MAX_SAMPLES:
         raise InputError(f"--duration {args.duration:g} s at --fs {args.fs:g} Hz is "
                          f"{args.duration * args.fs:.3g} samples (at most {MAX_SAMPLES:.0e}: split the test)")

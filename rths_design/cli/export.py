@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..exceptions import InputError
 from ..io import read_controller, save_simulink, write_c
-from ..io.ccode import c_identifier
+from ..io.ccode import c_identifier, c_outputs
 from ..synthesis import REALIZATIONS
 from ._common import add_vars_argument, controller_variables
 
@@ -26,13 +26,19 @@ def add_arguments(p) -> None:
 
 
 def _default_name(path: str) -> str:
-    """CTRL's file stem as a C identifier: other characters become ``_``; ``k_`` goes before a
-    stem that starts with a digit or is a C keyword."""
-    stem = re.sub(r"[^A-Za-z0-9_]", "_", Path(path).stem.encode("ascii", "replace").decode())[:60] or "controller"
+    """CTRL's file stem made a C identifier (:func:`~rths_design.io.ccode.c_identifier`): each run
+    of characters other than ASCII letters, digits and ``_`` becomes one ``_``, leading and
+    trailing ``_`` are dropped (a C prefix starts with a letter), and ``k_`` goes
+    before a stem that starts with a digit, is a C keyword or a reserved prefix; a stem with no
+    ASCII letter or digit is refused (give ``--name``)."""
+    stem = re.sub(r"[^A-Za-z0-9_]+", "_", Path(path).stem).strip("_")[:60]
+    if not stem:
+        raise InputError(f"--name: the file name {Path(path).name!r} gives no C identifier (it has no ASCII "
+                         "letter or digit); give --name NAME")
     try:
         return c_identifier(stem)
     except InputError:
-        return "k_" + stem
+        return c_identifier("k_" + stem, "--name")
 
 
 def run(args) -> int:
@@ -40,11 +46,14 @@ def run(args) -> int:
         raise InputError("give --c DIR and/or --simulink FILE.mat (what to write)")
     if args.float and not args.c:
         raise InputError("--float is for --c (Simulink runs the block in double)")
+    name = None
+    if args.c:                   # every output checked before the controller is read or anything written
+        name = args.name if args.name is not None else _default_name(args.controller)
+        c_outputs(args.c, name, "--name")
     ctrl = read_controller(args.controller, controller_variables(args))
     lines = [f"{args.controller}: {ctrl.kind}, {ctrl.system.nstates} states, {ctrl.system.noutputs} actuator(s) "
              f"at {ctrl.fs:g} Hz (inputs x_d then x_m, in; output x_c, in)"]
     if args.c:
-        name = args.name if args.name is not None else _default_name(args.controller)
         out = write_c(ctrl, args.c, name, precision="float" if args.float else "double",
                       form=args.realization or "auto", source=str(args.controller))
         lines.append(f"  C: {out.describe()}")

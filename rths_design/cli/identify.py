@@ -55,8 +55,9 @@ def run(args) -> int:
              f"{100 * fit.max_magnitude_error:.2f}%, max phase error {fit.max_phase_error_deg:.2f} deg"]
     for p in sorted(G.poles(), key=abs):
         if p.imag >= 0:
-            lines.append(f"  pole {p.real:.6g}{p.imag:+.6g}j rad/s ({abs(p) / (2 * np.pi):.4g} Hz, "
-                         f"damping {-p.real / abs(p):.4f})")
+            lines.append(f"  pole {p.real:.6g}{p.imag:+.6g}j rad/s ("
+                         + (f"{abs(p) / (2 * np.pi):.4g} Hz, damping {-p.real / abs(p):.4f})" if abs(p) > 0
+                            else "at s = 0: an integrator)"))
     figure = None
     if args.plot:
         figure_format(args.plot)

@@ -47,7 +47,9 @@ def run(args) -> int:
                    "damping_ratios": [_finite(x) for x in summ.damping_ratios],
                    "dc_gain": [[float(x) if np.isfinite(x) else None for x in row] for row in summ.dc_gain],
                    "delay_band_hz": list(lo_hi)})
-    lines.append("  DC gain: " + "; ".join(" ".join(fmt(x) for x in row) for row in summ.dc_gain))
+    lines.append("  DC gain: " + "; ".join(" ".join(fmt(x) if np.isfinite(x) else "infinite" for x in row)
+                                           for row in summ.dc_gain)
+                 + ("" if np.all(np.isfinite(summ.dc_gain)) else " (a pole at s = 0: no finite DC gain)"))
     if G.ninputs == 1 and G.noutputs == 1:
         tau = model.equivalent_delay(lo_hi) if model is not None else equivalent_delay(G, lo_hi)
         finite = bool(np.isfinite(tau))

@@ -17,7 +17,7 @@ import warnings
 
 from .. import __version__
 from ..exceptions import ExecutionError, InputError, NumericalError
-from ._parser import Parser
+from ._parser import FILE_OUTPUT_ARGS, Parser, input_files, labels, output_files
 
 __all__ = ["main", "run", "COMMANDS"]
 
@@ -50,10 +50,12 @@ def _parser(command: str | None) -> Parser:
                            "simulation (units: as in your files; the seed uses in, lbf, s).")
     p.add_argument("--version", action="version", version=f"rths-design {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    p.labels = {}                       # dest -> how the user names it (--json, PLANT), for messages
     for name, text in COMMANDS.items():
         sp = sub.add_parser(name, help=text, description=text)
         if name == command:
             _module(name).add_arguments(sp)
+            p.labels = labels(sp)
     return p
 
 
@@ -62,7 +64,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 #: Arguments that name an output file; one of them may be ``-`` (standard output).
-OUTPUT_ARGS = ("out", "json", "plot", "csv", "dest")
+OUTPUT_ARGS = FILE_OUTPUT_ARGS[:5]              # out, json, plot, csv, dest
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,7 +72,10 @@ def main(argv: list[str] | None = None) -> int:
 
     **Decisions**: the warnings of numpy, scipy and python-control are not shown
     (every number the CLI prints or writes has passed the toolbox's own checks;
-    ``RTHS_DESIGN_DEBUG=1`` shows them); an output named ``-`` goes to standard
+    ``RTHS_DESIGN_DEBUG=1`` shows them); every output the command will write is
+    checked before any work (:func:`rths_design.io.check_outputs`: it can be
+    written, no two name one file, none names an input file), so a refusal writes
+    nothing; an output named ``-`` goes to standard
     output, the summary then to standard error; Ctrl-C ends with one line and
     status 130; a closed pipe (``| head``) ends quietly with status 141.
 
@@ -104,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return 2
         name = args.command
-        return _run(args)
+        return _run(args, parser.labels)
     except KeyboardInterrupt:
         print(f"rths-design{' ' + name if name else ''}: interrupted", file=sys.stderr)
         return 130
@@ -112,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
         return _quiet_pipe()
 
 
-def _run(args) -> int:
+def _run(args, names: dict) -> int:
     dashes = [k for k in OUTPUT_ARGS if getattr(args, k, None) == "-"]
     if len(dashes) > 1:
         print(f"rths-design {args.command}: error: only one output can be - (standard output), got "
@@ -120,13 +125,10 @@ def _run(args) -> int:
         return 2
     import numpy as np  # here: --help loads no numerical library
 
-    from ..io import check_writable, set_stdout
+    from ..io import check_outputs, set_stdout
 
     try:                                # every output checked before any work (and any progress bar)
-        for k in OUTPUT_ARGS + ("knob_plot", "pareto", "simulink"):
-            value = getattr(args, k, None)
-            if isinstance(value, str):
-                check_writable(value)
+        check_outputs(output_files(args, names), input_files(args, names))
     except InputError as exc:
         print(f"rths-design {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2

@@ -50,7 +50,8 @@ def run(args) -> int:
         figure = pdc_figure(res, f.actuator)
     lines = [f"{args.model}: PDC of {', '.join(names)} (each uniform in [max(1-b, 0.01), 1+b] x "
              f"nominal; {args.samples} samples per bound plus the interval ends; seed {args.seed})",
-             f"  nominal peak |x_m/x_c| {res.nominal_peak:.4g}",
+             f"  nominal peak |x_m/x_c| {res.nominal_peak:.4g}" if np.isfinite(res.nominal_peak)
+             else "  nominal model unstable: no peak |x_m/x_c|",
              "       bound    MSG"]
     for b, m in zip(res.bounds, res.msg):
         lines.append(f"  {b:10.3g}    {m:.4g}" if np.isfinite(m) else f"  {b:10.3g}    unstable")

@@ -59,7 +59,7 @@ from ..synthesis.loopshape import DEFAULT_FILTER_CUTOFF_HZ, DEFAULT_ROLLOFF_HZ, 
 from ..synthesis.precompensator import inverse_precompensator
 from ..synthesis.shapes import SEED_TARGET, seed_target
 from ..uncertainty.plant_set import PlantSet, perturbation_set
-from ..validation import check_rate
+from ..validation import check_plant_rate, check_rate
 from .evaluation import chirp_tracking_error
 from .robustness import DEFAULT_SET_LABEL, Robustness, _set_radii, robustness
 
@@ -124,7 +124,10 @@ class PlantFeatures:
         """One line for the output."""
         res = (f"resonance peak {self.resonance_peak:.2f} at {self.resonance_hz:.3g} Hz"
                if self.resonance_hz is not None else "no resonance above the DC gain")
-        return [f"plant: bandwidth {self.bandwidth_hz:.3g} Hz (-3 dB), {res}, input delay "
+        below = self.bandwidth_hz < 0.5 * self.fs * (1 - 1e-9)        # plant_features: the grid's end if not
+        bw = f"{self.bandwidth_hz:.3g} Hz (-3 dB)" if below else \
+            f"above the Nyquist rate {0.5 * self.fs:g} Hz (no -3 dB point below it)"
+        return [f"plant: bandwidth {bw}, {res}, input delay "
                 f"{1e3 * self.input_delay_s:.3g} ms, rational part's equivalent delay "
                 f"{1e3 * self.equivalent_delay_s:.3g} ms over {0.1 * self.bandwidth_hz:.3g}-"
                 f"{self.bandwidth_hz:.3g} Hz, "
@@ -149,6 +152,13 @@ def plant_features(plant, fs: float = 1024.0) -> PlantFeatures:
     -------
     PlantFeatures
 
+    Raises
+    ------
+    ParameterError
+        ``fs`` below twice the plant's bandwidth (:func:`~rths_design.validation.check_plant_rate`).
+    InputError
+        A channel without a finite non-zero DC gain.
+
     Examples
     --------
     >>> G = control.tf([4.52e9], [1, 577, 2.68e5, 6.28e7, 4.93e9])     # seed eq. (6.17)
@@ -156,8 +166,8 @@ def plant_features(plant, fs: float = 1024.0) -> PlantFeatures:
     >>> round(f.bandwidth_hz, 1), f.resonance_hz, round(1e3 * f.uninvertible_delay_s, 3)
     (20.9, None, 0.488)
     """
-    fs = check_rate(fs)
     P, delays = linear_parts(plant)
+    fs = check_plant_rate(fs, P)            # a rate below twice the band: no feature below Nyquist is the plant's
     f = np.geomspace(0.01, 0.5 * fs, 4000)
     H = frequency_response(P, f)
     m = P.ninputs

@@ -58,7 +58,8 @@ class Evaluation:
         Measured figures: ``ncf_margin``, ``order``, ``controller_spectral_radius`` and, when
         constrained or asked for, ``tracking_error_pct`` and ``hf_command_gain``.
     violations : dict
-        Relative violation of each violated constraint.
+        Relative violation of each violated constraint (an unstable controller's is its spectral
+        radius: at least 1, see :mod:`~rths_design.design.problem`).
     failure : str or None
         The synthesis's message when the candidate could not be designed.
 
@@ -378,7 +379,11 @@ def evaluate(problem: RobustDesignProblem, settings: dict, *, tolerance: float |
     rho_k = float(np.max(np.abs(np.linalg.eigvals(Kz.A)))) if Kz.nstates else 0.0
     values["controller_spectral_radius"] = rho_k
     if c.stable_controller and rho_k >= 1.0:
-        viol["controller_spectral_radius"] = rho_k - 1.0 + 1e-3
+        # not a matter of degree (an unstable controller diverges whenever its loop is open: at
+        # start-up, after an interlock): its violation is the spectral radius itself, at least 1,
+        # so it costs at least PENALTY and ranks below every candidate missing the other bounds by
+        # less (a violation of rho - 1 let a search export rho = 1.017 for a few tenths of score)
+        viol["controller_spectral_radius"] = rho_k
     if (c.max_tracking_error_pct is not None or c.max_stroke_in is not None or c.max_velocity_in_s is not None
             or measure_all):
         e_t, stroke, rate = chirp_tracking(problem.plant, Kz, _chirp(problem) if x_d is None else x_d)

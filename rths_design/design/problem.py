@@ -40,7 +40,11 @@ Problem
   (noise amplification, seed Fig. 6.3). A violated constraint subtracts
   ``PENALTY`` times its relative violation from the score; a candidate
   that the synthesis rejects (its own verification fails) scores
-  ``FAILED_SCORE``.
+  ``FAILED_SCORE``. **Decision**: an unstable controller is not a matter
+  of degree (it diverges whenever its loop is open), so its violation is
+  its spectral radius, at least 1: it ranks below every candidate that
+  misses the other bounds by less, and a search whose best controller is
+  still unstable raises instead of returning it.
 - **Search**: :func:`scipy.optimize.differential_evolution` over the knobs
   (log scale for frequencies), seeded, with the budget in evaluations,
   ``progress`` called per generation and an optional executor (its ``map``

@@ -15,7 +15,7 @@ from ..lti import frequency_response, tracking_loop
 from ..plants.model import linear_parts
 from ..uncertainty.plant_set import PlantSet, perturbation_set
 
-__all__ = ["Robustness", "robustness", "loop_margins", "DEFAULT_SET_LABEL"]
+__all__ = ["Robustness", "robustness", "loop_margins", "margin_text", "DEFAULT_SET_LABEL"]
 
 
 @dataclass(frozen=True)
@@ -69,12 +69,35 @@ class Robustness:
                f"{self.set_label} ({self.members} plants): worst spectral radius "
                f"{self.worst_spectral_radius:.5f} ("
                + ("stable on all)" if self.worst_spectral_radius < 1 else f"UNSTABLE on {self.worst_member})")]
-        for i, d in enumerate(self.loops):
-            gm = "none (no -180 deg crossing)" if not np.isfinite(d["gain_margin_db"]) \
-                else f"{d['gain_margin_db']:.2f} dB"
-            out.append(f"  loop {i + 1}: gain margin {gm}, phase margin {d['phase_margin_deg']:.1f} deg at "
-                       f"{d['crossover_hz']:.3g} Hz")
+        out += [f"  loop {i + 1}: {margin_text(d)}" for i, d in enumerate(self.loops)]
         return out
+
+
+def margin_text(margins: dict) -> str:
+    """A loop's margins in words (:func:`loop_margins`): a margin that does not exist is said, not
+    printed as ``inf`` at ``nan`` Hz.
+
+    Parameters
+    ----------
+    margins : dict
+        ``gain_margin_db``, ``phase_margin_deg``, ``crossover_hz`` of one loop.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> margin_text({"gain_margin_db": 1.31, "phase_margin_deg": 10.4, "crossover_hz": 31.7})
+    'gain margin 1.31 dB, phase margin 10.4 deg at 31.7 Hz'
+    >>> margin_text({"gain_margin_db": math.inf, "phase_margin_deg": math.inf, "crossover_hz": math.nan})
+    'gain margin none (no -180 deg crossing), phase margin none (no gain crossover: |loop| never crosses 1)'
+    """
+    gm, pm, wc = margins["gain_margin_db"], margins["phase_margin_deg"], margins["crossover_hz"]
+    gain = f"{gm:.2f} dB" if math.isfinite(gm) else "none (no -180 deg crossing)"
+    phase = f"{pm:.1f} deg at {wc:.3g} Hz" if math.isfinite(pm) and math.isfinite(wc) else \
+        "none (no gain crossover: |loop| never crosses 1)"
+    return f"gain margin {gain}, phase margin {phase}"
 
 
 def loop_margins(plant, controller) -> tuple:

@@ -324,7 +324,9 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
     Raises
     ------
     NumericalError
-        No candidate could be designed, or the best one fails the final verification.
+        No candidate could be designed, the best one fails the final verification, or a stable
+        controller is required and the best candidate's is unstable (then none evaluated was both
+        stable and within the other bounds' penalty of it).
 
     Examples
     --------
@@ -387,6 +389,11 @@ def optimize_design(problem: RobustDesignProblem, *, budget: int = 600, seed: in
     best = evaluate(problem, problem.settings(res.x), tolerance=fine, x_d=x_d, measure_all=True)
     if best.failure is not None:
         raise NumericalError(f"no candidate could be designed: {best.failure}")
+    if "controller_spectral_radius" in best.violations:      # the hardware defaults forbid exporting it
+        raise NumericalError(f"the best of {int(res.nfev)} candidates has an unstable controller (spectral radius "
+                             f"{best.constraints['controller_spectral_radius']:.6f}; any stable one would rank above "
+                             "it): raise the budget or change the knobs' ranges (stable_controller = false lifts "
+                             "the requirement)")
     baseline = evaluate(_seed_problem(problem), {**SEED_SETTINGS, **({"design_point": _nominal_point(problem)}
                                                        if problem.design_family else {})},
                         tolerance=fine, x_d=x_d, measure_all=True)

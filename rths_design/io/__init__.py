@@ -54,6 +54,7 @@ Output files (``rths_design.io``)
 ---------------------------------
 write_json, atomic_write    JSON (finite numbers only); any text or bytes, written atomically
 check_writable              refuse an output that cannot be written, before any work
+check_outputs               the same for a command's outputs, and two naming one file or an input
 set_stdout                  where an output named ``-`` goes (the CLI's standard output)
 """
 
@@ -63,7 +64,7 @@ from .._lazy import lazy_names
 #: PEP 562), so a command that reads a system file does not import the ground-motion reader's
 #: simulator, nor a record reader its HDF5 library.
 _HOME = {
-    **dict.fromkeys(("atomic_write", "check_writable", "set_stdout", "write_json"), "_files"),
+    **dict.fromkeys(("atomic_write", "check_outputs", "check_writable", "set_stdout", "write_json"), "_files"),
     **dict.fromkeys(("CExport", "harness_source", "read_c", "write_c"), "ccode"),
     **dict.fromkeys(("CONTROLLER_FORMAT", "CONTROLLER_VERSION", "LAB_VARIABLES", "ControllerFile",
                      "load_controller", "read_controller", "save_controller", "save_simulink"), "controller"),
@@ -85,7 +86,7 @@ __all__ = ["load_system", "read_system_file", "SystemFile", "read_plant_file", "
            "write_record", "write_frame", "MIN_ROWS", "RecordMap", "read_record_map", "describe",
            "MAX_RECORD_BYTES", "LENGTH_UNITS", "FORCE_UNITS", "TIME_UNITS", "read_partition", "MAX_SWEEP_POINTS", "read_uncertainty",
            "read_ground_motion", "el_centro", "read_at2", "read_ground_csv", "parse_rational", "ExpressionError",
-           "write_json", "atomic_write", "check_writable", "set_stdout"]
+           "write_json", "atomic_write", "check_writable", "check_outputs", "set_stdout"]
 
 
 __getattr__, __dir__ = lazy_names(__name__, _HOME)

@@ -15,7 +15,8 @@ from pathlib import Path
 from ..exceptions import FileFormatError
 from ._validate import check_digits
 
-__all__ = ["read_bytes", "decode", "read_document", "atomic_write", "set_stdout", "json_dumps", "write_json",
+__all__ = ["read_bytes", "decode", "read_document", "atomic_write", "check_writable", "check_outputs",
+           "set_stdout", "json_dumps", "write_json",
            "MAX_FILE_BYTES", "TEMP_PATTERN"]
 
 #: Largest system or controller file accepted (bytes); larger ones are not plant files.
@@ -211,6 +212,13 @@ def check_writable(path) -> None:
     a special file, a directory that does not exist or cannot be written to. ``"-"`` (standard
     output) passes.
 
+    **Decision**: permissions are not guessed. The check creates and removes a temporary file of
+    :data:`TEMP_PATTERN` in the target's directory, the first step of the write itself, so
+    whatever refuses the write (a read-only or virtual file system such as ``/proc``, a name too
+    long once the temporary suffix is added, an ACL, a full inode table) refuses it here. Left
+    untested: the rename over an existing file in a sticky directory owned by another user, and
+    space for the data (a full disk fails the write, which then leaves the earlier file).
+
     Parameters
     ----------
     path : str or Path
@@ -232,6 +240,10 @@ def check_writable(path) -> None:
     Traceback (most recent call last):
     ...
     rths_design.exceptions.FileFormatError: /no/such/dir/out.json: cannot be written: no directory /no/such/dir
+    >>> check_writable("/proc/out.json")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: /proc/out.json: cannot be written: ...
     """
     if str(path) == "-":
         return
@@ -241,6 +253,102 @@ def check_writable(path) -> None:
         raise FileFormatError(str(path), None, f"cannot be written: no directory {directory}")
     if not os.access(directory, os.W_OK | os.X_OK):
         raise FileFormatError(str(path), None, f"cannot be written: the directory {directory} is not writable")
+    try:                                    # what the write does first (a killed probe is a stale temporary)
+        fd, tmp = _create_temporary(directory, target.name)
+    except OSError as exc:
+        raise FileFormatError(str(path), None, f"cannot be written: no file can be created in {directory} "
+                                               f"({exc.strerror or exc})") from None
+    os.close(fd)
+    try:
+        os.unlink(tmp)
+    except OSError:
+        pass
+
+
+def _identity(path) -> tuple:
+    """What names a file for :func:`check_outputs`: the directory entry after symbolic links
+    (the directory's device and inode, the name), and the file's own device and inode when it
+    exists (a hard link, a bind mount, a case-insensitive file system)."""
+    real = Path(os.path.realpath(path))
+    try:
+        st = os.stat(real.parent)
+        entry = (st.st_dev, st.st_ino, real.name)
+    except OSError:
+        entry = (None, None, str(real))
+    try:
+        st = os.stat(real)
+        inode = (st.st_dev, st.st_ino)
+    except OSError:
+        inode = None
+    return entry, inode
+
+
+def _same(a: tuple, b: tuple) -> bool:
+    return a[0] == b[0] or (a[1] is not None and a[1] == b[1])
+
+
+def check_outputs(outputs, inputs=()) -> None:
+    """Refuse, before any work, a set of outputs that cannot all be written as asked: each as
+    :func:`check_writable`, two that name the same file, and one that names an input file.
+
+    **Decisions**: two paths name the same file when they reach the same directory entry after
+    symbolic links (``a.json``, ``./a.json``, ``d/../a.json``, a link to it), or both reach one
+    existing file (a hard link, a bind mount, another case on a case-insensitive file system).
+    ``"-"`` (standard output) is no file. An input that does not exist is not compared (its
+    reader names it).
+
+    Parameters
+    ----------
+    outputs : iterable of (str, path)
+        ``(label, path)`` of each output, the label as the user gave it (``"--json"``).
+    inputs : iterable of (str, path)
+        ``(label, path)`` of each input file (``"PLANT"``, ``"--target"``).
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    FileFormatError
+        Naming the file, both labels and the reason.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> d = tempfile.mkdtemp()
+    >>> plant = os.path.join(d, "p.toml")
+    >>> _ = open(plant, "w").write('[plant]\\nexpr = "1/(s+1)"\\n')
+    >>> check_outputs([("--out", os.path.join(d, "k.json")), ("--json", os.path.join(d, "s.json"))],
+    ...               [("PLANT", plant)])
+    >>> check_outputs([("--out", os.path.join(d, "k.json")), ("--json", os.path.join(d, ".", "k.json"))])
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: ...k.json: is named by both --out and --json (one would overwrite the other)
+    >>> check_outputs([("--out", plant)], [("PLANT", plant)])
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.FileFormatError: ...p.toml: is both the input PLANT and the output --out (writing it ...
+    """
+    outputs = [(label, p) for label, p in outputs if p is not None and str(p) != "-"]
+    for _, p in outputs:
+        check_writable(p)
+    seen = []
+    for label, p in outputs:
+        ident = _identity(p)
+        for other, q, other_ident in seen:
+            if _same(ident, other_ident):
+                raise FileFormatError(str(p), None, f"is named by both {other} and {label} (one would overwrite "
+                                                    "the other)")
+        seen.append((label, p, ident))
+    for label, p in inputs:
+        if p is None or str(p) == "-" or not os.path.exists(p):
+            continue
+        ident = _identity(p)
+        for out, q, out_ident in seen:
+            if _same(ident, out_ident):
+                raise FileFormatError(str(q), None, f"is both the input {label} and the output {out} (writing it "
+                                                    "would replace the input)")
 
 
 def atomic_write(path, data: bytes | str) -> None:

@@ -31,8 +31,8 @@ import numpy as np
 from ..exceptions import FileFormatError, ParameterError
 from ..validation import check_rate
 
-__all__ = ["Validator", "entry_key", "check_digits", "MAX_DIGITS", "MAX_DEGREE", "MAX_COEFFICIENT_SPAN", "MAX_STATES",
-           "MAX_CHANNELS"]
+__all__ = ["Validator", "entry_key", "check_digits", "is_name", "MAX_DIGITS", "MAX_DEGREE", "MAX_COEFFICIENT_SPAN",
+           "MAX_STATES", "MAX_CHANNELS"]
 
 #: Most digits in one number (or index) of a file.
 MAX_DIGITS = 100
@@ -81,7 +81,27 @@ def check_digits(path, text: str) -> None:
         raise FileFormatError(str(path), f"line {line}",
                               f"holds a number of {m.end() - m.start()} digits (at most {MAX_DIGITS})")
 
-_NAME_OK = re.compile(r"^[^\x00-\x1f\x7f.]{1,200}$")  # python-control forbids "."
+_NAME_OK = re.compile(r"[^\x00-\x1f\x7f.]{1,200}\Z")  # python-control forbids "."
+
+
+def is_name(value) -> bool:
+    """True for a signal or system name python-control takes: a string of 1-200 characters
+    without ``.`` or control characters (the rule of docs/interfaces.md section 1a).
+
+    Parameters
+    ----------
+    value : object
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> is_name("hinf-loopshaping"), is_name("hinf.v2"), is_name("x_d\\n"), is_name(3.0)
+    (True, False, False, False)
+    """
+    return isinstance(value, str) and _NAME_OK.match(value) is not None
 
 
 def entry_key(r: int, c: int, p: int, m: int) -> str:
@@ -259,15 +279,18 @@ class Validator:
         """A non-empty list of distinct signal names (1-200 characters, no ``.``, no control characters)."""
         if not isinstance(value, list) or not value:
             raise self.fail(key, "must be a non-empty list of signal names")
-        out = []
-        for i, v in enumerate(value):
-            if not isinstance(v, str) or not _NAME_OK.match(v):
-                raise self.fail(f"{key}[{i}]", "must be a name of 1-200 characters without '.' or "
-                                              "control characters")
-            out.append(v)
+        out = [self.name(v, f"{key}[{i}]") for i, v in enumerate(value)]
         if len(set(out)) != len(out):
             raise self.fail(key, "names must be distinct")
         return out
+
+    def name(self, value, key) -> str:
+        """``value`` if it is a signal or system name (:func:`is_name`): a controller's ``kind``
+        names its python-control system, so it follows the signal names' rule."""
+        if not is_name(value):
+            got = f"got {value[:60]!r}" if isinstance(value, str) else f"not {_kind(value)}"
+            raise self.fail(key, f"must be a name of 1-200 characters without '.' or control characters, {got}")
+        return value
 
     def text(self, value, key) -> str:
         """``value`` if it is a string."""
@@ -289,7 +312,9 @@ class Validator:
             raise self.fail(f"{prefix}A", f"must be square, got {A.shape[0]}x{A.shape[1]}")
         if n == 0:
             if B.size or C.size:
-                raise self.fail(f"{prefix}B", "A is empty, so B and C must be empty too")
+                raise self.fail(f"{prefix}{'B' if B.size else 'C'}",
+                                f"A is empty (no states), so B and C must be empty too; got B "
+                                f"{B.shape[0]}x{B.shape[1]} and C {C.shape[0]}x{C.shape[1]}")
             B, C = np.zeros((0, m)), np.zeros((p, 0))
         if B.shape != (n, m):
             raise self.fail(f"{prefix}B", f"must be {n}x{m} (A is {n}x{n}, D is {p}x{m}), "

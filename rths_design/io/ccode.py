@@ -17,14 +17,20 @@ docs/interfaces.md section 2b. :func:`write_c` writes ``<name>.h`` and ``<name>.
   (``"auto"``: the smallest predicted single-precision error), with every digit (the shortest
   decimal that rounds back to the same double or float).
 
-:func:`read_c` reads such a pair back (either file; the other must sit next to it). It parses the
-numbers only, with one fixed grammar: it does not compile, include or evaluate anything.
+:func:`read_c` reads such a pair back (either file; the other must sit next to it) with one fixed,
+strict grammar (:mod:`rths_design.io._cgrammar`: comments removed first, then C tokens; only
+numbers, commas and braces inside a matrix) and validates it as a JSON controller file is; it does
+not compile, include or evaluate anything. The writer is safe by construction: every name from a
+file reaches the code only through :func:`c_identifier`, comments and string literals, never a
+``*/``, ``/*``, trigraph or line splice.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,10 +39,12 @@ import numpy as np
 
 from ..exceptions import FileFormatError, InputError
 from ..signals import controller_signal_names
-from ._files import atomic_write, read_bytes
+from ._cgrammar import FLOAT, HEADER_KEYS, count, header, matrices, number, overflows_float, string
+from ._files import atomic_write, check_writable
+from ._validate import MAX_CHANNELS, MAX_STATES, Validator
 from .controller import ControllerFile, linear_controller
 
-__all__ = ["CExport", "write_c", "read_c", "c_identifier", "harness_source", "PRECISIONS"]
+__all__ = ["CExport", "write_c", "read_c", "c_identifier", "c_outputs", "harness_source", "PRECISIONS"]
 
 PRECISIONS = ("double", "float")
 def _version() -> str:
@@ -48,11 +56,12 @@ def _version() -> str:
         return "(source tree)"
 
 
-_IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,62}\Z")
+_IDENT = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,62}\Z")
+#: Prefixes C99 reserves for <string.h>, which the source includes (7.26.11): ``memo_init`` could clash.
+_RESERVED = re.compile(r"(?:str|mem|wcs)[a-z]")
 _C_KEYWORDS = frozenset("""auto break case char const continue default do double else enum extern float for goto if
 inline int long register restrict return short signed sizeof static struct switch typedef union unsigned void
 volatile while _Bool _Complex _Imaginary""".split())
-_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?f?\Z")
 
 
 @dataclass(frozen=True)
@@ -92,7 +101,13 @@ class CExport:
 
 
 def c_identifier(name: str, what: str = "name") -> str:
-    """``name`` if it is a valid C identifier (not a keyword, at most 63 characters), else an error.
+    """``name`` if it is a C prefix that makes every symbol of :func:`write_c` legal, else an error.
+
+    **Decision**: a letter, then letters, digits or ``_``, at most 63 characters, not a keyword. A
+    leading ``_`` is refused because the header's macros are the name in capitals: ``_k`` gives
+    ``_K_NSTATES`` and ``_`` gives the type ``__real`` (a GCC keyword), identifiers C reserves
+    (C99 7.1.3); so are the ``str``, ``mem`` and ``wcs`` prefixes followed by a lowercase letter
+    (reserved for ``<string.h>``, which the source includes).
 
     Parameters
     ----------
@@ -113,10 +128,14 @@ def c_identifier(name: str, what: str = "name") -> str:
     --------
     >>> c_identifier("siso_eq6_17")
     'siso_eq6_17'
+    >>> c_identifier("_")
+    Traceback (most recent call last):
+    ...
+    rths_design.exceptions.InputError: name must be a C identifier (a letter, then letters, ...), got '_'
     """
-    if not isinstance(name, str) or not _IDENT.match(name) or name in _C_KEYWORDS:
-        raise InputError(f"{what} must be a C identifier (a letter or _, then letters, digits or _; at most 63; "
-                         f"not a keyword), got {name!r}")
+    if not isinstance(name, str) or not _IDENT.match(name) or name in _C_KEYWORDS or _RESERVED.match(name):
+        raise InputError(f"{what} must be a C identifier (a letter, then letters, digits or _; at most 63; not a "
+                         f"keyword; not starting with str, mem or wcs and a lowercase letter), got {name!r}")
     return name
 
 
@@ -140,9 +159,14 @@ def _array(name: str, M: np.ndarray, precision: str, ctype: str) -> str:
 
 
 def _comment_line(s: str) -> str:
-    """``s`` safe inside a one-line C comment: printable ASCII only (a file name with a line
-    break or ``*/`` must not end the comment and put text into the code)."""
-    return "".join(ch if (ch.isascii() and ch.isprintable()) else "_" for ch in str(s)).replace("*/", "*_/")
+    """``s`` safe inside a one-line C comment by construction: printable ASCII only (a line break
+    must not end the comment), no ``*/`` (it would end it), no ``/*`` (``-Wcomment``), no ``??``
+    (a trigraph under ``-std=c99``: ``??/`` is a backslash) and no backslash (a line splice)."""
+    text = "".join(ch if (ch.isascii() and ch.isprintable()) else "_" for ch in str(s)).replace("\\", "/")
+    for pair in ("*/", "/*", "??"):
+        while pair in text:
+            text = text.replace(pair, pair[0] + "_" + pair[1])
+    return text
 
 
 def write_c(controller, directory, name: str, *, precision: str = "double", form: str = "auto",
@@ -171,8 +195,10 @@ def write_c(controller, directory, name: str, *, precision: str = "double", form
     Raises
     ------
     InputError
-        A continuous, non-linear or wrongly shaped controller, a bad name or precision, or a
-        directory that cannot be made.
+        A continuous, non-linear or wrongly shaped controller, a bad name or precision, a
+        directory that cannot be made, or an output in the way (a directory, a FIFO): both
+        outputs are checked before either is written, and a failed second write restores the
+        first file.
 
     Examples
     --------
@@ -188,7 +214,7 @@ def write_c(controller, directory, name: str, *, precision: str = "double", form
 
     if precision not in PRECISIONS:
         raise InputError(f"precision must be 'double' or 'float', got {precision!r}")
-    name = c_identifier(name)
+    c_outputs(directory, name)                   # both outputs checked before the work
     K, kind, fs = linear_controller(controller, kind)
     real = realize(K, form)
     S = real.system
@@ -196,21 +222,20 @@ def write_c(controller, directory, name: str, *, precision: str = "double", form
     m = 2 * p
     A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (S.A, S.B, S.C, S.D))
     for M, part in ((A, "A"), (B, "B"), (C, "C"), (D, "D")):     # finite: realize checked them
-        if precision == "float" and M.size and np.max(np.abs(M)) > 3.4e38:
+        if precision == "float" and overflows_float(M):
             raise InputError(f"controller matrix {part} overflows single precision")
     up = name.upper()
     ctype = f"{name}_real"
     d_in, d_out = controller_signal_names(p)
-    directory = Path(directory)
     try:
-        directory.mkdir(parents=True, exist_ok=True)
+        Path(directory).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"{directory}: cannot make the directory ({exc.strerror or exc})") from None
-    if not directory.is_dir():
-        raise InputError(f"{directory}: is not a directory")
+    h, c = c_outputs(directory, name)            # again: now that the directory exists
     where = _comment_line(source or "the toolbox's library")
+    version = _comment_line(_version())
     head = [
-        f"/* {name}.h: a discrete-time controller for a real-time target, written by rths-design {_version()}",
+        f"/* {name}.h: a discrete-time controller for a real-time target, written by rths-design {version}",
         f" * from {where}. Do not edit: export the controller again.",
         " *",
         f" * kind {_comment_line(kind)}; {n} states; {p} actuator(s); fs = {fs!r} Hz (call {name}_step once per tick).",
@@ -245,7 +270,7 @@ def write_c(controller, directory, name: str, *, precision: str = "double", form
         f"#endif /* {up}_H */",
         "",
     ]
-    body = [f"/* {name}.c: see {name}.h. Written by rths-design {_version()}. */",
+    body = [f"/* {name}.c: see {name}.h. Written by rths-design {version}. */",
             "#include <string.h>", f'#include "{name}.h"', ""]
     if n:
         body += [_array(f"{name}_A", A, precision, ctype), _array(f"{name}_B", B, precision, ctype),
@@ -280,10 +305,74 @@ def write_c(controller, directory, name: str, *, precision: str = "double", form
                  "    }",
                  f"    memcpy({name}_s, {name}_sn, sizeof {name}_s);"]
     body += ["}", ""]
-    h, c = directory / f"{name}.h", directory / f"{name}.c"
-    atomic_write(h, "\n".join(head))
-    atomic_write(c, "\n".join(body))
+    _write_all([(h, "\n".join(head)), (c, "\n".join(body))])
     return CExport(h, c, name, precision, real)
+
+
+def c_outputs(directory, name: str, what: str = "name") -> tuple[Path, Path]:
+    """``(DIR/NAME.h, DIR/NAME.c)``, both checked before either is written: a directory, FIFO or
+    device in the way of one refuses the pair (nothing is made; :func:`write_c` makes a missing
+    directory only when it writes).
+
+    Parameters
+    ----------
+    directory : str or Path
+    name : str
+        A C prefix (:func:`c_identifier`).
+    what : str
+        What to call the name in the message (``--name``).
+
+    Returns
+    -------
+    tuple of Path
+
+    Raises
+    ------
+    InputError
+        A bad name, a directory path that is a file, or an output that cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> [p.name for p in c_outputs(tempfile.mkdtemp(), "k1")]
+    ['k1.h', 'k1.c']
+    """
+    name = c_identifier(name, what)
+    directory = Path(directory)
+    try:
+        st = os.stat(directory)
+    except FileNotFoundError:
+        st = None                                   # made by the write
+    except OSError as exc:                          # a name too long, a file on the way, no permission
+        raise InputError(f"{directory}: cannot be the output directory ({exc.strerror or exc})") from None
+    if st is not None and not stat.S_ISDIR(st.st_mode):
+        raise InputError(f"{directory}: is not a directory")
+    pair = (directory / f"{name}.h", directory / f"{name}.c")
+    if st is not None:
+        for f in pair:
+            check_writable(f)
+    return pair
+
+
+def _write_all(files) -> None:
+    """Write several files, each atomically; when one fails the ones written before it get their
+    earlier content back (or are removed), so a failure leaves the earlier pair."""
+    done = []
+    try:
+        for path, text in files:
+            try:
+                earlier = path.read_bytes() if path.is_file() else None
+            except OSError:
+                earlier = None
+            atomic_write(path, text)
+            done.append((path, earlier))
+    except BaseException:
+        for path, earlier in reversed(done):
+            try:
+                atomic_write(path, earlier) if earlier is not None else path.unlink()
+            except (OSError, InputError):
+                pass
+        raise
 
 
 def harness_source(name: str) -> str:
@@ -326,24 +415,20 @@ def harness_source(name: str) -> str:
 
 
 def _c_string(s: str) -> str:
-    return "".join(ch if (ch.isascii() and ch.isprintable() and ch not in '"\\') else "_" for ch in s)
-
-
-_DEFINE = re.compile(r"^#define\s+([A-Za-z_][A-Za-z0-9_]*)_(NSTATES|NACT|NIN|FS|KIND|PRECISION)\s+(.+?)\s*$",
-                     re.M)
-_MATRIX = re.compile(r"static const ([A-Za-z_][A-Za-z0-9_]*) ([A-Za-z_][A-Za-z0-9_]*)_([ABCD])\[(\d+)\]\[(\d+)\]"
-                     r" = \{(.*?)\};", re.S)
-
-
-def _text(path: Path, what: str) -> str:
-    try:
-        return read_bytes(path).decode("ascii")
-    except UnicodeDecodeError:
-        raise FileFormatError(str(path), None, f"is not an ASCII C {what} written by rths-design export") from None
+    """``s`` as the inside of a C string literal: printable ASCII, ``"`` and ``\\`` as ``_``, and
+    ``?`` escaped as ``\\?`` (under ``-std=c99`` ``??/`` is a trigraph for a backslash)."""
+    return "".join(("\\?" if ch == "?" else ch) if (ch.isascii() and ch.isprintable() and ch not in '"\\') else "_"
+                   for ch in s)
 
 
 def read_c(path):
     """Read a controller from the C pair :func:`write_c` wrote.
+
+    The grammar is fixed and strict (comments removed first, then C tokens; the header's
+    directives, the source's two includes, and each matrix's initializer of numbers, commas and
+    braces whose count matches its declared size); the numbers, rate and sizes are validated as
+    a JSON controller file's are (:class:`~rths_design.io._validate.Validator`: finite, normal,
+    at most 512 states, the rate's limits). Nothing is compiled, included or evaluated.
 
     Parameters
     ----------
@@ -354,14 +439,15 @@ def read_c(path):
     -------
     ControllerFile
         The system in the exported realization and precision (a ``float`` file's numbers are
-        the single-precision values), ``kind`` and ``fs`` from the header; ``design`` holds
-        ``realization`` and ``precision``.
+        the decimals written, each the shortest that reads back as the single-precision value),
+        ``kind`` and ``fs`` from the header; ``design`` holds ``realization`` and ``precision``.
 
     Raises
     ------
     FileFormatError
         A missing partner file, or anything that is not this module's grammar (a hand-edited
-        dimension, a missing matrix, a count of numbers that does not match).
+        dimension, a missing matrix, a count of numbers that does not match, a token that is not
+        a number, a directive export does not write), naming the file and the symbol or line.
 
     Examples
     --------
@@ -379,59 +465,45 @@ def read_c(path):
     for f in (h, c):
         if not f.is_file():
             raise FileFormatError(str(f), None, f"is missing: a C-exported controller is the pair {h.name}, {c.name}")
-    htext, ctext = _text(h, "header"), _text(c, "source")
     name = h.stem
-    defs = {}
-    for prefix, key, value in _DEFINE.findall(htext):
-        if prefix.lower() == name.lower():
-            defs[key] = value
-    for key in ("NSTATES", "NACT", "FS", "KIND", "PRECISION"):
+    up = name.upper()
+    v = Validator(str(h))
+    defs, real_type = header(h, name)
+    for key in HEADER_KEYS:
         if key not in defs:
-            raise FileFormatError(str(h), f"{name.upper()}_{key}",
-                                  "is not defined (not a header of rths-design export)")
-    try:
-        n, p, fs = int(defs["NSTATES"]), int(defs["NACT"]), float(defs["FS"])
-    except ValueError:
-        raise FileFormatError(str(h), f"{name.upper()}_NSTATES", "sizes and rate must be numbers") from None
-    if not (0 <= n <= 10000 and 1 <= p <= 1000 and math.isfinite(fs) and fs > 0):
-        raise FileFormatError(str(h), f"{name.upper()}_NSTATES", f"sizes {n}, {p} or rate {fs} are out of range")
-    kind = defs["KIND"].strip('"') or "imported"
-    precision = defs["PRECISION"].strip('"')
-    if precision not in PRECISIONS:
-        raise FileFormatError(str(h), f"{name.upper()}_PRECISION", f"must be double or float, got {precision!r}")
+            raise v.fail(f"{up}_{key}", "is not defined (not a header of rths-design export)")
+    n = count(v, defs, "NSTATES", up, 0, MAX_STATES)
+    p = count(v, defs, "NACT", up, 1, MAX_CHANNELS // 2)
     m = 2 * p
+    if count(v, defs, "NIN", up, 2, MAX_CHANNELS) != m:
+        raise v.fail(f"{up}_NIN", f"must be twice {up}_NACT ({m})")
+    if defs["FS"][0] != "number" or not FLOAT.match(defs["FS"][1]) or FLOAT.match(defs["FS"][1]).group(1):
+        raise v.fail(f"{up}_FS", f"must be a floating constant (Hz), got {defs['FS'][1][:40]!r}")
+    fs = v.rate(float(defs["FS"][1]), f"{up}_FS")
+    ts = number(v, defs["TS"][1], f"{up}_TS", "double") if defs["TS"][0] == "number" else math.nan
+    if not math.isclose(ts, 1.0 / fs, rel_tol=1e-12):
+        raise v.fail(f"{up}_TS", f"is {defs['TS'][1][:40]}, but 1/{up}_FS is {1.0 / fs!r}")
+    kind = v.name(string(v, defs, "KIND", up) or "imported", f"{up}_KIND")
+    precision = string(v, defs, "PRECISION", up)
+    if precision not in PRECISIONS:
+        raise v.fail(f"{up}_PRECISION", f"must be double or float, got {precision!r}")
+    if precision != real_type:
+        raise v.fail(f"{name}_real", f"is typedef'd {real_type}, but {up}_PRECISION says {precision}")
+    in_names, out_names = controller_signal_names(p)
+    if string(v, defs, "SIGNALS", up) != f"{','.join(in_names)} -> {','.join(out_names)}":
+        raise v.fail(f"{up}_SIGNALS", f"must be {','.join(in_names)} -> {','.join(out_names)} (the order of "
+                                      f"{name}_step's arguments)")
+    realization = string(v, defs, "REALIZATION", up)
     shapes = {"A": (n, n), "B": (n, m), "C": (p, n), "D": (p, m)}
-    found = {}
-    for ctype, prefix, part, r, k, values in _MATRIX.findall(ctext):
-        if prefix != name:
-            continue
-        if part in found:
-            raise FileFormatError(str(c), f"{name}_{part}", "is defined twice")
-        if (int(r), int(k)) != shapes[part]:
-            raise FileFormatError(str(c), f"{name}_{part}", f"is {r}x{k}, the header says {shapes[part][0]}x"
-                                                            f"{shapes[part][1]}")
-        rows = re.findall(r"\{([^{}]*)\}", values)
-        tokens = [t.strip() for row in rows for t in row.split(",") if t.strip()]
-        if len(rows) != int(r) or len(tokens) != int(r) * int(k):
-            raise FileFormatError(str(c), f"{name}_{part}", f"holds {len(tokens)} numbers in {len(rows)} rows, "
-                                                            f"expected {int(r) * int(k)} in {r}")
-        bad = next((t for t in tokens if not _NUMBER.match(t)), None)
-        if bad is not None:
-            raise FileFormatError(str(c), f"{name}_{part}", f"holds {bad[:40]!r}, which is not a number")
-        vals = np.array([float(t.rstrip("f")) for t in tokens], dtype=float)
-        if not np.all(np.isfinite(vals)):
-            raise FileFormatError(str(c), f"{name}_{part}", "holds a number that is not finite")
-        found[part] = vals.reshape(int(r), int(k))
-    need = "ABCD" if n else "D"
-    for part in need:
+    found = matrices(c, name, shapes, precision)
+    for part in ("ABCD" if n else "D"):
         if part not in found:
             raise FileFormatError(str(c), f"{name}_{part}", "is missing")
-    A = found.get("A", np.zeros((0, 0)))
-    B = found.get("B", np.zeros((0, m)))
-    C = found.get("C", np.zeros((p, 0)))
-    inputs, outputs = controller_signal_names(p)
-    real = re.search(r'_REALIZATION\s+"([a-z-]+)"', htext)
-    sys = control.ss(A, B, C, found["D"], 1.0 / fs, inputs=inputs, outputs=outputs, name=kind)
-    return ControllerFile(system=sys, kind=kind, fs=fs,
-                          design={"realization": real.group(1) if real else "unknown", "precision": precision},
+    if not n and len(found) > 1:
+        raise FileFormatError(str(c), f"{name}_{min(set(found) - {'D'})}", f"is defined, but {up}_NSTATES is 0")
+    vc = Validator(str(c))
+    A, B, C, D = vc.state_space(found.get("A", np.zeros((0, 0))), found.get("B", np.zeros((0, m))),
+                                found.get("C", np.zeros((p, 0))), found["D"], prefix=f"{name}_")
+    sys = vc.system(control.ss(A, B, C, D, 1.0 / fs, inputs=in_names, outputs=out_names, name=kind), f"{name}_A")
+    return ControllerFile(system=sys, kind=kind, fs=fs, design={"realization": realization, "precision": precision},
                           description=f"read from {h.name} and {c.name}")

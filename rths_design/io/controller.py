@@ -20,7 +20,7 @@ import numpy as np
 from ..exceptions import FileFormatError, InputError
 from ..signals import controller_signal_names
 from ._files import atomic_write, json_dumps, read_document
-from ._validate import Validator
+from ._validate import Validator, is_name
 from .matlab import read_mat_variables
 
 __all__ = ["ControllerFile", "read_controller", "load_controller", "save_controller", "save_simulink",
@@ -97,9 +97,8 @@ def _from_document(doc: dict, path: str) -> ControllerFile:
         raise FileFormatError(path, "format", f"must be {CONTROLLER_FORMAT!r}, got {doc['format']!r}")
     if doc["version"] != CONTROLLER_VERSION or isinstance(doc["version"], bool):
         raise FileFormatError(path, "version", f"version {doc['version']!r} is not supported (expected 1)")
-    if not isinstance(doc["kind"], str) or not doc["kind"]:
-        raise FileFormatError(path, "kind", "must be a non-empty string")
     v = Validator(path)
+    v.name(doc["kind"], "kind")             # it names the python-control system (no '.')
     fs = v.rate(doc["fs"], "fs")
     names = {k: v.names(doc[k], k) for k in ("inputs", "outputs")}
     m, p = len(names["inputs"]), len(names["outputs"])
@@ -289,8 +288,9 @@ def _document(K: control.StateSpace, kind: str, fs: float, design: dict | None, 
     p, m = K.noutputs, K.ninputs
     if m != 2 * p:
         raise InputError(f"a controller with {p} outputs must take {2 * p} inputs (x_d then x_m), got {m}")
-    if not isinstance(kind, str) or not kind:
-        raise InputError("kind must be a non-empty string")
+    if not is_name(kind):
+        raise InputError(f"kind must be a name of 1-200 characters without '.' or control characters (it names "
+                         f"the python-control system), got {kind!r}")
     inputs, outputs = controller_signal_names(p)
     doc = {"format": CONTROLLER_FORMAT, "version": CONTROLLER_VERSION, "kind": kind, "fs": float(fs),
            "inputs": inputs, "outputs": outputs}
@@ -390,8 +390,7 @@ def _mat_to_document(path, variables=None) -> dict:
     for k in ("format", "kind"):
         if k not in v:
             raise FileFormatError(str(path), k, "is missing")
-        arr = np.asarray(v[k])
-        doc[k] = str(arr.ravel()[0]) if arr.size else ""
+        doc[k] = _mat_text(path, k, v[k])
     for k in ("version", "fs"):
         if k not in v:
             raise FileFormatError(str(path), k, "is missing")
@@ -412,6 +411,14 @@ def _mat_to_document(path, variables=None) -> dict:
             raise FileFormatError(str(path), k, "must be a numeric matrix")
         doc[k] = arr.astype(float).tolist() if arr.size else []
     return doc
+
+
+def _mat_text(path, name, value) -> str:
+    """A MATLAB char array as a string (``''`` gives ``""``); a number, cell or struct is refused."""
+    arr = np.asarray(value)
+    if arr.dtype.kind != "U" or arr.size > 1:
+        raise FileFormatError(str(path), name, f"must be text (a MATLAB char array), not MATLAB class {arr.dtype}")
+    return str(arr.ravel()[0]) if arr.size else ""
 
 
 def _cellstr(value) -> list:
@@ -472,11 +479,11 @@ def _lab_mat_document(path, v: dict, variables) -> dict:
     for key in ("inputs", "outputs"):
         if key in v:
             doc[key] = _cellstr(v[key])
-    if "kind" in v and np.asarray(v["kind"]).dtype.kind == "U" and np.asarray(v["kind"]).size:
-        doc["kind"] = str(np.asarray(v["kind"]).ravel()[0]) or "imported"
-    n = A.shape[0]
-    doc.update({"A": A.tolist() if n else [], "B": B.tolist() if n else [], "C": C.tolist() if n else [],
-                "D": D.tolist()})
+    if "kind" in v:
+        doc["kind"] = _mat_text(path, "kind", v["kind"]) or "imported"
+    # every matrix as the file holds it: the shapes are checked as a JSON file's are (an empty A
+    # with a full B or C is refused, not read as a static gain)
+    doc.update({k: M.tolist() if M.size else [] for k, M in zip("ABCD", (A, B, C, D))})
     return doc
 
 

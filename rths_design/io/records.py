@@ -67,7 +67,7 @@ FORCE_UNITS = {"lbf": 1.0, "N": 1 / 4.4482216152605, "kN": 1000 / 4.448221615260
 TIME_UNITS = {"s": 1.0, "ms": 1e-3}
 #: Largest deviation of a stamp from the fitted grid accepted as rounding or jitter (steps).
 STAMP_TOLERANCE = 0.25
-_CANONICAL = re.compile(r"^(t|x_c|x_m|f_m)(\d*)$")
+_CANONICAL = re.compile(r"(t|x_c|x_m|f_m)([0-9]*)\Z")
 
 
 def _kind(name: str) -> str:
@@ -130,6 +130,9 @@ class RecordMap:
         sources = [v for v in self.columns.values()]
         if len(set(sources)) != len(sources):
             raise InputError("two channels map to the same column")
+        for k, v in self.columns.items():
+            if isinstance(v, str) and v.isdigit() and not v.isascii():
+                raise InputError(f"columns: {k}={v}: a column number is written in ASCII digits")
 
     def factor(self, channel: str) -> float:
         """The factor that takes ``channel`` to the toolbox's unit (1 when nothing is said)."""
@@ -158,6 +161,9 @@ class RecordMap:
                 key, sep, val = item.partition("=")
                 if not sep or not key.strip() or not val.strip():
                     raise InputError(f"--{what} takes channel=value pairs joined by commas, got {item!r}")
+                if key.strip() in out:
+                    raise InputError(f"--{what}: {key.strip()} is given twice ({out[key.strip()]!r} and "
+                                     f"{val.strip()!r})")
                 out[key.strip()] = val.strip()
             return out
         def number(text, what):             # ranges are the map's own checks (__post_init__)
@@ -227,7 +233,7 @@ def _column(path, names, data, source: str, channel: str) -> int:
         folded = [i for i, n in enumerate(names) if n.strip().lower() == source.strip().lower()]
         if len(folded) == 1:
             return folded[0]
-    if source.isdigit() and 1 <= int(source) <= data.shape[1]:
+    if source.isascii() and source.isdigit() and 1 <= int(source) <= data.shape[1]:
         return int(source) - 1
     have = ", ".join(names) if names is not None else f"columns 1-{data.shape[1]} (no header)"
     raise FileFormatError(path, channel, f"maps to {source!r}, which the file does not have (it has: {have})")
@@ -504,9 +510,10 @@ def write_record(path, t, columns: dict) -> None:
     atomic_write(path, buf.getvalue())
 
 
-def write_frame(path, frame) -> None:
+def write_frame(path, frame, comments=()) -> None:
     """Write a table of time histories (a :class:`pandas.DataFrame`, e.g. a simulation's
-    ``frame``) as CSV with a header row, 10 significant digits, atomically.
+    ``frame``) as CSV with a header row, atomically, every number in full double precision (the
+    shortest decimal that reads back to the same double, as ``repr``; NaN as an empty cell).
 
     Parameters
     ----------
@@ -514,18 +521,29 @@ def write_frame(path, frame) -> None:
         Destination.
     frame : pandas.DataFrame
         Its columns, ``t`` first (the record format of docs/interfaces.md section 3).
+    comments : sequence of str
+        Lines written first, each after ``# `` (one line each; the record readers skip them).
 
     Returns
     -------
     None
+
+    Raises
+    ------
+    InputError
+        A comment holding a line break.
 
     Examples
     --------
     >>> import os, tempfile
     >>> import pandas as pd
     >>> p = os.path.join(tempfile.mkdtemp(), "run.csv")
-    >>> write_frame(p, pd.DataFrame({"t": [0.0, 0.5], "x_d": [0.0, 1.0 / 3]}))
+    >>> write_frame(p, pd.DataFrame({"t": [0.0, 0.5], "x_d": [0.0, 1.0 / 3]}), ["made by a doctest"])
     >>> open(p).read().splitlines()
-    ['t,x_d', '0,0', '0.5,0.3333333333']
+    ['# made by a doctest', 't,x_d', '0.0,0.0', '0.5,0.3333333333333333']
     """
-    atomic_write(path, frame.to_csv(index=False, float_format="%.10g"))
+    lines = [str(c) for c in comments]
+    if any("\n" in c or "\r" in c for c in lines):
+        raise InputError("a CSV comment must be one line")
+    head = "".join(f"# {c}\n" for c in lines)
+    atomic_write(path, head + frame.to_csv(index=False, float_format=None, lineterminator="\n"))

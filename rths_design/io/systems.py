@@ -342,8 +342,16 @@ def parse_system_document(doc: dict, path: str = "<document>") -> SystemFile:
     effects = _effects(ctx, doc["effects"], actuator is not None) if "effects" in doc else None
     if delay is not None and not any(delay):
         delay = None
-    return SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, effects=effects,
-                      input_delay=delay, **texts)
+    f = SystemFile(path=str(path), plant=plant, target=target, actuator=actuator, effects=effects,
+                   input_delay=delay, **texts)
+    if plant is not None or actuator is not None:
+        try:                        # the model every stage builds: delays and effects taken together
+            f.model
+        except ParameterError as exc:   # e.g. delays adding up past rths_design.delays.MAX_DELAY_S
+            raise ctx.fail(None if exc.name == "input_delay" else "effects", exc.reason) from None
+        except InputError as exc:       # e.g. effects on a MIMO plant
+            raise ctx.fail("effects", str(exc)) from None
+    return f
 
 
 def _effects(ctx: Validator, table, physical: bool) -> dict:

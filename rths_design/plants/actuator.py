@@ -31,6 +31,7 @@ from dataclasses import dataclass, fields, replace
 import control
 import numpy as np
 
+from ..delays import MAX_DELAY_S
 from ..exceptions import ParameterError
 
 __all__ = ["ActuatorModel", "NonlinearOptions", "ACTUATOR_KEYS", "SPECIMEN_KEYS", "NONLINEAR_KEYS",
@@ -87,14 +88,15 @@ class NonlinearOptions:
         Pure delay (s) between the command and the servo-valve (computation,
         communication, D/A). The command before ``t0`` is taken as zero. Any
         value, not only whole samples: the integrator splits each tick at the
-        instant the delayed held command switches.
+        instant the delayed held command switches. At most
+        :data:`rths_design.delays.MAX_DELAY_S` (1 s), the limit of every input delay.
 
     Raises
     ------
     ParameterError
         A value that is not a finite number, a non-positive ``supply_pressure``,
-        ``spool_limit`` or ``friction_velocity``, or a negative
-        ``coulomb_force`` or ``input_delay``.
+        ``spool_limit`` or ``friction_velocity``, a negative
+        ``coulomb_force``, or an ``input_delay`` outside ``[0, MAX_DELAY_S]``.
 
     Examples
     --------
@@ -135,6 +137,8 @@ class NonlinearOptions:
                 raise ParameterError(f.name, f"must be positive, got {x}")
             if f.name in ("coulomb_force", "input_delay") and x < 0:
                 raise ParameterError(f.name, f"must be non-negative, got {x}")
+            if f.name == "input_delay" and x > MAX_DELAY_S:
+                raise ParameterError(f.name, f"must be between 0 and {MAX_DELAY_S:g} s, got {x:g}")
             object.__setattr__(self, f.name, x)
 
     @property

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..delays import DelayedZoh, as_delays, delay_response, delayed_zoh
+from ..delays import MAX_DELAY_S, DelayedZoh, as_delays, delay_response, delayed_zoh
 from ..exceptions import InputError, ParameterError
 from ..lti import equivalent_delay, frequency_response
 from .effects import EFFECTS
@@ -73,7 +73,8 @@ class Model:
         ``G`` is not continuous, or carries effects without being SISO.
     ParameterError
         An unknown effect, a wrong number of parameters, a physical effect (specimen mass or
-        damping) without an ``actuator``, or a bad delay.
+        damping) without an ``actuator``, or a bad delay: each one, and their sum per input
+        (:attr:`delays`), within ``[0, MAX_DELAY_S]`` (:data:`rths_design.delays.MAX_DELAY_S`).
 
     Examples
     --------
@@ -122,6 +123,10 @@ class Model:
             eff[name] = p
         object.__setattr__(self, "effects", eff)
         object.__setattr__(self, "input_delay", tuple(as_delays(self.input_delay, G.ninputs).tolist()))
+        total = float(np.max(self.delays))
+        if total > MAX_DELAY_S:
+            raise ParameterError("input_delay", f"the model's delays add up to {total:g} s (input_delay, [effects] "
+                                                f"time_delay, [nonlinear] input_delay): at most {MAX_DELAY_S:g} s")
 
     @property
     def ninputs(self) -> int:

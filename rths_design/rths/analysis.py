@@ -24,12 +24,13 @@ from ..parallel import executor_width, map_ordered
 from .continuous import TIMING as CONTINUOUS_TIMING
 from .continuous import system_error
 from .partition import Partition, PartitionSpec
+from .sampled import MAX_DELAY_SAMPLES, check_delay_samples
 from .sampled import TIMING as SAMPLED_TIMING
 from .sampled import sampled_rths_loop
 from .sensitivity import max_allowable_delay
 from .sweep import StabilitySweep, is_stable, stability_sweep
 
-__all__ = ["Analysis", "analyze", "sampled_response"]
+__all__ = ["Analysis", "analyze", "sampled_response", "MAX_DELAY_SAMPLES"]
 
 METHODS = ("sampled", "continuous")
 
@@ -221,7 +222,10 @@ def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrat
     Raises
     ------
     ParameterError
-        For an unknown method, or the sampled analysis of a continuous controller.
+        For an unknown method or integrator, a ``delay_samples`` that is not an integer
+        0-:data:`MAX_DELAY_SAMPLES`, or the sampled analysis of a continuous controller: the
+        arguments are checked before any partition (a partition the analysis cannot take is
+        reported as ``n/a`` in its record; a bad argument is the caller's and raises).
 
     Examples
     --------
@@ -243,6 +247,9 @@ def analyze(plant, controller, spec: PartitionSpec, *, methods=METHODS, integrat
     for m in methods:
         if m not in METHODS:
             raise ParameterError("methods", f"each must be 'sampled' or 'continuous', got {m!r}")
+    if integrator not in SAMPLED_TIMING:
+        raise ParameterError("integrator", f"must be 'cr' or 'newmark', got {integrator!r}")
+    check_delay_samples(delay_samples)
     K = control.ss(controller)
     discrete = K.dt not in (0, None)
     if "sampled" in methods and not discrete:

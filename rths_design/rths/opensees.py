@@ -20,8 +20,8 @@ model's nodal masses), ``damping`` (``{"rayleigh": [a_M, b_K]}`` on the mass and
 stiffness, ``{"ratios": [z_1, z_2]}`` for Rayleigh damping with these ratios in the first two
 modes of the mass and the initial stiffness, or ``{"matrix": [[...]]}``, lb-s/in), ``ground``
 (the ground motion's influence on each DOF; only 1 is accepted, see below), ``linear`` (default
-false), ``post_yield`` (a displacement of the mass DOFs past yield, in: the prediction is then
-bracketed, see below), ``system`` (the linear system of the static condensation, one of
+false; a speed path that changes no number, see the decisions), ``post_yield`` (a displacement
+of the mass DOFs past yield, in: the prediction is then bracketed, see below), ``system`` (the linear system of the static condensation, one of
 :data:`SYSTEMS`; default ``"BandGeneral"``, LU for any tangent; ``"BandSPD"``, Cholesky on half
 the band and faster, is for a model whose tangent stays symmetric positive
 definite: hardening materials, no softening, no nonsymmetric element; a tick whose tangent is
@@ -58,6 +58,13 @@ verdict at that time.
   the measured force is not the prediction's. An implicit Newmark step would need the state
   determination iterated without committing inside the tick; it is refused for a model not
   declared linear (a linear one runs Newmark on its extracted matrices).
+- The reference structure that ``E_RTHS`` is measured against is, for every OpenSees model and
+  whatever it declares, the CR step above at the loop's step on the whole structure (``R(x) +
+  K_e x``, ``alpha`` of ``(M_t, C_t, K_t)``), ``R`` from OpenSees, its error estimated by step
+  halving and reported with the run (:mod:`rths_design.simulate.indices` gives the reasons and
+  the measured accuracy: 0.019% of peak on the linear two-floor model at 1024 Hz). ``linear`` is
+  a speed path only: the loop (the linear back end) and the reference then run on the model's
+  matrices, the same numbers as stepping OpenSees to round-off (measured 4e-14 of peak).
 - Damping is the builder's declaration (Rayleigh or a matrix), applied with the velocities on
   our side: the static condensation has no velocities.
 - The displacements are imposed as constraints, not set with ``setNodeDisp``: a set displacement
@@ -78,6 +85,9 @@ verdict at that time.
   labelled (a yielded structure is softer; which bound is the lower depends on the partition).
 - The builder is Python code: it runs with the user's rights. The partition reader refuses it
   unless told to trust it (``read_partition(..., trust_code=True)``, ``--trust-model-code``).
+  Trusted is not unchecked (:mod:`rths_design.rths.opensees_code`): a ``.py`` file only, every
+  failure one line naming the file, and a time limit (:data:`BUILD_TIME_LIMIT_S`) on running it
+  and on each build, so an endless loop ends in a message instead of a hang.
 - OpenSees prints its warnings on the process's standard streams; they are captured while the
   model is built and stepped, and the last ``WARNING``/``ERROR`` line is quoted in the message
   of a failure.
@@ -85,21 +95,25 @@ verdict at that time.
 
 from __future__ import annotations
 
-import contextlib
-import importlib.util
 import math
-import os
-import sys
-import tempfile
-import traceback
-from pathlib import Path
 
 import numpy as np
 
 from ..exceptions import InputError, NumericalError, ParameterError
+from .opensees_code import (
+    BUILD_TIME_LIMIT_S,
+    _captured,
+    _last_message,
+    _line_of_builder,
+    _raised,
+    _time_limit,
+    _TimeLimit,
+    load_builder,
+)
 from .partition import rayleigh
 
-__all__ = ["OpenSeesModel", "OpenSeesPartition", "OpenSeesFailure", "load_builder", "opensees_partition"]
+__all__ = ["OpenSeesModel", "OpenSeesPartition", "OpenSeesFailure", "load_builder", "opensees_partition",
+           "BUILD_TIME_LIMIT_S"]
 
 #: Relative displacement of the stiffness probe (of the largest of 1 in and the model's scale).
 PROBE = 1e-6
@@ -130,100 +144,6 @@ def _ops():
     except ImportError as exc:            # pragma: no cover - a dependency
         raise InputError(f"an OpenSees partition needs the opensees package ({exc})") from None
     return ops
-
-
-@contextlib.contextmanager
-def _captured():
-    """OpenSees writes on file descriptors 1 and 2: send them to a temporary file for the
-    duration; yields a function returning what was written."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    with tempfile.TemporaryFile(mode="w+b") as tmp:
-        os.dup2(tmp.fileno(), 1)
-        os.dup2(tmp.fileno(), 2)
-
-        def text() -> str:
-            tmp.flush()
-            tmp.seek(0)
-            return tmp.read().decode("utf-8", "replace")
-        try:
-            yield text
-        finally:
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in saved:
-                os.close(fd)
-
-
-def _last_message(text: str) -> str:
-    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
-    flagged = [ln for ln in lines if ln.startswith(("WARNING", "ERROR")) or "::" in ln]
-    return (flagged or lines or [""])[-1][:300]
-
-
-def load_builder(path, function: str = "build"):
-    """The function ``function(ops)`` of the Python file ``path`` (the module docstring's builder).
-
-    The file runs as a module (it is code: call this only for a file you trust). Every failure is
-    one line naming the file: a missing or unreadable file, a syntax error (with its line), an
-    exception while the module runs, a missing or non-callable function.
-
-    Parameters
-    ----------
-    path : str or Path
-        The model file.
-    function : str
-        Name of the builder (default ``build``).
-
-    Returns
-    -------
-    callable
-
-    Raises
-    ------
-    InputError
-        As above.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "bad.py"
-    >>> _ = p.write_text("def build(ops)\\n    pass\\n")
-    >>> try:
-    ...     load_builder(p)
-    ... except InputError as exc:
-    ...     print(str(exc).replace(str(p), "bad.py"))
-    bad.py line 1: syntax error: expected ':'
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such model file")
-    try:
-        source = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot be read as UTF-8 text ({type(exc).__name__})") from None
-    try:
-        compile(source, str(p), "exec")
-    except SyntaxError as exc:
-        raise InputError(f"{p} line {exc.lineno}: syntax error: {exc.msg}") from None
-    spec = importlib.util.spec_from_file_location(f"_rths_opensees_model_{abs(hash(str(p.resolve())))}", p)
-    module = importlib.util.module_from_spec(spec)
-    try:
-        spec.loader.exec_module(module)
-    except Exception as exc:               # the user's module: any failure is named, in one line
-        raise InputError(f"{p}{_line_in(exc, p)}: running the model file failed: "
-                         f"{type(exc).__name__}: {exc}") from None
-    fn = getattr(module, function, None)
-    if not callable(fn):
-        raise InputError(f"{p}: has no function {function}(ops)")
-    return fn
-
-
-def _line_in(exc: BaseException, path: Path) -> str:
-    """`` line N`` of the innermost frame of ``exc`` in ``path``, or ''."""
-    where = [f for f in traceback.extract_tb(exc.__traceback__) if Path(f.filename) == path]
-    return f" line {where[-1].lineno}" if where else ""
 
 
 def _pairs(value, key: str, source: str) -> list:
@@ -357,14 +277,14 @@ class OpenSeesModel:
     # -- building -----------------------------------------------------------------------------------
     def _build(self) -> dict:
         ops = _ops()
-        with _captured() as out:
+        with _captured() as out, _time_limit(self.source, "building the model"):
             try:
                 ops.wipe()
                 info = self.builder(ops)
-            except InputError:
+            except (InputError, KeyboardInterrupt, _TimeLimit):
                 raise
-            except Exception as exc:
-                msg = _last_message(out()) or f"{type(exc).__name__}: {exc}"
+            except BaseException as exc:   # sys.exit, GeneratorExit too: the user's code, named
+                msg = (_last_message(out()) if isinstance(exc, Exception) else "") or _raised(exc)
                 where = _line_of_builder(exc, self.builder)
                 raise InputError(f"{self.source}{where}: building the model failed: {msg}") from None
         if not isinstance(info, dict):
@@ -553,14 +473,6 @@ def _numbers(v) -> bool:
     return isinstance(v, (list, tuple)) and all(
         isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool) and math.isfinite(x)
         for x in v)
-
-
-def _line_of_builder(exc: BaseException, builder) -> str:
-    code = getattr(builder, "__code__", None)
-    if code is None:
-        return ""
-    where = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename == code.co_filename]
-    return f" line {where[-1].lineno}" if where else ""
 
 
 # the partition of an OpenSees model lives beside it (module size)

@@ -40,7 +40,39 @@ from ..plants.model import linear_parts
 from ..validation import check_rate
 from .partition import Partition
 
-__all__ = ["sampled_rths_loop", "SampledLoop", "cr_parameters", "spectral_radius", "TIMING"]
+__all__ = ["sampled_rths_loop", "SampledLoop", "cr_parameters", "spectral_radius", "TIMING", "MAX_DELAY_SAMPLES",
+           "check_delay_samples"]
+
+#: Largest extra loop delay (ticks): the sampled analysis, the simulator and ``--delay`` refuse more.
+MAX_DELAY_SAMPLES = 1000
+
+
+def check_delay_samples(delay_samples) -> int:
+    """``delay_samples`` as a whole number of ticks ``0-MAX_DELAY_SAMPLES``.
+
+    Parameters
+    ----------
+    delay_samples : int
+        An extra loop delay (ticks).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    ParameterError
+        Not an integer (a bool is not one), or out of range.
+
+    Examples
+    --------
+    >>> check_delay_samples(3)
+    3
+    """
+    if isinstance(delay_samples, bool) or not isinstance(delay_samples, (int, np.integer)) \
+            or not 0 <= delay_samples <= MAX_DELAY_SAMPLES:
+        raise ParameterError("delay_samples", f"must be an integer 0-{MAX_DELAY_SAMPLES}, got {delay_samples!r}")
+    return int(delay_samples)
 
 #: The timing convention of this module, as reported with every answer.
 TIMING = {"cr": "sampled: CR next-step x_d, ZOH command, f_m at kT-",
@@ -140,10 +172,7 @@ class SampledLoop:
             raise ParameterError("plant", "must be strictly proper (an actuator has no direct feedthrough)")
         if integrator not in TIMING:
             raise ParameterError("integrator", f"must be 'cr' or 'newmark', got {integrator!r}")
-        if isinstance(delay_samples, bool) or not isinstance(delay_samples, (int, np.integer)) \
-                or not 0 <= delay_samples <= 1000:
-            raise ParameterError("delay_samples", f"must be an integer 0-1000, got {delay_samples!r}")
-        self.n, self.integrator, self.delay = n, integrator, int(delay_samples)
+        self.n, self.integrator, self.delay = n, integrator, check_delay_samples(delay_samples)
         self.Kc = _as_discrete_controller(controller, self.fs, n)
         # the plant behind the hold, exactly with its input delays; its state s = [x_p; past commands]
         dz = delayed_zoh(P.A, P.B, delays, self.fs)

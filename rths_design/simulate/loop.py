@@ -18,9 +18,14 @@ the same loop. Three back ends:
   specimen force at the measured displacement and velocity, and bilinear or
   trilinear hysteretic story springs in place of the specimen's ``K_e``.
 
-The reference structure is solved alone, exactly for a ground acceleration
-held over each step. A response exceeding ``divergence_factor`` times the
-reference's peak stops the run with
+The reference structure is solved alone, one way for each kind of partition
+(:func:`~rths_design.simulate.indices.reference_structure`): a built-in
+partition exactly for a ground acceleration held over each step (ZOH); an
+OpenSees model, declared linear or not, by the CR step at the loop's step with
+its restoring force from OpenSees (a declared-linear model on its matrices,
+the same numbers to round-off), its error estimated by step halving. The
+method and the estimate are in ``RthsResult.reference``. A response exceeding
+``divergence_factor`` times the reference's peak stops the run with
 :class:`~rths_design.exceptions.SimulationDiverged` ("unstable at t = ...").
 
 The metrics of every run (``E_T``, ``E_RTHS``, ``J1``-``J9``) are defined in
@@ -44,10 +49,10 @@ from ..plants.model import Model
 from ..plants.mr_damper import DamperState
 from ..rths.opensees import OpenSeesFailure, OpenSeesPartition
 from ..rths.partition import Partition
-from ..rths.sampled import cr_parameters, sampled_rths_loop
+from ..rths.sampled import check_delay_samples, cr_parameters, sampled_rths_loop
 from .damper_loop import damper_loop
 from .ground_motion import GroundMotion
-from .indices import _npeak, _nrms, metrics, reference_response_time
+from .indices import ReferenceStructure, _npeak, _nrms, metrics, reference_response_time, reference_structure
 from .tick_plants import tick_plant
 
 __all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
@@ -66,6 +71,9 @@ class RthsResult:
     backend : str
         ``"linear"``, ``"linear+damper"``, ``"tick"`` or ``"tick+opensees"`` (the tick loop with
         the numerical substructure stepped by OpenSees, :mod:`rths_design.rths.opensees`).
+    reference : ReferenceStructure or None
+        How ``x_ref`` was computed and its estimated error
+        (:func:`~rths_design.simulate.indices.reference_structure`; ``reference.summary()``).
 
     Examples
     --------
@@ -80,13 +88,14 @@ class RthsResult:
     >>> r = simulate_rths(Partition.table_7_1(5.0), G, K, quake)
     >>> r.backend, list(r.frame.columns)
     ('linear', ['t', 'a_g', 'x_d', 'x_c', 'x_m', 'f_m', 'x_ref'])
-    >>> sorted(r.metrics), round(r.metrics["dof1"]["E_RTHS"], 2)
-    (['dof1'], 5.57)
+    >>> sorted(r.metrics), round(r.metrics["dof1"]["E_RTHS"], 2), r.reference.method
+    (['dof1'], 5.57, 'zoh-exact')
     """
 
     frame: pd.DataFrame
     metrics: dict = field(default_factory=dict)
     backend: str = ""
+    reference: ReferenceStructure | None = field(default=None, repr=False)
 
 
 
@@ -117,7 +126,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
                   noise_fm: float = 0.0, seed: int = 0, quantization: float | None = None,
                   saturation: float | None = None, damper=None, damper_volts: float = 0.0,
                   springs=None, actuated=None, semi_active=None, divergence_factor: float = 1e3,
-                  backend: str = "auto") -> RthsResult:
+                  backend: str = "auto", reference_error: bool = True) -> RthsResult:
     """Run the RTHS loop for a ground motion (module docstring).
 
     Parameters
@@ -172,6 +181,9 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         saturation, springs or partial actuation) the assembled loop with the damper stepped
         beside it (``result.backend == "linear+damper"``, equal to the tick loop to 1e-11; one
         compiled kernel, about 25x faster); otherwise the tick loop.
+    reference_error : bool
+        Estimate the reference's error by step halving (an OpenSees model not declared linear:
+        two more state determinations per tick); ``result.reference`` holds it.
 
     Returns
     -------
@@ -240,6 +252,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
                  and semi_active is None and _linear_plant(plant) and not stepped)
     if backend not in ("auto", "linear", "tick"):
         raise ParameterError("backend", f"must be 'auto', 'linear' or 'tick', got {backend!r}")
+    check_delay_samples(delay_samples)
     if backend == "linear" and not linear_ok:
         raise ParameterError("backend", "the linear back end needs a linear controller and no noise, "
                                         "quantization, saturation or damper"
@@ -251,11 +264,8 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
     damper_fast = (backend == "auto" and damper is not None and isinstance(ctrl, LinearController)
                    and noise_xm == 0 and noise_fm == 0 and quantization is None and saturation is None
                    and springs is None and actuated is None and _linear_plant(plant) and not stepped)
-    if model is not None and not partition.linear:
-        with _opensees_output():
-            xr, vr, ar = _opensees_reference(partition, gm)
-    else:
-        xr, vr, ar = reference_response_time(partition, gm)
+    ref = reference_structure(partition, gm, error_estimate=reference_error)
+    xr, vr, ar = ref.x, ref.v, ref.acc
     limit = divergence_factor * max(np.max(np.abs(xr)), 1e-12)
     if use_linear:
         loop = sampled_rths_loop(partition, plant, ctrl.K, fs, integrator=integrator, delay_samples=delay_samples)
@@ -303,7 +313,7 @@ def simulate_rths(partition: Partition, plant, controller, motion: GroundMotion,
         else:                                    # a DOF without an actuator: only the RTHS errors
             met[f"dof{i + 1}"] = {"E_RTHS": _nrms(xr[i] - xd[i], xr[i]), "J4": _nrms(xd[i] - xr[i], xr[i]),
                                   "J5": _npeak(xd[i] - xr[i], xr[i])}
-    return RthsResult(frame=frame, metrics=met, backend=be)
+    return RthsResult(frame=frame, metrics=met, backend=be, reference=ref)
 
 
 def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant, sat, damper, volts, limit,
@@ -442,39 +452,8 @@ def _tick(p, plant, ctrl, gm, integrator, delay, noise_xm, noise_fm, seed, quant
 
 def _opensees_output():
     """OpenSees' own printing kept off the terminal while it runs (:mod:`rths_design.rths.opensees`)."""
-    from ..rths.opensees import _captured
+    from ..rths.opensees_code import _captured
     return _captured()
-
-
-def _opensees_reference(p: OpenSeesPartition, gm: GroundMotion):
-    """The reference structure with the numerical substructure in OpenSees: ``M_t a + C_t v +
-    R(x) + K_e x = -M_t 1 a_g`` by the CR step of the loop (the built-in reference's exact
-    solution needs a linear structure). The model is rebuilt before and after."""
-    model = p.model
-    T = gm.dt
-    N = gm.t.size
-    n = p.dofs
-    Mi = np.linalg.inv(p.Mt)
-    alpha = cr_parameters(p.Mt, p.Ct, p.Kt, T)
-    Ta, T2a, Ke, Ct, a_g = T * alpha, T * T * alpha, p.Ke, p.Ct, gm.a_g
-    load = p.Mt @ np.ones(n)
-    X, V, A = (np.empty((n, N)) for _ in range(3))
-    x, v = np.zeros(n), np.zeros(n)
-    model.reset()
-    try:
-        for k in range(N):
-            try:
-                R = model.restoring(x) + Ke @ x
-            except OpenSeesFailure as exc:
-                raise SimulationDiverged(float(gm.t[k]), f"the reference structure: {exc}") from None
-            a = Mi @ (-load * a_g[k] - Ct @ v - R)
-            X[:, k], V[:, k], A[:, k] = x, v, a
-            x, v = x + T * v + T2a @ a, v + Ta @ a
-            if not np.isfinite(x).all():
-                raise SimulationDiverged(float(gm.t[k]), "the reference structure diverged")
-    finally:
-        model.reset()
-    return X, V, A
 
 
 def ring_down(partition: Partition, plant, controller, motion: GroundMotion, *, tail_s: float = 20.0,
