@@ -445,7 +445,10 @@ def open_executor(workers: int = 1, scheduler: str | None = None, *, debug: bool
         if m:
             cluster = distributed.LocalCluster(n_workers=int(m.group(1)), threads_per_worker=1,
                                                processes=True, dashboard_address=None,
-                                               silence_logs=logging.ERROR)
+                                               # the cluster's own logs (a heartbeat that fails while
+                                               # it closes under load) are not the command's output:
+                                               # its failures reach the caller as exceptions
+                                               silence_logs=logging.CRITICAL)
             client = distributed.Client(cluster)
         else:
             client = distributed.Client(spec, timeout=f"{CONNECT_TIMEOUT_S}s")

@@ -566,3 +566,23 @@ def test_channel_maps_with_foreign_digits_or_repeated_keys_are_refused(tmp_path,
     t, x_c, x_m = _sine_rows()
     path = _write(tmp_path, "r.csv", "\n".join(f"{a!r},{b!r},{c!r}" for a, b, c in zip(t, x_c, x_m)) + "\n")
     assert key in _one_error_line(capsys, 2, ["identify", path, "--poles", "2", *argv])
+
+
+def test_ctrl_c_stops_the_command_even_when_a_library_swallows_it():
+    """A bare ``except:`` in a library the command runs drops the KeyboardInterrupt; the console
+    script's grace timer still ends it with the one line and exit 130 (the fault this guards
+    against made the Ctrl-C test above fail once in six runs: the search ran on)."""
+    code = ("import time, rths_design.cli._interrupt as i\n"
+            "i.GRACE_S = 0.5\n"
+            "i.install('design')\n"
+            "print('ready', flush=True)\n"
+            "while True:\n"
+            "    try:\n"
+            "        time.sleep(0.01)\n"
+            "    except BaseException:\n"       # what a careless library does
+            "        pass\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline() == "ready\n"          # the handler is installed
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130 and err == "rths-design design: interrupted\n"

@@ -175,5 +175,10 @@ def _quiet_pipe() -> int:
 
 
 def run() -> None:  # pragma: no cover - console-script entry point
-    """Console-script entry point."""
-    sys.exit(main())
+    """Console-script entry point (Ctrl-C always stops it: :mod:`rths_design.cli._interrupt`)."""
+    from ._interrupt import install
+
+    cancel = install(next((a for a in sys.argv[1:] if a in COMMANDS), ""))
+    status = main()
+    cancel()
+    sys.exit(status)
