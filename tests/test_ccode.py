@@ -31,7 +31,7 @@ import numpy as np
 import pytest
 import scipy.io
 from cli_in_process import run_main
-from needs import needs
+from needs import missing, needs
 
 from rths_design.compensators import AdaptiveInverseCompensator, LinearController
 from rths_design.exceptions import FileFormatError, InputError, ParameterError
@@ -289,9 +289,10 @@ def test_names_from_files_cannot_reach_the_code(tmp_path):
         lines = f.read_text().splitlines()
         assert not any(line.startswith("#error") or line.startswith(" int y") for line in lines), f
     assert read_c(out.header).kind == 'evil_ #error kind */ x /* ??/ _'
-    if CC is not None:
-        r = subprocess.run([CC, *CFLAGS, "-fsyntax-only", "k.c"], cwd=tmp_path, capture_output=True, text=True)
-        assert r.returncode == 0, r.stderr
+    if CC is None:
+        missing("a C compiler (cc, gcc or clang; or $CC)", "apt-get install gcc")
+    r = subprocess.run([CC, *CFLAGS, "-fsyntax-only", "k.c"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
 
 
 # --- the hostile-input campaign: the reader is a strict tokenizer, the writer safe by construction ----
