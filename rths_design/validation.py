@@ -133,8 +133,8 @@ RECORD_RATE_RATIO_MAX = 1e4
 _BANDWIDTH_GRID_HZ = (1e-4, 1e8, 2400)
 
 
-def plant_bandwidth_hz(G) -> float | None:
-    """The widest -3 dB bandwidth of the diagonal entries of a continuous plant (Hz), whatever the rate.
+def plant_bandwidth_hz(G, entry: str = "widest") -> float | None:
+    """The widest (or narrowest) -3 dB bandwidth of the diagonal entries of a plant (Hz), whatever the rate.
 
     For each diagonal entry, the lowest frequency where ``|G_ii(j 2 pi f)|`` falls below
     ``|G_ii(0)| / sqrt(2)``, found on a log grid from 1e-4 Hz to 1e8 Hz and refined by bisection
@@ -146,11 +146,13 @@ def plant_bandwidth_hz(G) -> float | None:
     ----------
     G : control.TransferFunction or control.StateSpace
         Continuous plant (a model's rational part: delays do not change a magnitude).
+    entry : {"widest", "narrowest"}
+        Which diagonal entry's bandwidth (the same for one actuator).
 
     Returns
     -------
     float or None
-        The widest entry's bandwidth; ``inf`` if an entry never falls 3 dB (a static gain); None
+        That entry's bandwidth; ``inf`` if an entry never falls 3 dB (a static gain); None
         if no diagonal entry has a finite non-zero DC gain (an integrator, a high-pass: no -3 dB
         bandwidth to compare a rate with).
 
@@ -188,15 +190,16 @@ def plant_bandwidth_hz(G) -> float | None:
                 mid = 0.5 * (lo + hi)
                 lo, hi = (mid, hi) if abs(frequency_response(Gi, [math.exp(mid)])[0, 0, 0]) >= level else (lo, mid)
             bw = math.exp(hi)
-        widest = bw if widest is None else max(widest, bw)
+        widest = bw if widest is None else (max if entry == "widest" else min)(widest, bw)
     return widest
 
 
 def check_plant_rate(fs, plant, name: str = "fs", *, record: bool = False, source: str = "the plant") -> float:
     """``fs`` (Hz) checked against the plant's bandwidth: a rate in the wrong unit refused by name.
 
-    The one check of the module docstring: refused below twice :func:`plant_bandwidth_hz` and, for
-    a record (``record=True``), at :data:`RECORD_RATE_RATIO_MAX` times it or more. A plant without a
+    The one check of the module docstring: refused below twice :func:`plant_bandwidth_hz` (the
+    narrowest actuator's) and, for a record (``record=True``), at :data:`RECORD_RATE_RATIO_MAX`
+    times the widest actuator's or more. A plant without a
     -3 dB bandwidth (an integrator, a static gain) bounds nothing.
 
     Parameters
@@ -245,7 +248,9 @@ def check_plant_rate(fs, plant, name: str = "fs", *, record: bool = False, sourc
     the rate is in Hz (a time column in seconds read as ms?)
     """
     fs = check_rate(fs, name)
-    bw = plant_bandwidth_hz(plant)
+    # too slow against the narrowest actuator's band, too fast against the widest one's: a MIMO
+    # plant whose fast channel the loop rate does not resolve is a design question, not a slip
+    bw = plant_bandwidth_hz(plant, "narrowest")
     if bw is None or not math.isfinite(bw):
         return fs
     what = "a sample rate of " if record else ""
@@ -254,7 +259,8 @@ def check_plant_rate(fs, plant, name: str = "fs", *, record: bool = False, sourc
         hint += ", or a time column in ms read as seconds?" if record else ""
         raise ParameterError(name, f"{what}{fs:g} Hz is below twice {source}'s {bw:.3g} Hz bandwidth "
                                    f"({2 * bw:.3g} Hz); the rate is in Hz ({hint})")
-    if record and fs >= RECORD_RATE_RATIO_MAX * bw:
+    bw = plant_bandwidth_hz(plant, "widest") if record else bw
+    if record and bw is not None and math.isfinite(bw) and fs >= RECORD_RATE_RATIO_MAX * bw:
         raise ParameterError(name, f"{what}{fs:g} Hz is {fs / bw:,.0f} times {source}'s {bw:.3g} Hz bandwidth "
                                    f"(at most {RECORD_RATE_RATIO_MAX:,.0f} for a record); the rate is in Hz "
                                    "(a time column in seconds read as ms?)")

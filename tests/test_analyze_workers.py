@@ -20,8 +20,9 @@ from pathlib import Path
 
 import pytest
 from cli_in_process import run_main
+from needs import import_or_fail
 
-pytest.importorskip("distributed", reason="--scheduler local:2 needs dask.distributed (pip install '.[test]')")
+import_or_fail("distributed", "pip install '.[test]'")
 
 #: Table 7.1 swept over 1-5 Hz (docs/interfaces.md section 6a), two partitions shown.
 SHORT_SWEEP = """\

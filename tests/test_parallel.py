@@ -25,13 +25,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_in_process import run_main
+from needs import import_or_fail
 
 from rths_design.exceptions import ExecutionError, InputError, ParameterError
 from rths_design.parallel import SCHEDULER_ENV, map_ordered, open_executor, task_trace, worker_setup
 from rths_design.plants import TABLE_4_1
 from rths_design.uncertainty import default_grid, performance_degradation_curve
 
-distributed = pytest.importorskip("distributed", reason="dask.distributed is the test extra's (pip install '.[test]')")
+distributed = import_or_fail("distributed", "pip install '.[test]'")
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 

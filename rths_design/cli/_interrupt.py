@@ -34,7 +34,8 @@ def install(name: str):
     -------
     callable
         Cancels the grace timer: called when the command has returned (interrupted or not),
-        so that a slow exit is not cut short and the line is printed once.
+        so that a slow exit is not cut short and the line is printed once; it returns whether a
+        Ctrl-C came (a command that finished although a library swallowed it exits 130, not 0).
     """
     started = []
 
@@ -43,6 +44,8 @@ def install(name: str):
         os._exit(130)
 
     def handler(signum, frame):
+        if started and started[-1] is None:
+            return                     # the command has returned: it is exiting with 130 already
         if not started:                # the first Ctrl-C
             timer = threading.Timer(GRACE_S, stop)
             timer.daemon = True
@@ -52,9 +55,11 @@ def install(name: str):
 
     signal.signal(signal.SIGINT, handler)
 
-    def cancel() -> None:
+    def cancel() -> bool:
+        came = bool(started)
         for timer in started:
             if timer is not None:
                 timer.cancel()
-        started.append(None)           # a later Ctrl-C (while exiting) starts no timer
+        started.append(None)           # a later Ctrl-C (while exiting) is ignored
+        return came
     return cancel

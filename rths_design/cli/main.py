@@ -180,5 +180,7 @@ def run() -> None:  # pragma: no cover - console-script entry point
 
     cancel = install(next((a for a in sys.argv[1:] if a in COMMANDS), ""))
     status = main()
-    cancel()
+    if cancel() and status == 0:        # a Ctrl-C that a library swallowed: not a success
+        print("rths-design: interrupted", file=sys.stderr)
+        status = 130
     sys.exit(status)

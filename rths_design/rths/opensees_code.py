@@ -103,6 +103,7 @@ def _time_limit(source, what: str):
     outer, _ = signal.setitimer(signal.ITIMER_REAL, seconds)
     try:
         yield
+        armed[0] = False                # ended in time: an alarm from here on is ignored
     except _TimeLimit:
         raise InputError(f"{source}: {what} did not end within {seconds:g} s and was stopped (an endless loop? "
                          f"${BUILD_TIME_LIMIT_ENV} sets the limit)") from None
