@@ -218,7 +218,7 @@ def test_nonlinear_substructure_in_the_loop(tmp_path):
     p = opensees_partition(m, 0.0855, 5.42, 50.0)
     gm = GroundMotion(*(lambda t: (t, 400.0 * np.sin(2 * np.pi * 2.0 * t) * (t < 2.0)))(np.arange(0, 4, 1 / 1024)),
                       "2 Hz pulse")
-    from rths_design.simulate.indices import reference_structure
+    from rths_design.simulate.reference import reference_structure
 
     ref = reference_structure(p, gm, error_estimate=False)
     xr = ref.x

@@ -66,20 +66,10 @@ def labels(parser) -> dict:
 
 
 def output_files(args, names: dict) -> list:
-    """``(label, path)`` of every file the command will write: the output arguments, and the
-    files written without one (``design``'s default controller file, ``export --c``'s pair)."""
-    out = [(names.get(k, "--" + k.replace("_", "-")), v) for k in FILE_OUTPUT_ARGS
-           if isinstance(v := getattr(args, k, None), str)]
-    if args.command == "design" and not args.out:
-        from ._common import default_output
-        out.append(("--out (default)", str(default_output(args))))
-    if args.command == "export" and isinstance(getattr(args, "c", None), str):
-        from ..io.ccode import c_outputs
-        from .export import _default_name
-        pair = c_outputs(args.c, args.name if args.name is not None else _default_name(args.controller))
-        if os.path.isdir(args.c):       # a missing directory is made by the write
-            out += [("--c", str(p)) for p in pair]
-    return out
+    """``(label, path)`` of every file an output argument names (a command module's
+    ``outputs(args)`` adds the files it writes without one)."""
+    return [(names.get(k, "--" + k.replace("_", "-")), v) for k in FILE_OUTPUT_ARGS
+            if isinstance(v := getattr(args, k, None), str)]
 
 
 def input_files(args, names: dict) -> list:

@@ -7,9 +7,9 @@ from pathlib import Path
 from ..exceptions import InputError
 from ..io import read_controller, read_partition, read_plant_file
 from ..plants.model import linear_parts
-from ..validation import check_plant_rate
 from ..plotting import analysis_figure, figure_format
 from ..rths import analyze
+from ..validation import check_plant_rate
 from ._common import (add_operating_point, add_vars_argument, check_rates, controller_variables, delay_samples, finish,
                       linear_model)
 from ._workers import add_parallel_arguments, command_executor

@@ -81,6 +81,11 @@ def _compensator(args, G) -> int:
     return finish(lines, (), args.json, record)
 
 
+def outputs(args) -> list:
+    """The controller file written without ``--out`` (the dispatcher checks it before any work)."""
+    return [] if args.out else [("--out (default)", str(default_output(args)))]
+
+
 def run(args) -> int:
     f = read_plant_file(args.plant, "to design for")
     G, said = linear_model(args, f)

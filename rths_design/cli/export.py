@@ -41,15 +41,27 @@ def _default_name(path: str) -> str:
         return c_identifier("k_" + stem, "--name")
 
 
+def _c_name(args) -> str:
+    """The C prefix: ``--name``, or the controller file's stem made an identifier."""
+    return args.name if args.name is not None else _default_name(args.controller)
+
+
+def outputs(args) -> list:
+    """``export --c``'s ``.h``/``.c`` pair (the dispatcher checks it with the flags' outputs before
+    any work; a directory that does not exist yet is made by the write, so nothing in it is
+    checked)."""
+    if not args.c:
+        return []
+    pair = c_outputs(args.c, _c_name(args), "--name")
+    return [("--c", str(p)) for p in pair] if Path(args.c).is_dir() else []
+
+
 def run(args) -> int:
     if not args.c and not args.simulink:
         raise InputError("give --c DIR and/or --simulink FILE.mat (what to write)")
     if args.float and not args.c:
         raise InputError("--float is for --c (Simulink runs the block in double)")
-    name = None
-    if args.c:                   # every output checked before the controller is read or anything written
-        name = args.name if args.name is not None else _default_name(args.controller)
-        c_outputs(args.c, name, "--name")
+    name = _c_name(args) if args.c else None      # its pair checked by the dispatcher (outputs)
     ctrl = read_controller(args.controller, controller_variables(args))
     lines = [f"{args.controller}: {ctrl.kind}, {ctrl.system.nstates} states, {ctrl.system.noutputs} actuator(s) "
              f"at {ctrl.fs:g} Hz (inputs x_d then x_m, in; output x_c, in)"]

@@ -128,7 +128,8 @@ def _run(args, names: dict) -> int:
     from ..io import check_outputs, set_stdout
 
     try:                                # every output checked before any work (and any progress bar)
-        check_outputs(output_files(args, names), input_files(args, names))
+        implicit = getattr(_module(args.command), "outputs", None)    # files written without a flag
+        check_outputs(output_files(args, names) + (implicit(args) if implicit else []), input_files(args, names))
     except InputError as exc:
         print(f"rths-design {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2

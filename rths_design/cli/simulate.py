@@ -7,7 +7,7 @@ from ..io import read_controller, read_ground_motion, read_partition, read_plant
 from ..plotting import figure_format, simulation_figure
 from ..rths.opensees import OpenSeesPartition
 from ..simulate import simulate_rths
-from ..simulate.indices import reference_method
+from ..simulate.reference import reference_method
 from ..validation import check_plant_rate
 from ._common import add_vars_argument, check_rates, controller_variables, delay_samples, finish
 

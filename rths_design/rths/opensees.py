@@ -100,16 +100,8 @@ import math
 import numpy as np
 
 from ..exceptions import InputError, NumericalError, ParameterError
-from .opensees_code import (
-    BUILD_TIME_LIMIT_S,
-    _captured,
-    _last_message,
-    _line_of_builder,
-    _raised,
-    _time_limit,
-    _TimeLimit,
-    load_builder,
-)
+from .opensees_code import (BUILD_TIME_LIMIT_S, _captured, _last_message, _line_of_builder, _raised, _time_limit,
+                            _TimeLimit, load_builder)
 from .partition import rayleigh
 
 __all__ = ["OpenSeesModel", "OpenSeesPartition", "OpenSeesFailure", "load_builder", "opensees_partition",

@@ -192,15 +192,13 @@ def load_builder(path, function: str = "build"):
     return fn
 
 
-def _line_in(exc: BaseException, path: Path) -> str:
-    """`` line N`` of the innermost frame of ``exc`` in ``path``, or ''."""
-    where = [f for f in traceback.extract_tb(exc.__traceback__) if Path(f.filename) == path]
+def _line_in(exc: BaseException, filename) -> str:
+    """`` line N`` of the innermost frame of ``exc`` in the file ``filename``, or ''."""
+    where = [f for f in traceback.extract_tb(exc.__traceback__) if Path(f.filename) == Path(filename)]
     return f" line {where[-1].lineno}" if where else ""
 
 
 def _line_of_builder(exc: BaseException, builder) -> str:
+    """:func:`_line_in` the file that defines ``builder`` (a function without code: '')."""
     code = getattr(builder, "__code__", None)
-    if code is None:
-        return ""
-    where = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename == code.co_filename]
-    return f" line {where[-1].lineno}" if where else ""
+    return "" if code is None else _line_in(exc, code.co_filename)

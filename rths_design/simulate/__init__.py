@@ -12,7 +12,11 @@ ring_down                             time-domain stability verdict (free-vibrat
 Indices (``rths_design.simulate.indices``)
 ------------------------------------------
 metrics                               E_T, E_RTHS, J1-J9 of one degree of freedom
-reference_response_time               the reference structure for a ground motion
+
+The reference structure (``rths_design.simulate.reference``)
+------------------------------------------------------------
+reference_structure, ReferenceStructure   one method per kind of partition, its error estimated
+reference_response_time               the exact ZOH solution of a built-in partition
 
 Tracking tests (``rths_design.simulate.tracking``)
 --------------------------------------------------
@@ -30,14 +34,15 @@ semi_active_rths, PhaseResult           Sec. 9.3 Phases II and III (Tables 9.3, 
 """
 
 from .ground_motion import G_IN_S2, GroundMotion
-from .indices import metrics, reference_response_time
+from .indices import metrics
 from .loop import RthsResult, ring_down, simulate_rths
 from .phases import PhaseResult, semi_active_rths
+from .reference import ReferenceStructure, reference_response_time, reference_structure
 from .rig import RigOptions, rig_response
 from .semiactive import ClippedOptimalLQG, PhaseOneResult, clipped_optimal, semi_active_phase_one
 from .tracking import TrackingResult, simulate_tracking
 
 __all__ = ["GroundMotion", "G_IN_S2", "simulate_rths", "RthsResult", "metrics", "reference_response_time",
-           "ring_down", "simulate_tracking", "TrackingResult", "ClippedOptimalLQG", "clipped_optimal",
+           "reference_structure", "ReferenceStructure", "ring_down", "simulate_tracking", "TrackingResult", "ClippedOptimalLQG", "clipped_optimal",
            "semi_active_phase_one", "PhaseOneResult", "semi_active_rths", "PhaseResult", "rig_response",
            "RigOptions"]

@@ -19,7 +19,7 @@ the same loop. Three back ends:
   trilinear hysteretic story springs in place of the specimen's ``K_e``.
 
 The reference structure is solved alone, one way for each kind of partition
-(:func:`~rths_design.simulate.indices.reference_structure`): a built-in
+(:func:`~rths_design.simulate.reference.reference_structure`): a built-in
 partition exactly for a ground acceleration held over each step (ZOH); an
 OpenSees model, declared linear or not, by the CR step at the loop's step with
 its restoring force from OpenSees (a declared-linear model on its matrices,
@@ -52,7 +52,8 @@ from ..rths.partition import Partition
 from ..rths.sampled import check_delay_samples, cr_parameters, sampled_rths_loop
 from .damper_loop import damper_loop
 from .ground_motion import GroundMotion
-from .indices import ReferenceStructure, _npeak, _nrms, metrics, reference_response_time, reference_structure
+from .indices import _npeak, _nrms, metrics
+from .reference import ReferenceStructure, reference_response_time, reference_structure
 from .tick_plants import tick_plant
 
 __all__ = ["RthsResult", "simulate_rths", "metrics", "reference_response_time", "ring_down"]
@@ -73,7 +74,7 @@ class RthsResult:
         the numerical substructure stepped by OpenSees, :mod:`rths_design.rths.opensees`).
     reference : ReferenceStructure or None
         How ``x_ref`` was computed and its estimated error
-        (:func:`~rths_design.simulate.indices.reference_structure`; ``reference.summary()``).
+        (:func:`~rths_design.simulate.reference.reference_structure`; ``reference.summary()``).
 
     Examples
     --------
