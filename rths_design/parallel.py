@@ -339,7 +339,8 @@ def _one_blas_thread():
     """One BLAS thread in this process (a context): the workers' setting (:func:`worker_setup`),
     for the items run here. A multithreaded BLAS sums in another order on larger matrices (the
     two-floor loop's spectral radius moved in its 13th digit), so the numbers would depend on where
-    they ran."""
+    they ran. The limit is the process's (threadpoolctl's): two map_ordered calls running at once
+    in two threads of one process restore it in either order, which the toolbox never does."""
     from threadpoolctl import threadpool_limits
 
     return threadpool_limits(limits=1, user_api="blas")

@@ -331,8 +331,6 @@ def check_outputs(outputs, inputs=()) -> None:
     rths_design.exceptions.FileFormatError: ...p.toml: is both the input PLANT and the output --out (writing it ...
     """
     outputs = [(label, p) for label, p in outputs if p is not None and str(p) != "-"]
-    for _, p in outputs:
-        check_writable(p)
     seen = []
     for label, p in outputs:
         ident = _identity(p)
@@ -349,6 +347,8 @@ def check_outputs(outputs, inputs=()) -> None:
             if _same(ident, out_ident):
                 raise FileFormatError(str(q), None, f"is both the input {label} and the output {out} (writing it "
                                                     "would replace the input)")
+    for _, p in outputs:                # last: the probe creates a file, the comparisons nothing
+        check_writable(p)
 
 
 def atomic_write(path, data: bytes | str) -> None:
