@@ -60,7 +60,8 @@ def designs(tmp_path_factory, examples):
         "mimo": _design(tmp_path_factory, examples, "mimo", "two_floor_eq8_4.toml"),
         "robust": _design(tmp_path_factory, examples, "robust", "frame_eq6_17.toml", "--optimize", "--partition",
                           str(examples / "partition_table7_1.toml"), "--uncertainty",
-                          str(examples / "uncertainty_kp_table7_2.toml"), "--budget", "100", "--seed", "0"),
+                          str(examples / "uncertainty_kp_table7_2.toml"), "--budget", "100", "--seed", "0",
+                          "--no-time-check"),                  # the check in time: tests/test_twodof.py
     }
 
 

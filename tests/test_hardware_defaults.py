@@ -31,7 +31,8 @@ def _optimize(tmp_path, examples, capsys, *extra, constraints=""):
     u, part = _files(tmp_path, constraints)
     js = tmp_path / "s.json"
     rc = main(["design", str(examples / "frame_eq6_17.toml"), "--partition", str(part), "--uncertainty", str(u),
-               "--optimize", "--budget", "16", "--out", str(tmp_path / "k.json"), "--json", str(js), *extra])
+               "--optimize", "--budget", "16", "--out", str(tmp_path / "k.json"), "--json", str(js), "--no-time-check",
+               *extra])                     # the constraints are the point here; the check in time: test_twodof.py
     text = capsys.readouterr()
     assert rc == 0, text.err
     return text.out, json.loads(js.read_text())

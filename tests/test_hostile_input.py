@@ -572,15 +572,17 @@ def test_ctrl_c_stops_the_command_even_when_a_library_swallows_it():
     """A bare ``except:`` in a library the command runs drops the KeyboardInterrupt; the console
     script's grace timer still ends it with the one line and exit 130 (the fault this guards
     against made the Ctrl-C test above fail once in six runs: the search ran on)."""
+    # the interrupt can only land inside the try: the test sends it after "ready", which is printed
+    # inside it (an event, not a time); then the swallowed interrupt leaves a command running on
     code = ("import time, rths_design.cli._interrupt as i\n"
             "i.GRACE_S = 0.5\n"
             "i.install('design')\n"
-            "print('ready', flush=True)\n"
-            "while True:\n"
-            "    try:\n"
-            "        time.sleep(0.01)\n"
-            "    except BaseException:\n"       # what a careless library does
-            "        pass\n")
+            "try:\n"
+            "    print('ready', flush=True)\n"
+            "    time.sleep(600)\n"
+            "except KeyboardInterrupt:\n"       # what a careless library does
+            "    pass\n"
+            "time.sleep(600)\n")
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert p.stdout.readline() == "ready\n"          # the handler is installed
     p.send_signal(signal.SIGINT)

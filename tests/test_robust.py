@@ -234,7 +234,8 @@ def test_cli_optimize(tmp_path, examples, capsys):
     out, js, fig = tmp_path / "k.json", tmp_path / "s.json", tmp_path / "knobs.png"
     rc = main(["design", str(examples / "frame_eq6_17.toml"), "--partition", str(part), "--uncertainty", str(u),
                "--optimize", "--budget", "24", "--fix", "gamma_factor=1.5", "--fix", "low_hz=1.0",
-               "--max-tracking-error", "4.5", "--out", str(out), "--json", str(js), "--knob-plot", str(fig)])
+               "--max-tracking-error", "4.5", "--out", str(out), "--json", str(js), "--knob-plot", str(fig),
+               "--no-time-check"])                                 # the check in time: tests/test_twodof.py
     text = capsys.readouterr().out
     assert rc == 0, text
     assert "limited by:" in text and "Kp x 0.900" in text and "[15]" in text
